@@ -1,0 +1,54 @@
+# ppj - make serve: set up, build and serve; make test: set up, build and run every test.
+# Both start from a fresh Debian 12 machine: system packages through scripts/install-deps.sh,
+# Python packages into .venv, which this Makefile makes and fills itself.
+
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+VPY := $(VENV)/bin/python
+BUILD := build
+JOBS ?= $(shell nproc)
+# Headless runs: the Vulkan loader's display code asks for a runtime directory.
+export XDG_RUNTIME_DIR ?= /tmp
+
+CORE_SOURCES := $(shell find core bindings -type f 2>/dev/null) CMakeLists.txt
+PY_SOURCES := $(shell find bindings service -name '*.py' -o -name '*.pyi' -o -name 'py.typed' 2>/dev/null) pyproject.toml
+
+.PHONY: all deps build venv test test-cpp test-python test-container serve bench lint format clean
+
+all: build venv
+
+deps:
+	@bash scripts/install-deps.sh build test
+
+$(BUILD)/build.ninja: CMakeLists.txt | deps
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS)
+
+# The virtual environment with ppj installed from this tree (rebuilt when a source changes).
+$(VENV)/.ppj-installed: $(CORE_SOURCES) $(PY_SOURCES) | deps
+	test -x $(VPY) || $(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q -e '.[dev]'
+	touch $@
+
+venv: $(VENV)/.ppj-installed
+
+test: test-cpp test-python
+
+test-cpp: build
+	cd $(BUILD) && ctest --output-on-failure -j 1
+
+test-python: venv
+	$(VPY) -m pytest
+
+serve: venv
+	$(VENV)/bin/ppj serve
+
+bench: build venv
+	$(VENV)/bin/ppj bench
+
+clean:
+	rm -rf $(BUILD) $(VENV)

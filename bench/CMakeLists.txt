@@ -1,0 +1,1 @@
+# The core benchmark joins here (bench/core_bench.cpp).

@@ -1,0 +1,239 @@
+// registry.cpp - backend names, argument checks, and the `auto` choice.
+#include <array>
+#include <cstdlib>
+#include <limits>
+#include <mutex>
+#include <string>
+
+#include "backends.hpp"
+
+namespace ppj {
+
+const char* dtype_name(DType dtype) noexcept {
+    switch (dtype) {
+        case DType::uint32:
+            return "uint32";
+        case DType::float32:
+            return "float32";
+        case DType::float64:
+            return "float64";
+    }
+    return "?";
+}
+
+DType parse_dtype(std::string_view name) {
+    for (DType d : {DType::float32, DType::float64, DType::uint32}) {
+        if (name == dtype_name(d)) {
+            return d;
+        }
+    }
+    throw InvalidArgument("dtype must be one of float32, float64, uint32; got '" + std::string(name) + "'");
+}
+
+std::size_t dtype_size(DType dtype) noexcept { return dtype == DType::float64 ? 8 : 4; }
+
+const char* kernel_name(Kernel kernel) noexcept {
+    switch (kernel) {
+        case Kernel::automatic:
+            return "auto";
+        case Kernel::level:
+            return "level";
+        case Kernel::index:
+            return "index";
+    }
+    return "?";
+}
+
+std::size_t output_bytes(const Request& request, std::size_t seed_count) {
+    const std::uint64_t per_seed = request.count * 2 * dtype_size(request.dtype);  // count <= 2^32: no overflow
+    if (seed_count != 0 && per_seed > std::numeric_limits<std::size_t>::max() / seed_count) {
+        throw InvalidArgument("output of " + std::to_string(seed_count) + " seeds x " + std::to_string(request.count) +
+                              " samples does not fit in memory addresses");
+    }
+    return static_cast<std::size_t>(per_seed) * seed_count;
+}
+
+void validate(const Request& request, std::size_t seed_count) {
+    if (request.count > kIndexSpace) {
+        throw InvalidArgument("count must be in 0..4294967296 (2^32); got " + std::to_string(request.count));
+    }
+    if (request.offset > kIndexSpace - request.count) {
+        throw InvalidArgument("offset + count must be at most 4294967296 (2^32), the index space; got offset " +
+                              std::to_string(request.offset) + " + count " + std::to_string(request.count));
+    }
+    (void)output_bytes(request, seed_count);
+}
+
+namespace {
+
+// The request size from which `auto` hands work to a GPU (not to a CPU-type Vulkan device).
+// The seed paper's Table 1 puts its crossover near 65K samples; PPJ_AUTO_GPU_MIN_SAMPLES sets it.
+std::uint64_t gpu_min_samples() {
+    static const std::uint64_t value = [] {
+        const char* text = std::getenv("PPJ_AUTO_GPU_MIN_SAMPLES");
+        if (text != nullptr && *text != '\0') {
+            char* end = nullptr;
+            const unsigned long long v = std::strtoull(text, &end, 10);
+            if (end != nullptr && *end == '\0') {
+                return static_cast<std::uint64_t>(v);
+            }
+        }
+        return std::uint64_t{1} << 18;
+    }();
+    return value;
+}
+
+// One slot per concrete backend: made on first use; a failure to make it is kept, so later
+// calls fail the same way without trying again.
+struct Slot {
+    std::once_flag once;
+    std::unique_ptr<Backend> backend;
+    std::string reason;
+};
+
+class Registry {
+  public:
+    static Registry& instance() {
+        static Registry registry;
+        return registry;
+    }
+
+    Backend* try_get(std::size_t index, std::string* reason) {
+        Slot& slot = slots_[index];
+        std::call_once(slot.once, [&] {
+            try {
+                switch (index) {
+                    case 0:
+                        slot.backend = make_reference_backend();
+                        break;
+                    case 1:
+                        slot.backend = make_cpu_backend();
+                        break;
+                    default:
+                        slot.backend = make_vulkan_backend();
+                        break;
+                }
+            } catch (const std::exception& e) {
+                slot.reason = e.what();
+            }
+        });
+        if (!slot.backend && reason != nullptr) {
+            *reason = slot.reason;
+        }
+        return slot.backend.get();
+    }
+
+    VulkanBackend* vulkan() { return static_cast<VulkanBackend*>(try_get(2, nullptr)); }
+
+  private:
+    std::array<Slot, 3> slots_;
+};
+
+class AutoBackend final : public Backend {
+  public:
+    const char* name() const noexcept override { return "auto"; }
+    std::string device() const override {
+        Backend& big = choose(std::numeric_limits<std::uint64_t>::max());
+        Backend& small = choose(0);
+        if (&big == &small) {
+            return std::string(small.name()) + ": " + small.device();
+        }
+        return std::string(small.name()) + " below " + std::to_string(gpu_min_samples()) + " samples, else " +
+               big.name() + ": " + big.device();
+    }
+    void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request,
+                  void* out) override {
+        choose(request.count * seed_count).generate(seeds, seed_count, request, out);
+    }
+
+    static Backend& choose(std::uint64_t samples) {
+        Registry& registry = Registry::instance();
+        if (samples >= gpu_min_samples()) {
+            VulkanBackend* vulkan = registry.vulkan();
+            if (vulkan != nullptr && !vulkan->is_cpu_device()) {
+                return *vulkan;
+            }
+        }
+        return *registry.try_get(1, nullptr);
+    }
+};
+
+}  // namespace
+
+const std::vector<std::string>& backend_names() {
+    static const std::vector<std::string> names = {"cpu-reference", "cpu", "vulkan", "auto"};
+    return names;
+}
+
+Backend& backend(std::string_view name) {
+    static AutoBackend automatic;
+    if (name == "auto") {
+        return automatic;
+    }
+    const auto& names = backend_names();
+    for (std::size_t i = 0; i < 3; ++i) {
+        if (name == names[i]) {
+            std::string reason;
+            Backend* b = Registry::instance().try_get(i, &reason);
+            if (b == nullptr) {
+                throw BackendUnavailable("backend '" + std::string(name) + "' is not available: " + reason);
+            }
+            return *b;
+        }
+    }
+    throw InvalidArgument("backend must be one of cpu-reference, cpu, vulkan, auto; got '" + std::string(name) + "'");
+}
+
+Backend& resolve(std::string_view name, const Request& request, std::size_t seed_count) {
+    if (name == "auto") {
+        return AutoBackend::choose(request.count * seed_count);
+    }
+    return backend(name);
+}
+
+std::vector<BackendInfo> backends() {
+    std::vector<BackendInfo> infos;
+    for (const auto& name : backend_names()) {
+        BackendInfo info;
+        info.name = name;
+        try {
+            Backend& b = backend(name);
+            info.available = true;
+            info.device = b.device();
+        } catch (const std::exception& e) {
+            info.reason = e.what();
+        }
+        infos.push_back(std::move(info));
+    }
+    return infos;
+}
+
+void generate_into(std::string_view backend_name, const std::uint64_t* seeds, std::size_t seed_count,
+                   const Request& request, void* out, std::size_t out_bytes) {
+    validate(request, seed_count);
+    const std::size_t needed = output_bytes(request, seed_count);
+    if (out_bytes != needed) {
+        throw InvalidArgument("output buffer must hold " + std::to_string(needed) + " bytes; got " +
+                              std::to_string(out_bytes));
+    }
+    Backend& b = resolve(backend_name, request, seed_count);
+    if (needed == 0) {
+        return;
+    }
+    b.generate(seeds, seed_count, request, out);
+}
+
+std::vector<std::uint32_t> generate_u32(std::string_view backend_name, std::uint64_t seed, std::uint64_t count,
+                                        std::uint64_t offset, Kernel kernel) {
+    Request request;
+    request.count = count;
+    request.offset = offset;
+    request.dtype = DType::uint32;
+    request.kernel = kernel;
+    validate(request, 1);
+    std::vector<std::uint32_t> xy(static_cast<std::size_t>(count) * 2);
+    generate_into(backend_name, &seed, 1, request, xy.data(), xy.size() * sizeof(std::uint32_t));
+    return xy;
+}
+
+}  // namespace ppj

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# install-deps.sh - the Debian 12 packages ppj needs, installed only when missing.
+#
+#   scripts/install-deps.sh [GROUP ...]     groups: build runtime test deploy all (default: build test)
+#
+# build:   compilers, CMake, Vulkan headers and loader, glslang, GLM, pybind11, Python headers
+# runtime: what a running service needs (Vulkan loader, Mesa lavapipe, Python)
+# test:    build + runtime + GoogleTest, the Khronos validation layer, vulkaninfo
+# deploy:  nginx, buildah, podman, runc, debootstrap (the container and cache-tier tests)
+# The README's make targets, .ci/run and the Dockerfile all call this one script.
+set -euo pipefail
+
+groups=("$@")
+[ ${#groups[@]} -gt 0 ] || groups=(build test)
+
+build=(g++ make cmake ninja-build pkg-config git libvulkan-dev glslang-tools libglm-dev pybind11-dev
+       python3 python3-dev python3-venv python3-pip)
+runtime=(libvulkan1 mesa-vulkan-drivers python3 python3-venv ca-certificates)
+test=("${build[@]}" "${runtime[@]}" googletest libgtest-dev vulkan-validationlayers vulkan-tools curl)
+deploy=(nginx-light buildah podman runc debootstrap uidmap slirp4netns fuse-overlayfs)
+
+wanted=()
+for group in "${groups[@]}"; do
+    case "$group" in
+        build) wanted+=("${build[@]}") ;;
+        runtime) wanted+=("${runtime[@]}") ;;
+        test) wanted+=("${test[@]}") ;;
+        deploy) wanted+=("${deploy[@]}") ;;
+        all) wanted+=("${test[@]}" "${deploy[@]}") ;;
+        *) echo "install-deps.sh: unknown group '$group' (build, runtime, test, deploy, all)" >&2; exit 2 ;;
+    esac
+done
+
+missing=()
+for package in $(printf '%s\n' "${wanted[@]}" | sort -u); do
+    if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
+        missing+=("$package")
+    fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+    exit 0
+fi
+
+echo "install-deps.sh: installing ${missing[*]}"
+sudo=()
+if [ "$(id -u)" -ne 0 ]; then
+    sudo=(sudo)
+fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update -qq
+"${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(ppj_core_tests
+  cpp/test_sequence.cpp
+  cpp/test_backends.cpp
+  cpp/test_arguments.cpp
+)
+target_link_libraries(ppj_core_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
+target_compile_options(ppj_core_tests PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(ppj_core_tests PRIVATE PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The Vulkan tests run on the real driver with the Khronos validation layer on: the backend
+# turns every validation message into a test failure (see core/src/vulkan).
+gtest_discover_tests(ppj_core_tests
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
+  TIMEOUT 900)
