@@ -1,0 +1,1 @@
+"""ppj_bench: the benchmarks of ppj (`ppj bench`)."""

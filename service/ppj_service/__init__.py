@@ -1,0 +1,1 @@
+"""ppj_service: the HTTP service of ppj (`ppj serve`)."""
