@@ -1,0 +1,49 @@
+"""Type stubs of ppj._core, the compiled core of ppj."""
+
+from typing import Literal, TypedDict
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+ALGORITHM: str
+
+DTypeName = Literal["float32", "float64", "uint32"]
+BackendName = Literal["auto", "cpu", "cpu-reference", "vulkan"]
+_Int = int | np.integer
+_DType = DTypeName | type[np.float32] | type[np.float64] | type[np.uint32] | np.dtype
+
+class BackendInfo(TypedDict):
+    """One entry of backends()."""
+
+    name: str
+    available: bool
+    device: str | None
+    reason: str | None
+
+class BackendUnavailableError(RuntimeError):
+    """A named backend cannot run here (no Vulkan driver or device, or a build without it)."""
+
+def generate(
+    count: _Int,
+    seed: _Int = 0,
+    *,
+    offset: _Int = 0,
+    dtype: _DType = "float32",
+    backend: BackendName | str = "auto",
+    out: npt.NDArray[np.float32 | np.float64 | np.uint32] | None = None,
+) -> npt.NDArray[np.float32 | np.float64 | np.uint32]:
+    """Samples [offset, offset + count) of the pj-1 sequence `seed`, shape (count, 2)."""
+
+def generate_many(
+    count: _Int,
+    seeds: npt.ArrayLike,
+    *,
+    offset: _Int = 0,
+    dtype: _DType = "float32",
+    backend: BackendName | str = "auto",
+) -> npt.NDArray[np.float32 | np.float64 | np.uint32]:
+    """Samples [offset, offset + count) of every seed: shape (len(seeds), count, 2)."""
+
+def backends() -> list[BackendInfo]:
+    """The backends, their availability and devices (opens the Vulkan device if not open)."""

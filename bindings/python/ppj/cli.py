@@ -1,0 +1,281 @@
+"""The ``ppj`` command line: generate, info, plot, serve and bench.
+
+``ppj generate COUNT [--seed S] [--offset K] [--dtype D] [--backend B] [-o FILE]`` writes samples as
+.npy, .bin (little-endian rows), .csv or .json, chosen by the file's suffix (or ``--format``), or
+CSV to standard output. ``ppj info`` lists the backends and their devices. ``ppj plot COUNT -o
+FILE.png`` draws the points, optionally over the 2^k x 2^k grid of the 4^k cells. ``ppj serve`` and
+``ppj bench`` hand their arguments to the packages ``ppj_service`` and ``ppj_bench``.
+
+Every error is one line on standard error and a non-zero exit status.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import sys
+from collections.abc import Sequence
+from typing import IO, Any, NoReturn
+
+import ppj
+
+FORMATS = ("csv", "json", "npy", "bin")
+DTYPES = ("float32", "float64", "uint32")
+BACKENDS = ("auto", "cpu", "cpu-reference", "vulkan")
+# Past this many points a scatter plot is a solid square and slow to draw.
+PLOT_MAX_COUNT = 1 << 20
+PLOT_MAX_GRID = 10
+
+# Exit statuses: 1 for a failure while running, 2 for a bad command line or argument.
+EXIT_FAILURE = 1
+EXIT_USAGE = 2
+
+
+class CliError(Exception):
+    """A failure to report as one line on standard error, with its exit status."""
+
+    def __init__(self, message: str, status: int = EXIT_FAILURE) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argparse parser whose errors are one line (no usage block), exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        raise CliError(f"{message} (see '{self.prog} --help')", EXIT_USAGE)
+
+
+def _integer(text: str) -> int:
+    """An integer in decimal, or with a 0x, 0o or 0b prefix; underscores allowed."""
+    try:
+        return int(text, 0)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+
+
+def _format_of(path: str, fmt: str | None) -> str:
+    if fmt is not None:
+        return fmt
+    suffix = os.path.splitext(path)[1].lower().lstrip(".")
+    if suffix in FORMATS:
+        return suffix
+    raise CliError(
+        f"cannot tell the format of {path!r} from its suffix: use .npy, .bin, .csv or .json, or --format",
+        EXIT_USAGE,
+    )
+
+
+def _text_columns(samples: Any) -> tuple[list[str], list[str]]:
+    """x and y as text that parses back to exactly the same values.
+
+    numpy's str() of a float32 or float64 is the shortest text that round-trips in that type
+    (e.g. '0.1' for the float32 nearest 0.1); integers are exact anyway.
+    """
+    return samples[:, 0].astype(str).tolist(), samples[:, 1].astype(str).tolist()
+
+
+def _write_csv(samples: Any, stream: IO[str]) -> None:
+    xs, ys = _text_columns(samples)
+    stream.write("x,y\n")
+    chunk = 65536
+    for start in range(0, len(xs), chunk):
+        stream.write("".join(f"{x},{y}\n" for x, y in zip(xs[start : start + chunk], ys[start : start + chunk])))
+
+
+def _write_json(samples: Any, stream: IO[str], args: argparse.Namespace) -> None:
+    xs, ys = _text_columns(samples)
+    head = json.dumps(
+        {"algorithm": ppj.ALGORITHM, "seed": args.seed, "offset": args.offset, "count": args.count, "dtype": args.dtype}
+    )
+    stream.write(head[:-1] + ', "samples": [')
+    stream.write(",".join(f"[{x},{y}]" for x, y in zip(xs, ys)))
+    stream.write("]}\n")
+
+
+def _write(samples: Any, fmt: str, args: argparse.Namespace, binary: IO[bytes], text: IO[str]) -> None:
+    import numpy as np
+
+    if fmt == "npy":
+        np.save(binary, samples, allow_pickle=False)
+    elif fmt == "bin":
+        binary.write(samples.astype(samples.dtype.newbyteorder("<"), copy=False).tobytes())
+    elif fmt == "csv":
+        _write_csv(samples, text)
+    else:
+        _write_json(samples, text, args)
+
+
+def _cmd_generate(args: argparse.Namespace) -> int:
+    samples = ppj.generate(args.count, args.seed, offset=args.offset, dtype=args.dtype, backend=args.backend)
+    if args.output is None or args.output == "-":
+        fmt = args.format or "csv"
+        if fmt in ("npy", "bin") and sys.stdout.isatty():
+            raise CliError(f"refusing to write {fmt} (binary) to a terminal: use -o FILE or a pipe", EXIT_USAGE)
+        sys.stdout.flush()
+        _write(samples, fmt, args, sys.stdout.buffer, sys.stdout)
+        sys.stdout.flush()
+        return 0
+    fmt = _format_of(args.output, args.format)
+    if fmt in ("npy", "bin"):
+        with open(args.output, "wb") as binary:
+            _write(samples, fmt, args, binary, sys.stdout)
+    else:
+        with open(args.output, "w", encoding="utf-8", newline="\n") as text:
+            _write(samples, fmt, args, sys.stdout.buffer, text)
+    return 0
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    backends = ppj.backends()
+    if args.json:
+        print(json.dumps({"version": ppj.__version__, "algorithm": ppj.ALGORITHM, "backends": backends}, indent=2))
+        return 0
+    print(f"ppj {ppj.__version__}, algorithm {ppj.ALGORITHM}")
+    width = max(len(b["name"]) for b in backends)
+    for b in backends:
+        state = b["device"] if b["available"] else b["reason"]
+        print(f"  {b['name']:<{width}}  {state}")
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    if not 1 <= args.count <= PLOT_MAX_COUNT:
+        raise CliError(f"count must be in 1..{PLOT_MAX_COUNT} for a plot; got {args.count}", EXIT_USAGE)
+    if args.grid is not None and not 0 <= args.grid <= PLOT_MAX_GRID:
+        raise CliError(f"--grid must be in 0..{PLOT_MAX_GRID} (a 2^k x 2^k grid); got {args.grid}", EXIT_USAGE)
+    if not 1 <= args.size <= 8192:
+        raise CliError(f"--size must be in 1..8192 pixels; got {args.size}", EXIT_USAGE)
+    if os.path.splitext(args.output)[1].lower() != ".png":
+        raise CliError(f"the plot is a PNG: -o must end in .png; got {args.output!r}", EXIT_USAGE)
+    samples = ppj.generate(args.count, args.seed, offset=args.offset, dtype="float64", backend=args.backend)
+    try:
+        import matplotlib
+    except ImportError:
+        raise CliError("ppj plot needs matplotlib: pip install 'ppj[plot]'") from None
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    dpi = 100
+    figure = Figure(figsize=(args.size / dpi, args.size / dpi), dpi=dpi)
+    axes = figure.add_axes((0.02, 0.02, 0.96, 0.96))
+    if args.grid:
+        cells = 1 << args.grid
+        ticks = [i / cells for i in range(1, cells)]
+        axes.vlines(ticks, 0, 1, colors="0.75", linewidths=0.6)
+        axes.hlines(ticks, 0, 1, colors="0.75", linewidths=0.6)
+    marker = max(0.5, min(24.0, 0.35 * (args.size / max(args.count, 1) ** 0.5) ** 2))
+    axes.scatter(samples[:, 0], samples[:, 1], s=marker, c="black", linewidths=0)
+    axes.set_xlim(0, 1)
+    axes.set_ylim(0, 1)
+    axes.set_aspect("equal")
+    axes.set_xticks([])
+    axes.set_yticks([])
+    figure.savefig(args.output, dpi=dpi)
+    return 0
+
+
+def _delegate(name: str, argv: Sequence[str]) -> int:
+    """Runs ``ppj NAME ARGS`` as ``<package>.main(ARGS)`` of ppj_service or ppj_bench."""
+    package = {"serve": "ppj_service", "bench": "ppj_bench"}[name]
+    extra = {"serve": "serve", "bench": "bench"}[name]
+    try:
+        module = importlib.import_module(package)
+        main = getattr(module, "main", None)
+        if main is None:
+            main = getattr(importlib.import_module(f"{package}.cli"), "main", None)
+    except ModuleNotFoundError as error:
+        missing = error.name or package
+        if missing == package or missing.startswith(package + "."):
+            raise CliError(f"'ppj {name}' is not available: the package {package} has no main() in this install") from None
+        raise CliError(f"'ppj {name}' needs the module {missing}: pip install 'ppj[{extra}]'") from None
+    if not callable(main):
+        raise CliError(f"'ppj {name}' is not available: the package {package} has no main() in this install")
+    status = main(list(argv))
+    return int(status or 0)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="ppj", description="Progressive jittered (pj-1) 2D sample sequences.")
+    parser.add_argument("--version", action="version", version=f"ppj {ppj.__version__} ({ppj.ALGORITHM})")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    generate = commands.add_parser("generate", help="write samples to a file or standard output")
+    generate.add_argument("count", type=_integer, metavar="COUNT", help="number of samples, 0..2^32")
+    generate.add_argument("--seed", "-s", type=_integer, default=0, help="the sequence, 0..2^64-1 (default 0)")
+    generate.add_argument("--offset", "-k", type=_integer, default=0, help="first sample index (default 0)")
+    generate.add_argument("--dtype", "-d", choices=DTYPES, default="float32", help="element type (default float32)")
+    generate.add_argument("--backend", "-b", choices=BACKENDS, default="auto", help="backend (default auto)")
+    generate.add_argument(
+        "--output", "-o", metavar="FILE", help="FILE.npy, .bin, .csv or .json (default: CSV on standard output)"
+    )
+    generate.add_argument("--format", "-f", choices=FORMATS, help="the format, whatever the suffix")
+    generate.set_defaults(run=_cmd_generate)
+
+    info = commands.add_parser("info", help="version, algorithm, backends and their devices")
+    info.add_argument("--json", action="store_true", help="machine-readable output")
+    info.set_defaults(run=_cmd_info)
+
+    plot = commands.add_parser("plot", help="draw the samples as a PNG scatter plot")
+    plot.add_argument("count", type=_integer, metavar="COUNT", help=f"number of samples, 1..{PLOT_MAX_COUNT}")
+    plot.add_argument("--seed", "-s", type=_integer, default=0, help="the sequence (default 0)")
+    plot.add_argument("--offset", "-k", type=_integer, default=0, help="first sample index (default 0)")
+    plot.add_argument("--backend", "-b", choices=BACKENDS, default="auto", help="backend (default auto)")
+    plot.add_argument(
+        "--grid", "-g", type=_integer, metavar="K", help=f"draw the 2^K x 2^K grid of the 4^K cells, K in 0..{PLOT_MAX_GRID}"
+    )
+    plot.add_argument("--size", type=_integer, default=800, help="width and height in pixels (default 800)")
+    plot.add_argument("--output", "-o", metavar="FILE.png", required=True, help="the PNG to write")
+    plot.set_defaults(run=_cmd_plot)
+
+    commands.add_parser("serve", help="run the HTTP service (arguments go to ppj_service)", add_help=False)
+    commands.add_parser("bench", help="run the benchmarks (arguments go to ppj_bench)", add_help=False)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the ``ppj`` command line with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    try:
+        if args_list and args_list[0] in ("serve", "bench"):
+            return _delegate(args_list[0], args_list[1:])
+        parser = _parser()
+        args = parser.parse_args(args_list)
+        if args.command is None:
+            parser.print_help(sys.stderr)
+            return EXIT_USAGE
+        return int(args.run(args))
+    except CliError as error:
+        return _fail(error.args[0], error.status, args_list)
+    except ppj.BackendUnavailableError as error:
+        return _fail(str(error), EXIT_FAILURE, args_list)
+    except (TypeError, ValueError) as error:
+        return _fail(str(error), EXIT_USAGE, args_list)
+    except MemoryError:
+        return _fail("out of memory: ask for fewer samples", EXIT_FAILURE, args_list)
+    except OSError as error:
+        if isinstance(error, BrokenPipeError):
+            # The reader went away (e.g. `ppj generate ... | head`): not an error worth a message.
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            return 0
+        where = f"{error.filename}: " if error.filename else ""
+        return _fail(f"{where}{error.strerror or error}", EXIT_FAILURE, args_list)
+    except KeyboardInterrupt:
+        return 130
+    except Exception as error:  # a bug, still one line: the command line never shows a traceback
+        return _fail(f"unexpected {type(error).__name__}: {error}", EXIT_FAILURE, args_list)
+
+
+def _fail(message: str, status: int, argv: Sequence[str]) -> int:
+    """Prints the one-line error on standard error; returns the exit status."""
+    command = argv[0] if argv and argv[0] in ("generate", "info", "plot", "serve", "bench") else None
+    prog = f"ppj {command}" if command else "ppj"
+    print(f"{prog}: error: {' '.join(str(message).split())}", file=sys.stderr)
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
