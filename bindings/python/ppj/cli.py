@@ -82,7 +82,9 @@ def _write_csv(samples: Any, stream: IO[str]) -> None:
     stream.write("x,y\n")
     chunk = 65536
     for start in range(0, len(xs), chunk):
-        stream.write("".join(f"{x},{y}\n" for x, y in zip(xs[start : start + chunk], ys[start : start + chunk])))
+        stream.write(
+            "".join(f"{x},{y}\n" for x, y in zip(xs[start : start + chunk], ys[start : start + chunk], strict=True))
+        )
 
 
 def _write_json(samples: Any, stream: IO[str], args: argparse.Namespace) -> None:
@@ -91,7 +93,7 @@ def _write_json(samples: Any, stream: IO[str], args: argparse.Namespace) -> None
         {"algorithm": ppj.ALGORITHM, "seed": args.seed, "offset": args.offset, "count": args.count, "dtype": args.dtype}
     )
     stream.write(head[:-1] + ', "samples": [')
-    stream.write(",".join(f"[{x},{y}]" for x, y in zip(xs, ys)))
+    stream.write(",".join(f"[{x},{y}]" for x, y in zip(xs, ys, strict=True)))
     stream.write("]}\n")
 
 
@@ -189,7 +191,7 @@ def _delegate(name: str, argv: Sequence[str]) -> int:
     except ModuleNotFoundError as error:
         missing = error.name or package
         if missing == package or missing.startswith(package + "."):
-            raise CliError(f"'ppj {name}' is not available: the package {package} has no main() in this install") from None
+            raise CliError(f"'ppj {name}' is not available: the package {package} is not installed") from None
         raise CliError(f"'ppj {name}' needs the module {missing}: pip install 'ppj[{extra}]'") from None
     if not callable(main):
         raise CliError(f"'ppj {name}' is not available: the package {package} has no main() in this install")
@@ -224,7 +226,11 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument("--offset", "-k", type=_integer, default=0, help="first sample index (default 0)")
     plot.add_argument("--backend", "-b", choices=BACKENDS, default="auto", help="backend (default auto)")
     plot.add_argument(
-        "--grid", "-g", type=_integer, metavar="K", help=f"draw the 2^K x 2^K grid of the 4^K cells, K in 0..{PLOT_MAX_GRID}"
+        "--grid",
+        "-g",
+        type=_integer,
+        metavar="K",
+        help=f"draw the 2^K x 2^K grid of 4^K cells, K in 0..{PLOT_MAX_GRID}",
     )
     plot.add_argument("--size", type=_integer, default=800, help="width and height in pixels (default 800)")
     plot.add_argument("--output", "-o", metavar="FILE.png", required=True, help="the PNG to write")
