@@ -1,2 +1,27 @@
-# Placeholder until the Vulkan backend lands: the core builds without it.
-target_sources(ppj_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../vulkan_disabled.cpp)
+# The Vulkan compute backend: core/shaders/ppj_generate.comp compiled by glslangValidator at
+# build time into SPIR-V headers in the build tree (one per kernel), and the host code.
+find_package(Vulkan REQUIRED)
+find_program(PPJ_GLSLANG_VALIDATOR NAMES glslangValidator HINTS ${Vulkan_GLSLANG_VALIDATOR_EXECUTABLE} REQUIRED)
+
+set(_ppj_shader_dir ${PROJECT_SOURCE_DIR}/core/shaders)
+set(_ppj_spv_headers)
+foreach(_kernel level index)
+  string(TOUPPER ${_kernel} _define)
+  set(_header ${CMAKE_CURRENT_BINARY_DIR}/ppj_${_kernel}_spv.h)
+  add_custom_command(
+    OUTPUT ${_header}
+    COMMAND ${PPJ_GLSLANG_VALIDATOR} --quiet -V --target-env vulkan1.1 -DPPJ_KERNEL_${_define}
+            --vn ppj_${_kernel}_spv -o ${_header} ${_ppj_shader_dir}/ppj_generate.comp
+    DEPENDS ${_ppj_shader_dir}/ppj_generate.comp ${_ppj_shader_dir}/pj1.glsl
+    COMMENT "glslangValidator: ppj_generate.comp (${_kernel} kernel) -> ppj_${_kernel}_spv.h"
+    VERBATIM)
+  list(APPEND _ppj_spv_headers ${_header})
+endforeach()
+add_custom_target(ppj_vulkan_shaders DEPENDS ${_ppj_spv_headers})
+
+target_sources(ppj_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_backend.cpp)
+add_dependencies(ppj_core ppj_vulkan_shaders)
+target_include_directories(ppj_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(ppj_core PRIVATE Vulkan::Vulkan)
+# The tests read the validation counters (validation.hpp).
+target_include_directories(ppj_core_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,29 @@
+// validation.hpp - what the Khronos validation layer said to the Vulkan backend, for the tests.
+//
+// With PPJ_VULKAN_VALIDATION=1 the backend enables VK_LAYER_KHRONOS_validation and a
+// VK_EXT_debug_utils messenger that records every warning and error message here.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+namespace ppj {
+
+// Validation warnings and errors seen since the process started (0 when validation is off).
+std::size_t vulkan_validation_messages();
+
+// The text of the last such message ("" when there was none).
+std::string vulkan_validation_last_message();
+
+// Whether the running Vulkan backend was made with the validation layer on.
+bool vulkan_validation_enabled();
+
+// One-time costs of the Vulkan backend, in milliseconds, measured in make_vulkan_backend().
+struct VulkanSetupTimes {
+    double instance_ms = 0;   // vkCreateInstance (+ messenger)
+    double device_ms = 0;     // device choice and vkCreateDevice
+    double pipelines_ms = 0;  // shader modules and both compute pipelines
+};
+VulkanSetupTimes vulkan_setup_times();
+
+}  // namespace ppj
