@@ -1,1 +1,20 @@
-# The core benchmark joins here (bench/core_bench.cpp).
+# ppj_core_bench: the core benchmark (bench/core_bench.cpp); see bench/README.md.
+add_executable(ppj_core_bench core_bench.cpp)
+target_link_libraries(ppj_core_bench PRIVATE ppj_core_internal)
+target_compile_options(ppj_core_bench PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# Instance and device creation timed with the plain Vulkan API (one-time costs), when the core
+# is built with Vulkan.
+if(PPJ_VULKAN)
+  find_package(Vulkan QUIET)
+  if(Vulkan_FOUND)
+    target_compile_definitions(ppj_core_bench PRIVATE PPJ_BENCH_RAW_VULKAN=1)
+    target_link_libraries(ppj_core_bench PRIVATE Vulkan::Vulkan)
+  endif()
+endif()
+
+# A wheel carries the binary inside the ppj package (ppj/bin/ppj_core_bench), where `ppj bench`
+# looks for it first.
+if(SKBUILD)
+  install(TARGETS ppj_core_bench RUNTIME DESTINATION ppj/bin)
+endif()
