@@ -1,1 +1,10 @@
-"""ppj_service: the HTTP service of ppj (`ppj serve`)."""
+"""ppj_service: the HTTP service of ppj (`ppj serve`).
+
+`main(argv)` runs the server; `create_app(settings)` builds the ASGI app; `Settings` is its configuration.
+"""
+
+from .app import create_app
+from .server import main
+from .settings import Settings, SettingsError, load_settings
+
+__all__ = ["Settings", "SettingsError", "create_app", "load_settings", "main"]

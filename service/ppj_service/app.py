@@ -1,0 +1,135 @@
+"""The app factory: the service's shared state (settings, generator, cache) and the Starlette app over it."""
+
+from __future__ import annotations
+
+import contextlib
+from collections import Counter
+from collections.abc import AsyncIterator
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import orjson
+from starlette.applications import Starlette
+from starlette.exceptions import HTTPException
+
+from . import openapi, problems
+from .cache import Generator, SampleCache
+from .problems import Problem
+from .settings import INDEX_SPACE, Settings
+
+if TYPE_CHECKING:
+    from .routes import SampleQuery
+
+
+def ppj_generator(backend: str) -> Generator:
+    """The core's generate() bound to one backend, in the cache's calling convention."""
+    import ppj
+
+    def generate(count: int, seed: int, offset: int, dtype: str, out: np.ndarray | None) -> np.ndarray:
+        return ppj.generate(count, seed, offset=offset, dtype=dtype, backend=backend, out=out)
+
+    return generate
+
+
+class Service:
+    """What the routes share: settings, the cache, what the core says about itself, response counts."""
+
+    def __init__(self, settings: Settings, generate: Generator | None = None) -> None:
+        import ppj
+
+        self.settings = settings
+        self.algorithm: str = ppj.ALGORITHM
+        self.version: str = ppj.__version__
+        self.backends: list[dict[str, Any]] = [dict(b) for b in ppj.backends()]
+        self.cache = SampleCache(settings.cache_bytes, generate or ppj_generator(settings.backend))
+        self.responses: Counter[int] = Counter()
+        spec = openapi.document(self)
+        self.openapi_bytes = orjson.dumps(spec)
+        self.docs_html = openapi.docs_page(spec)
+
+    async def samples(self, q: SampleQuery) -> np.ndarray:
+        """The rows asked for, from the cache or newly made; 503 when no backend can make them."""
+        try:
+            return await self.cache.get(q.seed, q.offset, q.count, q.dtype)
+        except MemoryError:
+            raise Problem(503, f"out of memory making {q.count} samples; try a smaller count",
+                          kind="backend-unavailable") from None
+        except Exception as exc:  # the core's BackendUnavailableError and any other failure to generate
+            raise Problem(503, f"backend {self.settings.backend!r} could not generate: {exc}",
+                          kind="backend-unavailable", headers={"Retry-After": "1"}) from None
+
+    def backend_info(self) -> dict[str, Any]:
+        """The backend requested, and the device(s) behind it."""
+        name = self.settings.backend
+        available = [b for b in self.backends if b.get("available")]
+        if name == "auto":
+            return {"requested": "auto", "candidates": [{"name": b["name"], "device": b.get("device")}
+                                                        for b in available]}
+        match = next((b for b in self.backends if b["name"] == name), {})
+        return {"requested": name, "name": name, "device": match.get("device"),
+                "available": bool(match.get("available"))}
+
+    def info(self) -> dict[str, Any]:
+        return {
+            "service": "ppj",
+            "version": self.version,
+            "algorithm": self.algorithm,
+            "backend": self.backend_info(),
+            "backends": self.backends,
+            "limits": {"max_count": self.settings.max_count, "index_space": INDEX_SPACE,
+                       "cache_bytes": self.settings.cache_bytes},
+            "cache": self.cache.figures(),
+        }
+
+    def close(self) -> None:
+        self.cache.close()
+
+
+class _CountResponses:
+    """Pure ASGI middleware: counts responses by status for /metrics (no per-request objects)."""
+
+    def __init__(self, app: Any, counts: Counter[int]) -> None:
+        self.app = app
+        self.counts = counts
+
+    async def __call__(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        counts = self.counts
+
+        async def counting_send(message: dict[str, Any]) -> None:
+            if message["type"] == "http.response.start":
+                counts[message["status"]] += 1
+            await send(message)
+
+        await self.app(scope, receive, counting_send)
+
+
+def create_app(settings: Settings | None = None, *, generate: Generator | None = None) -> Starlette:
+    """The ASGI app. `generate` replaces the core's generator (tests use it to make generation fail)."""
+    from starlette.middleware import Middleware
+
+    from .routes import routes
+
+    settings = settings or Settings()
+    service = Service(settings, generate)
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: Starlette) -> AsyncIterator[None]:
+        yield
+        service.close()
+
+    app = Starlette(
+        routes=routes(),
+        middleware=[Middleware(_CountResponses, counts=service.responses)],
+        exception_handlers={
+            Problem: problems.handle_problem,
+            HTTPException: problems.handle_http_exception,
+            Exception: problems.handle_server_error,
+        },
+        lifespan=lifespan,
+    )
+    app.router.redirect_slashes = False
+    app.state.service = service
+    return app

@@ -1,0 +1,105 @@
+"""Error responses as RFC 9457 problem details (`application/problem+json`).
+
+Every error the service answers with, its own and the framework's (404, 405), goes through `problem_response`.
+Problem types are documented on the service's /docs page; `type` is a reference to the section there.
+"""
+
+from __future__ import annotations
+
+from http import HTTPStatus
+from typing import Any
+
+import orjson
+from starlette.exceptions import HTTPException
+from starlette.requests import Request
+from starlette.responses import Response
+
+PROBLEM_JSON = "application/problem+json"
+
+#: name -> (title, what it means); the /docs page lists these under the anchor `problem-<name>`.
+PROBLEM_TYPES: dict[str, tuple[str, str]] = {
+    "invalid-parameter": (
+        "Invalid query parameter",
+        "A query parameter is missing, malformed, out of its range, repeated or unknown. "
+        "`parameter` names it and `allowed` gives what it may be.",
+    ),
+    "not-acceptable": (
+        "No acceptable representation",
+        "`format` was not given and the Accept header matches none of the media types the service can send; "
+        "`allowed` lists them.",
+    ),
+    "backend-unavailable": (
+        "No backend can serve the request",
+        "Generation failed or the configured backend cannot run on this machine. Nothing was cached; "
+        "the request may be retried.",
+    ),
+}
+
+
+def problem_type(name: str) -> str:
+    return f"/docs#problem-{name}"
+
+
+class Problem(Exception):
+    """Raised by route code; turned into a problem+json response by the app's exception handler."""
+
+    def __init__(self, status: int, detail: str, *, kind: str | None = None, headers: dict[str, str] | None = None,
+                 **extra: Any) -> None:
+        super().__init__(detail)
+        self.status = status
+        self.detail = detail
+        self.kind = kind
+        self.headers = headers or {}
+        self.extra = extra
+
+
+def invalid_parameter(parameter: str, detail: str, allowed: str) -> Problem:
+    return Problem(400, detail, kind="invalid-parameter", parameter=parameter, allowed=allowed)
+
+
+def problem_response(status: int, detail: str, *, kind: str | None = None, instance: str | None = None,
+                     headers: dict[str, str] | None = None, **extra: Any) -> Response:
+    if kind is not None:
+        body: dict[str, Any] = {"type": problem_type(kind), "title": PROBLEM_TYPES[kind][0]}
+    else:
+        body = {"type": "about:blank", "title": HTTPStatus(status).phrase}
+    body["status"] = status
+    body["detail"] = detail
+    if instance is not None:
+        body["instance"] = instance
+    body.update(extra)
+    hdrs = {"Cache-Control": "no-store"}
+    hdrs.update(headers or {})
+    return Response(orjson.dumps(body), status_code=status, headers=hdrs, media_type=PROBLEM_JSON)
+
+
+def _instance(request: Request) -> str:
+    return request.url.path
+
+
+async def handle_problem(request: Request, exc: Exception) -> Response:
+    assert isinstance(exc, Problem)
+    return problem_response(exc.status, exc.detail, kind=exc.kind, instance=_instance(request), headers=exc.headers,
+                            **exc.extra)
+
+
+async def handle_http_exception(request: Request, exc: Exception) -> Response:
+    """The framework's own errors: unknown path (404), wrong method (405, with Allow)."""
+    assert isinstance(exc, HTTPException)
+    status = exc.status_code
+    headers = dict(exc.headers or {})
+    if status == 404:
+        detail = f"no resource at {request.url.path}; see /docs for the routes"
+    elif status == 405:
+        allow = headers.get("Allow", headers.get("allow", ""))
+        detail = f"method {request.method} is not allowed on {request.url.path}; allowed: {allow}"
+    else:
+        detail = str(exc.detail)
+    if status in (204, 304):  # no body allowed; not expected from the framework
+        return Response(status_code=status, headers=headers)
+    return problem_response(status, detail, instance=_instance(request), headers=headers)
+
+
+async def handle_server_error(request: Request, exc: Exception) -> Response:
+    """Last resort: a bug must still answer problem+json, never a bare traceback."""
+    return problem_response(500, f"internal error: {type(exc).__name__}", instance=_instance(request))

@@ -1,0 +1,39 @@
+"""`ppj serve`: read the settings, check them, and run the app on uvicorn."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Mapping, Sequence
+
+from .settings import SettingsError, check_backend, load_settings
+
+
+def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None) -> int:
+    """Run the server until interrupted; returns the exit status (2 for bad settings, with a one-line message)."""
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        settings = load_settings(argv, env)
+        check_backend(settings)
+    except SettingsError as exc:
+        print(f"ppj serve: error: {exc}", file=sys.stderr)
+        return 2
+
+    import uvicorn
+
+    from .app import create_app
+
+    app = create_app(settings)
+    config = uvicorn.Config(
+        app,
+        host=settings.host,
+        port=settings.port,
+        log_level=settings.log_level,
+        access_log=settings.access_log,
+        server_header=False,
+        proxy_headers=False,
+        lifespan="on",
+    )
+    server = uvicorn.Server(config)
+    server.run()
+    # uvicorn leaves the status in `started`/exit paths: a failed bind (port in use) never started.
+    return 0 if server.started else 1

@@ -1,0 +1,181 @@
+"""Service settings: one typed, immutable object read from command-line flags and the environment.
+
+A flag wins over its environment variable, which wins over the default. Every value is checked here, before the
+server starts; a bad one raises `SettingsError` whose message names the flag or variable and the allowed range.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import re
+from collections.abc import Mapping, Sequence
+
+#: The sequence's index space: 0 <= index < 2^32, so offset + count <= 2^32.
+INDEX_SPACE = 1 << 32
+
+DEFAULT_HOST = "127.0.0.1"
+DEFAULT_PORT = 8000
+DEFAULT_BACKEND = "auto"
+DEFAULT_CACHE_BYTES = 512 * 1024 * 1024
+DEFAULT_MAX_COUNT = 16_777_216
+LOG_LEVELS = ("critical", "error", "warning", "info", "debug")
+
+_BYTE_UNITS = {"": 1, "b": 1, "k": 1 << 10, "kib": 1 << 10, "m": 1 << 20, "mib": 1 << 20, "g": 1 << 30, "gib": 1 << 30}
+_BYTES_RE = re.compile(r"\s*([0-9]+)\s*([a-z]*)\s*", re.IGNORECASE)
+
+
+class SettingsError(ValueError):
+    """A setting that the service cannot start with; the message is one line meant for the user."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Settings:
+    """Everything the service is configured by."""
+
+    host: str = DEFAULT_HOST
+    port: int = DEFAULT_PORT
+    backend: str = DEFAULT_BACKEND
+    cache_bytes: int = DEFAULT_CACHE_BYTES
+    max_count: int = DEFAULT_MAX_COUNT
+    log_level: str = "info"
+    access_log: bool = True
+
+    def __post_init__(self) -> None:
+        if not self.host or any(c.isspace() for c in self.host):
+            raise SettingsError(f"host {self.host!r}: must be a host name or IP address without spaces")
+        _check_range("port", self.port, 1, 65535)
+        if not self.backend:
+            raise SettingsError("backend: must be 'auto' or a backend name (see `ppj info`)")
+        _check_range("cache_bytes", self.cache_bytes, 0, 1 << 62)
+        _check_range("max_count", self.max_count, 1, INDEX_SPACE)
+        if self.log_level not in LOG_LEVELS:
+            raise SettingsError(f"log_level {self.log_level!r}: must be one of {', '.join(LOG_LEVELS)}")
+
+
+def _check_range(name: str, value: object, low: int, high: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        raise SettingsError(f"{name} {value!r}: must be an integer in {low}..{high}")
+
+
+def parse_int(text: str, source: str, low: int, high: int) -> int:
+    """A plain decimal integer in low..high; `source` names the flag or variable in the error."""
+    s = text.strip()
+    if not s.isdigit() or not s.isascii():
+        raise SettingsError(f"{source}={text!r}: not an integer; allowed: {low}..{high}")
+    value = int(s) if len(s) <= 30 else high + 1
+    if not low <= value <= high:
+        raise SettingsError(f"{source}={text!r}: out of range; allowed: {low}..{high}")
+    return value
+
+
+def parse_bytes(text: str, source: str) -> int:
+    """A byte count: an integer with an optional binary unit (B, K/KiB, M/MiB, G/GiB), e.g. '512MiB'."""
+    m = _BYTES_RE.fullmatch(text)
+    unit = m.group(2).lower() if m else None
+    if m is None or unit not in _BYTE_UNITS:
+        raise SettingsError(
+            f"{source}={text!r}: not a byte count; use an integer with an optional unit B, KiB, MiB or GiB"
+            " (e.g. 536870912 or 512MiB)"
+        )
+    value = int(m.group(1)) * _BYTE_UNITS[unit] if len(m.group(1)) <= 30 else 1 << 63
+    if value > 1 << 62:
+        raise SettingsError(f"{source}={text!r}: out of range; allowed: 0..{1 << 62} bytes")
+    return value
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="ppj serve",
+        description="Serve pj-1 sample sequences over HTTP (flags override the PPJ_* environment variables).",
+    )
+    p.add_argument("--host", help=f"address to bind (env PPJ_HOST, default {DEFAULT_HOST})")
+    p.add_argument("--port", help=f"TCP port, 1..65535 (env PPJ_PORT, default {DEFAULT_PORT})")
+    p.add_argument("--backend", help="generator backend: auto or a name from `ppj info` (env PPJ_BACKEND, default auto)")
+    p.add_argument(
+        "--cache-bytes",
+        help="bound on the sample cache, e.g. 536870912 or 512MiB; 0 disables it (env PPJ_CACHE_BYTES, default 512MiB)",
+    )
+    p.add_argument(
+        "--max-count",
+        help=f"largest count one request may ask for, 1..{INDEX_SPACE} (env PPJ_MAX_COUNT, default {DEFAULT_MAX_COUNT})",
+    )
+    p.add_argument("--log-level", help="critical, error, warning, info or debug (env PPJ_LOG_LEVEL, default info)")
+    p.add_argument(
+        "--access-log",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="log one line per request (env PPJ_ACCESS_LOG=1|0, default on)",
+    )
+    return p
+
+
+def load_settings(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None) -> Settings:
+    """Settings from flags (argv, without the program name) over environment variables over defaults.
+
+    Raises SettingsError for a bad value; argparse itself exits with status 2 on an unknown flag.
+    """
+    env = os.environ if env is None else env
+    args = _parser().parse_args(list(argv or []))
+
+    def pick(flag: str | None, var: str) -> tuple[str | None, str]:
+        if flag is not None:
+            return flag, "--" + var[4:].lower().replace("_", "-")
+        return env.get(var), var
+
+    values: dict[str, object] = {}
+    text, src = pick(args.host, "PPJ_HOST")
+    if text is not None:
+        values["host"] = text.strip()
+        if not values["host"]:
+            raise SettingsError(f"{src}={text!r}: must be a host name or IP address")
+    text, src = pick(args.port, "PPJ_PORT")
+    if text is not None:
+        values["port"] = parse_int(text, src, 1, 65535)
+    text, src = pick(args.backend, "PPJ_BACKEND")
+    if text is not None:
+        values["backend"] = text.strip()
+        if not values["backend"]:
+            raise SettingsError(f"{src}={text!r}: must be 'auto' or a backend name (see `ppj info`)")
+    text, src = pick(args.cache_bytes, "PPJ_CACHE_BYTES")
+    if text is not None:
+        values["cache_bytes"] = parse_bytes(text, src)
+    text, src = pick(args.max_count, "PPJ_MAX_COUNT")
+    if text is not None:
+        values["max_count"] = parse_int(text, src, 1, INDEX_SPACE)
+    text, src = pick(args.log_level, "PPJ_LOG_LEVEL")
+    if text is not None:
+        level = text.strip().lower()
+        if level not in LOG_LEVELS:
+            raise SettingsError(f"{src}={text!r}: allowed: {', '.join(LOG_LEVELS)}")
+        values["log_level"] = level
+    if args.access_log is not None:
+        values["access_log"] = args.access_log
+    elif "PPJ_ACCESS_LOG" in env:
+        flag = env["PPJ_ACCESS_LOG"].strip().lower()
+        if flag not in ("1", "0", "true", "false", "yes", "no", "on", "off"):
+            raise SettingsError(f"PPJ_ACCESS_LOG={env['PPJ_ACCESS_LOG']!r}: allowed: 1 or 0")
+        values["access_log"] = flag in ("1", "true", "yes", "on")
+    return Settings(**values)  # type: ignore[arg-type]
+
+
+def check_backend(settings: Settings) -> None:
+    """Refuse a backend that is unknown or cannot run here; 'auto' needs at least one available backend."""
+    import ppj
+
+    infos = ppj.backends()
+    names = [b["name"] for b in infos]
+    available = [b["name"] for b in infos if b.get("available")]
+    if settings.backend == "auto":
+        if not available:
+            raise SettingsError("backend auto: no backend is available on this machine (see `ppj info`)")
+        return
+    if settings.backend not in names:
+        raise SettingsError(f"backend {settings.backend!r}: unknown; allowed: auto, {', '.join(names)}")
+    if settings.backend not in available:
+        info = next(b for b in infos if b["name"] == settings.backend)
+        why = info.get("reason") or info.get("error") or "not available on this machine"
+        raise SettingsError(
+            f"backend {settings.backend!r}: {why}; available: auto, {', '.join(available) or '(none)'}"
+        )
