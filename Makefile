@@ -14,12 +14,16 @@ export XDG_RUNTIME_DIR ?= /tmp
 CORE_SOURCES := $(shell find core bindings -type f 2>/dev/null) CMakeLists.txt
 PY_SOURCES := $(shell find bindings service -name '*.py' -o -name '*.pyi' -o -name 'py.typed' 2>/dev/null) pyproject.toml
 
-.PHONY: all deps build venv test test-cpp test-python test-container serve bench lint format clean
+.PHONY: all deps deps-deploy build venv test test-cpp test-python test-container test-deploy serve bench lint format clean
 
 all: build venv
 
 deps:
 	@bash scripts/install-deps.sh build test
+
+# nginx, buildah, podman, runc, debootstrap: the cache-tier and container tests (tests/deploy).
+deps-deploy:
+	@bash scripts/install-deps.sh deploy
 
 $(BUILD)/build.ninja: CMakeLists.txt | deps
 	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release
@@ -36,13 +40,22 @@ $(VENV)/.ppj-installed: $(CORE_SOURCES) $(PY_SOURCES) | deps
 
 venv: $(VENV)/.ppj-installed
 
-test: test-cpp test-python
+test: test-cpp test-python test-container
 
 test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j 1
 
-test-python: venv
+test-python: venv deps-deploy
 	$(VPY) -m pytest
+
+# The Dockerfile built with buildah and run with podman and runc (minutes: it compiles the core in the image).
+test-container: venv deps-deploy
+	PPJ_TEST_CONTAINER=1 $(VPY) -m pytest tests/deploy/test_container.py
+	@cat build-deploy/container-build.json
+
+# Only the deployment and reliability tests (nginx cache tier, load, bad input, faults, security).
+test-deploy: venv deps-deploy
+	$(VPY) -m pytest tests/deploy
 
 serve: venv
 	$(VENV)/bin/ppj serve

@@ -115,10 +115,13 @@ def image(engine: Engine) -> str:
     t0 = time.monotonic()
     engine.run("podman", "import", str(BASE_TAR), BASE_IMAGE, timeout=300)
     timings["base_import_s"] = round(time.monotonic() - t0, 1)
+    # pip inside the build trusts what pip here trusts (a TLS-intercepting proxy's CA, where there is one).
+    ca = os.environ.get("PIP_CERT") or "/etc/ssl/certs/ca-certificates.crt"
+    secret = ["--secret", f"id=ca_bundle,src={ca}"] if os.path.isfile(ca) else []
     t0 = time.monotonic()
     build = engine.run(
-        "buildah", "bud", "--format", "docker", "--network=host", "--runtime", "runc", "--pull=never",
-        "--build-arg", f"BASE={BASE_IMAGE}", "--jobs", "1", "-t", IMAGE, "-f", str(REPO / "Dockerfile"), str(REPO),
+        "buildah", "bud", "--format", "docker", "--network=host", "--runtime", "runc", "--pull=never", *secret,
+        "--build-arg", f"BASE={BASE_IMAGE}", "-t", IMAGE, "-f", str(REPO / "Dockerfile"), str(REPO),
         timeout=2400,
     )  # fmt: skip
     timings["image_build_s"] = round(time.monotonic() - t0, 1)
