@@ -1,0 +1,143 @@
+"""Memory: returned arrays own the C++ buffer (no copy), out= writes in place, nothing leaks."""
+
+from __future__ import annotations
+
+import gc
+import os
+
+import numpy as np
+import pytest
+
+import ppj
+
+
+def test_returned_array_owns_its_buffer() -> None:
+    values = ppj.generate(1000, 3)
+    assert type(values) is np.ndarray
+    assert not values.flags.owndata  # the memory belongs to a capsule, not to numpy
+    assert type(values.base).__name__ == "PyCapsule"
+    assert values.flags.writeable and values.flags.c_contiguous and values.flags.aligned
+    first = float(values[0, 0])
+    values[0, 0] = 2.0  # writeable, and shared with nothing that a later call returns
+    assert float(ppj.generate(1000, 3)[0, 0]) == first
+
+
+@pytest.mark.parametrize("count", [0, 1, 1024, 100_000])
+def test_buffer_alignment(count) -> None:
+    for dtype in ("float32", "float64", "uint32"):
+        values = ppj.generate(count, 1, dtype=dtype)
+        assert values.ctypes.data % 64 == 0
+        many = ppj.generate_many(count, [1, 2], dtype=dtype)
+        assert many.ctypes.data % 64 == 0 and type(many.base).__name__ == "PyCapsule"
+
+
+def test_large_buffers_are_page_aligned() -> None:
+    assert ppj.generate(1 << 16, 1).ctypes.data % 4096 == 0
+
+
+def test_each_call_gets_its_own_buffer() -> None:
+    a = ppj.generate(64, 1)
+    b = ppj.generate(64, 1)
+    assert not np.shares_memory(a, b)
+    assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64", "uint32"])
+def test_out_writes_in_place(dtype, backend) -> None:
+    out = np.full((777, 2), 3, dtype=dtype)
+    pointer = out.ctypes.data
+    result = ppj.generate(777, 9, offset=5, dtype=dtype, backend=backend, out=out)
+    assert result is out
+    assert out.ctypes.data == pointer
+    assert np.array_equal(out, ppj.generate(777, 9, offset=5, dtype=dtype, backend="cpu-reference"))
+
+
+def test_out_view_into_a_larger_buffer() -> None:
+    storage = np.zeros((10, 2), dtype=np.uint32)
+    view = storage[2:7]  # C-contiguous rows of a bigger array
+    ppj.generate(5, 4, dtype="uint32", out=view)
+    assert np.shares_memory(view, storage)
+    assert np.array_equal(storage[2:7], ppj.generate(5, 4, dtype="uint32"))
+    assert not storage[:2].any() and not storage[7:].any()
+
+
+def test_out_empty() -> None:
+    out = np.empty((0, 2), np.float32)
+    assert ppj.generate(0, out=out) is out
+
+
+@pytest.mark.parametrize(
+    ("out", "pattern"),
+    [
+        (
+            np.empty((4, 2), np.float64),
+            r"^out must have dtype float32 \(the dtype argument\) in native byte order; got float64$",
+        ),
+        (np.empty((4, 2), np.int32), r"^out must have dtype float32 .*; got int32$"),
+        (np.empty((4, 2), ">f4"), r"^out must have dtype float32 .*; got >f4$"),
+        (np.empty((5, 2), np.float32), r"^out must have shape \(count, 2\) = \(4, 2\); got \(5, 2\)$"),
+        (np.empty((4, 3), np.float32), r"^out must have shape \(count, 2\) = \(4, 2\); got \(4, 3\)$"),
+        (np.empty(8, np.float32), r"^out must have shape \(count, 2\) = \(4, 2\); got \(8,\)$"),
+        (np.empty((1, 4, 2), np.float32), r"^out must have shape \(count, 2\) = \(4, 2\); got \(1, 4, 2\)$"),
+        (np.empty((2, 4), np.float32).T, r"^out must be C-contiguous \(a row-major array of shape \(4, 2\)\)$"),
+        (np.empty((8, 2), np.float32)[::2], r"^out must be C-contiguous"),
+        (np.frombuffer(bytes(33), np.float32, offset=1).reshape(4, 2), r"^out must be aligned to its dtype$"),
+    ],
+)
+def test_out_rejected(out, pattern) -> None:
+    with pytest.raises(ValueError, match=pattern):
+        ppj.generate(4, out=out)
+
+
+def test_out_read_only() -> None:
+    out = np.zeros((4, 2), np.float32)
+    out.flags.writeable = False
+    with pytest.raises(ValueError, match=r"^out must be writeable; got a read-only array$"):
+        ppj.generate(4, out=out)
+    assert not out.any()
+
+
+@pytest.mark.parametrize("out", [[[0.0, 0.0]], (1, 2), 3, "x", memoryview(bytearray(32))])
+def test_out_not_an_array(out) -> None:
+    with pytest.raises(TypeError, match=r"^out must be a numpy.ndarray or None; got "):
+        ppj.generate(1, out=out)
+
+
+def test_out_dtype_follows_the_dtype_argument() -> None:
+    out = np.empty((4, 2), np.uint32)
+    assert ppj.generate(4, 2, dtype="uint32", out=out) is out
+    assert ppj.generate(4, 2, dtype=np.uint32, out=out) is out
+
+
+def _resident_bytes() -> int:
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def test_no_leak_on_repeated_large_generate() -> None:
+    size = 1 << 21  # 16 MiB of float32 pairs per call
+    for _ in range(3):  # warm up the allocator and the thread pool
+        ppj.generate(size, 1)
+    gc.collect()
+    before = _resident_bytes()
+    for i in range(60):  # ~1 GiB in all: a leak of one buffer per call would show as hundreds of MiB
+        values = ppj.generate(size, i)
+        many = ppj.generate_many(size // 8, [i, i + 1])
+        assert values.shape == (size, 2) and many.shape == (2, size // 8, 2)
+        del values, many
+    gc.collect()
+    grown = _resident_bytes() - before
+    assert grown < 48 * 2**20, f"resident memory grew by {grown / 2**20:.1f} MiB"
+
+
+def test_no_leak_on_errors() -> None:
+    out = np.empty((1 << 20, 2), np.float64)
+    gc.collect()
+    before = _resident_bytes()
+    for _ in range(2000):
+        with pytest.raises(ValueError, match="out must have dtype float32"):
+            ppj.generate(1 << 20, out=out)  # wrong dtype for float32
+        with pytest.raises(ValueError, match=r"seeds\[1\] must be in"):
+            ppj.generate_many(1 << 20, [1, -1])
+    gc.collect()
+    assert _resident_bytes() - before < 16 * 2**20
