@@ -7,6 +7,7 @@ add_library(ppj_core STATIC
   src/thread_pool.cpp
   src/reference.cpp
   src/cpu.cpp
+  src/cpu_simd.cpp
 )
 target_include_directories(ppj_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

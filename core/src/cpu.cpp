@@ -1,26 +1,139 @@
-// cpu.cpp - backend "cpu": the same sequence on every core.
+// cpu.cpp - backend "cpu": the same sequence, vectorised, on every core.
 //
-// Prefixes are made level by level (each level's parents split among the threads of one pool);
-// windows that do not start at 0 are made sample by sample from their ancestors. Both use the
-// arithmetic of pj1.glsl, so the result equals cpu-reference bit for bit.
+// Prefixes are made level by level with the vector level kernel (cpu_vector.hpp); windows that
+// do not start at 0 (and Kernel::index) with the vector index kernel. Both write the output
+// dtype directly and use the arithmetic of pj1.glsl, so the result equals cpu-reference bit for
+// bit. Work is split over one process-wide pool (thread_pool.hpp):
+//   - a request smaller than kParallelSamples runs on the calling thread: no pool, no lock, no
+//     allocation;
+//   - a batch of many small requests is split across seeds;
+//   - a large request is split within each level (the parents of a level in chunks) or, for a
+//     window, across rows.
 #include <algorithm>
 #include <cstdint>
 #include <fstream>
 #include <string>
 
 #include "backends.hpp"
+#include "cpu_kernels.hpp"
 #include "output.hpp"
 #include "sequence.hpp"
 #include "thread_pool.hpp"
 
 namespace ppj {
+namespace cpu {
 namespace {
 
-using pj1::uint;
 using pj1::uvec2;
 
-// Below this many samples in one level a single thread is faster than waking the pool.
-constexpr std::uint64_t kParallelGrain = 1 << 14;
+// The index kernel does about ten times the work per sample of the level kernel, so windows
+// are split from a smaller size.
+constexpr std::uint64_t kParallelWindowSamples = kParallelSamples / 8;
+
+// Chunks per thread: the machine is shared, so a few chunks each let a free core take over.
+constexpr std::size_t kChunksPerThread = 4;
+
+void store_first(uvec2 key, DType dtype, void* out) {
+    const uvec2 p = pj1::pj1_first(key);
+    const std::uint32_t raw[2] = {p.x, p.y};
+    convert(raw, 2, dtype, out);
+}
+
+// Samples [offset, offset + count) of one seed on this thread.
+void one_seed(const Kernels& k, uvec2 key, const Request& request, bool windowed, void* out) {
+    if (request.count == 0) {
+        return;
+    }
+    if (windowed) {
+        k.window(key, request.offset, 0, request.count, request.dtype, out);
+        return;
+    }
+    store_first(key, request.dtype, out);
+    unsigned level = 0;
+    for (std::uint64_t n = 1; n < request.count; n *= 4, ++level) {
+        k.children(key, level, 0, n, request.count, request.dtype, out);
+    }
+}
+
+// [0, total) in `tasks` chunks whose starts are multiples of `grain`.
+std::uint64_t chunk_start(std::uint64_t total, std::size_t tasks, std::size_t t, std::uint64_t grain) {
+    if (t >= tasks) {
+        return total;
+    }
+    const std::uint64_t start = total / grain * t / tasks * grain;
+    return std::min(start, total);
+}
+
+std::size_t task_count(const ThreadPool& pool, std::uint64_t work, std::uint64_t grain_work) {
+    const std::uint64_t by_size = std::max<std::uint64_t>(1, work / grain_work);
+    return static_cast<std::size_t>(std::min<std::uint64_t>(by_size, pool.size() * kChunksPerThread));
+}
+
+// One large request of one seed, split over the pool.
+void one_seed_parallel(const Kernels& k, ThreadPool& pool, uvec2 key, const Request& request, bool windowed,
+                       void* out) {
+    const std::uint64_t count = request.count;
+    if (windowed) {
+        const std::size_t tasks = task_count(pool, count, kParallelWindowSamples / 2);
+        pool.run(tasks, [&](std::size_t t) {
+            k.window(key, request.offset, chunk_start(count, tasks, t, 64), chunk_start(count, tasks, t + 1, 64),
+                     request.dtype, out);
+        });
+        return;
+    }
+    store_first(key, request.dtype, out);
+    unsigned level = 0;
+    for (std::uint64_t n = 1; n < count; n *= 4, ++level) {
+        const std::uint64_t parents = std::min(n, count - n);
+        const std::uint64_t children = std::min(3 * n, count - n);
+        if (children < kParallelSamples) {
+            k.children(key, level, 0, parents, count, request.dtype, out);
+            continue;
+        }
+        const std::size_t tasks = task_count(pool, children, kParallelSamples / 2);
+        const std::uint64_t grain = std::max<std::uint64_t>(64, k.parent_group);
+        pool.run(tasks, [&](std::size_t t) {
+            k.children(key, level, chunk_start(parents, tasks, t, grain), chunk_start(parents, tasks, t + 1, grain),
+                       count, request.dtype, out);
+        });
+    }
+}
+
+}  // namespace
+
+void generate(const Kernels& k, ThreadPool& pool, const std::uint64_t* seeds, std::size_t seed_count,
+              const Request& request, void* out) {
+    const bool windowed = request.offset != 0 || request.kernel == Kernel::index;
+    const std::uint64_t count = request.count;
+    const std::size_t seed_bytes = static_cast<std::size_t>(count) * 2 * dtype_size(request.dtype);
+    const std::uint64_t grain = windowed ? kParallelWindowSamples : kParallelSamples;
+    const std::uint64_t total = count * seed_count;  // fits: the output fits in memory
+    auto* bytes = static_cast<unsigned char*>(out);
+    if (pool.size() == 1 || total < grain) {
+        for (std::size_t j = 0; j < seed_count; ++j) {
+            one_seed(k, pj1::key_of(seeds[j]), request, windowed, bytes + j * seed_bytes);
+        }
+        return;
+    }
+    if (count < grain) {
+        // Many small requests: whole seeds per task.
+        const std::size_t tasks = task_count(pool, total, grain / 2);
+        pool.run(tasks, [&](std::size_t t) {
+            const std::size_t end = static_cast<std::size_t>(chunk_start(seed_count, tasks, t + 1, 1));
+            for (std::size_t j = static_cast<std::size_t>(chunk_start(seed_count, tasks, t, 1)); j < end; ++j) {
+                one_seed(k, pj1::key_of(seeds[j]), request, windowed, bytes + j * seed_bytes);
+            }
+        });
+        return;
+    }
+    for (std::size_t j = 0; j < seed_count; ++j) {
+        one_seed_parallel(k, pool, pj1::key_of(seeds[j]), request, windowed, bytes + j * seed_bytes);
+    }
+}
+
+}  // namespace cpu
+
+namespace {
 
 std::string cpu_model() {
     std::ifstream cpuinfo("/proc/cpuinfo");
@@ -36,80 +149,16 @@ std::string cpu_model() {
     return "CPU";
 }
 
-// The children of parents [begin, end) at `level` (n = 4^level), those below count.
-void children(uvec2 key, uint level, std::uint64_t n, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
-              std::uint32_t* xy) {
-    for (std::uint64_t s = begin; s < end; ++s) {
-        const uvec2 parent(xy[2 * s], xy[2 * s + 1]);
-        const std::uint64_t ids[3] = {n + s, 2 * n + s, 3 * n + s};
-        const uint coin = ids[1] < count ? pj1::pj1_coin(key, uint(ids[1])) : 0u;
-        for (uint which = 1; which <= 3; ++which) {
-            const std::uint64_t i = ids[which - 1];
-            if (i >= count) {
-                break;
-            }
-            const uvec2 p = pj1::pj1_child(parent, level, which, coin, pj1::pj1_random(key, uint(i)));
-            xy[2 * i] = p.x;
-            xy[2 * i + 1] = p.y;
-        }
-    }
-}
-
-void prefix(ThreadPool& pool, uvec2 key, std::uint64_t count, std::uint32_t* xy) {
-    if (count == 0) {
-        return;
-    }
-    const uvec2 first = pj1::pj1_first(key);
-    xy[0] = first.x;
-    xy[1] = first.y;
-    uint level = 0;
-    for (std::uint64_t n = 1; n < count; n *= 4, ++level) {
-        // Parents whose first child is inside the request.
-        const std::uint64_t parents = std::min(n, count - n);
-        const std::uint64_t tasks = std::max<std::uint64_t>(1, std::min<std::uint64_t>(pool.size() * 4, parents / kParallelGrain));
-        pool.run(tasks, [&](std::size_t t) {
-            const std::uint64_t begin = parents * t / tasks;
-            const std::uint64_t end = parents * (t + 1) / tasks;
-            children(key, level, n, begin, end, count, xy);
-        });
-    }
-}
-
-void window(ThreadPool& pool, uvec2 key, std::uint64_t offset, std::uint64_t count, std::uint32_t* xy) {
-    const std::uint64_t tasks = std::max<std::uint64_t>(1, std::min<std::uint64_t>(pool.size() * 4, count / kParallelGrain));
-    pool.run(tasks, [&](std::size_t t) {
-        const std::uint64_t begin = count * t / tasks;
-        const std::uint64_t end = count * (t + 1) / tasks;
-        for (std::uint64_t i = begin; i < end; ++i) {
-            const uvec2 p = pj1::pj1_sample(key, uint(offset + i));
-            xy[2 * i] = p.x;
-            xy[2 * i + 1] = p.y;
-        }
-    });
-}
-
 class CpuBackend final : public Backend {
   public:
     const char* name() const noexcept override { return "cpu"; }
     std::string device() const override {
-        return model_ + " (" + std::to_string(cpu_pool().size()) + " threads)";
+        return model_ + " (" + std::to_string(cpu_pool().size()) + " threads, " + cpu::best_kernels().name + ")";
     }
 
     void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request,
                   void* out) override {
-        ThreadPool& pool = cpu_pool();
-        const std::size_t values = static_cast<std::size_t>(request.count) * 2;
-        auto* raw = static_cast<std::uint32_t*>(out);
-        for (std::size_t j = 0; j < seed_count; ++j) {
-            const uvec2 key = pj1::key_of(seeds[j]);
-            std::uint32_t* xy = raw + j * values;
-            if (request.offset == 0 && request.kernel != Kernel::index) {
-                prefix(pool, key, request.count, xy);
-            } else {
-                window(pool, key, request.offset, request.count, xy);
-            }
-        }
-        convert_in_place(out, values * seed_count, request.dtype);
+        cpu::generate(cpu::best_kernels(), cpu_pool(), seeds, seed_count, request, out);
     }
 
   private:

@@ -1,0 +1,76 @@
+// cpu_kernels.hpp - the inner loops of backend "cpu", one table per instruction set.
+//
+// Two kernels, both writing straight into the caller's buffer in the output dtype (no second
+// conversion pass):
+//   children: the level step of the published loop for a range of parents, vectorised over
+//             Philox blocks (one block per two consecutive samples);
+//   window:   samples [offset + begin, offset + end) each from its ancestors (pj1_sample),
+//             vectorised over consecutive indices.
+// The level kernel reads its parents back from the output: a float32 coordinate keeps the top 24
+// bits and a float64 all 32, and a child at level k <= 15 needs only its parent's top k + 1
+// bits, so every dtype gives the bits of the uint32 loop.
+//
+// The instruction set is chosen at run time (cpuid), so one binary runs on any x86-64; the
+// vector code is compiled for AVX2 and AVX-512 with function-level target options only.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "ppj/ppj.hpp"
+#include "sequence.hpp"
+
+namespace ppj::cpu {
+
+enum class Isa { scalar, avx2, avx512 };
+
+struct Kernels {
+    Isa isa;
+    const char* name;  // "scalar", "avx2", "avx512"
+    // Parents per vector group of the level kernel: thread chunks start at multiples of it.
+    std::uint64_t parent_group;
+    // Children at `level` (N = 4^level) of parents [begin, end), those with index < count,
+    // into `out` (rows of dtype). begin must be a multiple of parent_group; parents [0, N) must
+    // already be in `out`.
+    void (*children)(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
+                     DType dtype, void* out);
+    // Samples offset + i for i in [begin, end) into rows i of `out`.
+    void (*window)(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
+                   void* out);
+};
+
+// Whether this build and this processor can run `isa`.
+bool supported(Isa isa) noexcept;
+
+// The kernels of `isa`; `isa` must be supported.
+const Kernels& kernels(Isa isa) noexcept;
+
+// The widest supported instruction set, unless PPJ_CPU_ISA (scalar, avx2, avx512) names a
+// narrower one that is supported.
+const Kernels& best_kernels() noexcept;
+
+// The portable scalar loops (also the tails of the vector kernels).
+void children_scalar(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
+                     DType dtype, void* out);
+void window_scalar(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
+                   void* out);
+
+}  // namespace ppj::cpu
+
+namespace ppj {
+class ThreadPool;
+}
+
+namespace ppj::cpu {
+
+// Below this many samples of work (children of one level, window rows, or all rows of a batch)
+// one thread does it: waking the pool costs more than it saves. Measured on a 2-core machine;
+// see cpu.cpp.
+inline constexpr std::uint64_t kParallelSamples = std::uint64_t{1} << 15;
+
+// The whole request, as backend "cpu" does it, with the given kernels and pool (the tests use
+// this to run every instruction set and thread count against the reference).
+void generate(const Kernels& kernels, ThreadPool& pool, const std::uint64_t* seeds, std::size_t seed_count,
+              const Request& request, void* out);
+
+}  // namespace ppj::cpu

@@ -1,0 +1,279 @@
+// cpu_vector.hpp - the vector kernels of backend "cpu", written once over a lane type V.
+//
+// Included by cpu_simd.cpp inside a region compiled for one instruction set (and a namespace of
+// its own), once per instruction set, after V and Io<D> are defined there. It therefore has
+// no #include and no include guard: everything it uses is included before the region.
+//
+// V provides, over W lanes of uint32 (R) and lane masks (M): set1, load, store, add, sub, xor_,
+// and_, or_, srl, sll (runtime counts), mulhilo (32 x 32 -> 64 of each lane by a constant),
+// transpose4 (4 x 4 within each 128-bit part), dup_even, unpacklo/unpackhi (per 128-bit part),
+// eq, nonzero, select, mand, mor, mnot, any, all_zero. Io<D> loads and stores W words of the
+// output in dtype D.
+
+// Philox4x32-10 over W lanes, the key the same in every lane. Precomputes the round keys and
+// the first two rounds' products that depend on the key alone.
+struct Keys {
+    R k0[10];
+    R k1[10];
+    R hi_r1;  // round 1: its word 0 is the key (counter words 1..3 are 0), so its product is too
+    R lo_r1;
+    explicit Keys(pj1::uvec2 key) {
+        std::uint32_t a = key.x;
+        std::uint32_t b = key.y;
+        for (int r = 0; r < 10; ++r) {
+            if (r > 0) {
+                a += 0x9E3779B9u;
+                b += 0xBB67AE85u;
+            }
+            k0[r] = V::set1(a);
+            k1[r] = V::set1(b);
+        }
+        const std::uint64_t p = std::uint64_t{0xD2511F53u} * key.x;
+        hi_r1 = V::set1(static_cast<std::uint32_t>(p >> 32));
+        lo_r1 = V::set1(static_cast<std::uint32_t>(p));
+    }
+};
+
+// The Philox block of counter (ctr, 0, 0, 0) in every lane: words w[0..3] (structure of arrays).
+PPJ_VEC_FN void philox(const Keys& k, R ctr, R* w) {
+    const R m0 = V::set1(0xD2511F53u);
+    const R m1 = V::set1(0xCD9E8D57u);
+    R hi0;
+    R lo0;
+    R hi1;
+    R lo1;
+    // Round 0: counter words 1..3 are 0.
+    V::mulhilo(ctr, m0, hi0, lo0);
+    R c0 = k.k0[0];
+    R c2 = V::xor_(hi0, k.k1[0]);
+    R c3 = lo0;
+    // Round 1: word 0 is the key word, its product precomputed; word 1 is 0.
+    V::mulhilo(c2, m1, hi1, lo1);
+    c0 = V::xor_(hi1, k.k0[1]);
+    R c1 = lo1;
+    c2 = V::xor_(V::xor_(k.hi_r1, c3), k.k1[1]);
+    c3 = k.lo_r1;
+    for (int r = 2; r < 10; ++r) {
+        V::mulhilo(c0, m0, hi0, lo0);
+        V::mulhilo(c2, m1, hi1, lo1);
+        c0 = V::xor_(V::xor_(hi1, c1), k.k0[r]);
+        c1 = lo1;
+        c2 = V::xor_(V::xor_(hi0, c3), k.k1[r]);
+        c3 = lo0;
+    }
+    w[0] = c0;
+    w[1] = c1;
+    w[2] = c2;
+    w[3] = c3;
+}
+
+// ---- level kernel -------------------------------------------------------------------------
+//
+// A group is 2W consecutive parents [s, s + 2W) (s even). Their children of one kind are 2W
+// consecutive samples, W Philox blocks (block b serves samples 2b and 2b + 1). The blocks are
+// assigned to lanes so that a 4 x 4 transpose within each 128-bit part turns them into the
+// memory order of the rows: lane 4a + b (part a, element b) takes block P * b + a of the group,
+// P = W / 4; after the transpose vector b holds, in part a, the four words (x, y of the even
+// sample, x, y of the odd one) of block P * b + a, which are words 4 (P * b + a) .. + 3 of the
+// group: vector b is stored at word W * b. The parents are loaded in the same layout, so every
+// child is one lane-wise expression of its parent's word, its random word and its coin.
+
+PPJ_VEC_FN R level_lane_blocks() {
+    alignas(64) std::uint32_t offsets[V::W];
+    constexpr unsigned parts = V::W / 4;
+    for (unsigned lane = 0; lane < V::W; ++lane) {
+        offsets[lane] = parts * (lane % 4) + lane / 4;
+    }
+    return V::load(offsets);
+}
+
+// The W blocks of the group whose first sample is `first` (even), as rows: r[0..3].
+PPJ_VEC_FN void level_randoms(const Keys& k, R lanes, std::uint64_t first, R* r) {
+    R w[4];
+    philox(k, V::add(V::set1(static_cast<std::uint32_t>(first >> 1)), lanes), w);
+    V::transpose4(w[0], w[1], w[2], w[3]);
+    for (int b = 0; b < 4; ++b) {
+        r[b] = w[b];
+    }
+}
+
+template <DType D>
+void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
+                  void* out) {
+    constexpr std::uint64_t G = 2 * V::W;
+    const std::uint64_t n = std::uint64_t{1} << (2 * level);
+    // Parents whose child of kind t (t * N + s) is inside the request.
+    std::uint64_t limit[4] = {0, 0, 0, 0};
+    for (std::uint64_t t = 1; t <= 3; ++t) {
+        limit[t] = count > t * n ? std::min(n, count - t * n) : 0;
+    }
+    end = std::min(end, limit[1]);
+    std::uint64_t s = begin;
+    if (n >= G && s + G <= end) {
+        const Keys k(key);
+        const R lanes = level_lane_blocks();
+        const unsigned bit = 31 - level;
+        const R keep = V::set1(~0u << bit);  // the cell and the sub-quadrant bit of the parent
+        const R sub = V::set1(1u << bit);
+        const R one = V::set1(1u);
+        // Flip patterns of kinds 2 and 3 before the coin: the x word for kind 2, y for kind 3.
+        const R flip_x = V::unpacklo(sub, V::set1(0u));
+        const R flip_y = V::unpacklo(V::set1(0u), sub);
+        const unsigned jitter = level + 1;
+        for (; s + G <= end; s += G) {
+            R cell[4];
+            for (int b = 0; b < 4; ++b) {
+                cell[b] = V::and_(Io<D>::load(out, 2 * s + b * V::W), keep);
+            }
+            R r[4];
+            level_randoms(k, lanes, n + s, r);
+            for (int b = 0; b < 4; ++b) {
+                Io<D>::store(out, 2 * (n + s) + b * V::W, V::or_(V::xor_(cell[b], sub), V::srl(r[b], jitter)));
+            }
+            if (s + G > limit[2]) {
+                for (std::uint64_t p = s; p < std::min(s + G, limit[2]); ++p) {
+                    scalar::parent_children<D>(key, level, n, p, count, 2, out);
+                }
+                continue;
+            }
+            level_randoms(k, lanes, 2 * n + s, r);
+            R coin[4];
+            for (int b = 0; b < 4; ++b) {
+                coin[b] = V::sll(V::and_(V::dup_even(r[b]), one), bit);
+                Io<D>::store(out, 2 * (2 * n + s) + b * V::W,
+                             V::or_(V::xor_(V::xor_(cell[b], coin[b]), flip_x), V::srl(r[b], jitter)));
+            }
+            if (s + G > limit[3]) {
+                for (std::uint64_t p = s; p < std::min(s + G, limit[3]); ++p) {
+                    scalar::parent_children<D>(key, level, n, p, count, 3, out);
+                }
+                continue;
+            }
+            level_randoms(k, lanes, 3 * n + s, r);
+            for (int b = 0; b < 4; ++b) {
+                Io<D>::store(out, 2 * (3 * n + s) + b * V::W,
+                             V::or_(V::xor_(V::xor_(cell[b], coin[b]), flip_y), V::srl(r[b], jitter)));
+            }
+        }
+    }
+    for (; s < end; ++s) {
+        scalar::parent_children<D>(key, level, n, s, count, 1, out);
+    }
+}
+
+// ---- index kernel -------------------------------------------------------------------------
+//
+// W consecutive indices, one per lane, each walked from sample 0 through its nonzero base-4
+// digits (pj1_sample). Groups start at multiples of W, so above level 1 every lane has the same
+// digit and the work per level is uniform: the level is skipped where the digit is 0 and the
+// sibling's block (the coin of a `3`) is made only where some lane needs it. The lanes are
+// ordered so that interleaving x and y within each 128-bit part gives the rows in memory order.
+
+PPJ_VEC_FN R window_lane_indices() {
+    alignas(64) std::uint32_t offsets[V::W];
+    for (unsigned lane = 0; lane < V::W; ++lane) {
+        const unsigned a = lane / 4;
+        const unsigned b = lane % 4;
+        offsets[lane] = b < 2 ? 2 * a + b : V::W / 2 + 2 * a + (b - 2);
+    }
+    return V::load(offsets);
+}
+
+PPJ_VEC_FN void window_samples(const Keys& k, pj1::uvec2 first, R index, R& x, R& y) {
+    x = V::set1(first.x);
+    y = V::set1(first.y);
+    R prefix = V::set1(0u);
+    const R zero = V::set1(0u);
+    const R one = V::set1(1u);
+    const R two = V::set1(2u);
+    const R three = V::set1(3u);
+    for (unsigned level = 0; level < 16; ++level) {
+        const R digits = V::srl(index, 2 * level);
+        if (V::all_zero(digits)) {
+            break;
+        }
+        const R which = V::and_(digits, three);
+        const M step = V::nonzero(which);
+        if (!V::any(step)) {
+            continue;
+        }
+        prefix = V::add(prefix, V::sll(which, 2 * level));
+        R w[4];
+        philox(k, V::srl(prefix, 1), w);
+        const M odd = V::nonzero(V::and_(prefix, one));
+        const R rx = V::select(odd, w[2], w[0]);
+        const R ry = V::select(odd, w[3], w[1]);
+        const M is3 = V::mand(V::eq(which, three), step);
+        R coin_word = rx;
+        if (V::any(is3)) {
+            const R sibling = V::sub(prefix, V::set1(1u << (2 * level)));
+            R v[4];
+            philox(k, V::srl(sibling, 1), v);
+            const R sibling_x = V::select(V::nonzero(V::and_(sibling, one)), v[2], v[0]);
+            coin_word = V::select(is3, sibling_x, rx);
+        }
+        const M coin = V::nonzero(V::and_(coin_word, one));
+        const M is1 = V::eq(which, one);
+        const M is2 = V::eq(which, two);
+        // Which halves flip: kind 1 both; kind 2 x when coin = 0, y when coin = 1; kind 3 the
+        // other way round.
+        const M flip_x = V::mor(is1, V::mor(V::mand(is2, V::mnot(coin)), V::mand(is3, coin)));
+        const M flip_y = V::mor(is1, V::mor(V::mand(is2, coin), V::mand(is3, V::mnot(coin))));
+        const unsigned bit = 31 - level;
+        const R keep = V::set1(~0u << bit);
+        const R sub = V::set1(1u << bit);
+        const R nx = V::or_(V::xor_(V::and_(x, keep), V::select(flip_x, sub, zero)), V::srl(rx, level + 1));
+        const R ny = V::or_(V::xor_(V::and_(y, keep), V::select(flip_y, sub, zero)), V::srl(ry, level + 1));
+        x = V::select(step, nx, x);
+        y = V::select(step, ny, y);
+    }
+}
+
+template <DType D>
+void window_vec(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, void* out) {
+    std::uint64_t i = begin;
+    const std::uint64_t head = std::min(end, begin + (V::W - (offset + begin) % V::W) % V::W);
+    for (; i < head; ++i) {
+        scalar::store_row<D>(out, i, pj1::pj1_sample(key, static_cast<pj1::uint>(offset + i)));
+    }
+    if (i + V::W <= end) {
+        const Keys k(key);
+        const pj1::uvec2 first = pj1::pj1_first(key);
+        const R lanes = window_lane_indices();
+        for (; i + V::W <= end; i += V::W) {
+            R x;
+            R y;
+            window_samples(k, first, V::add(V::set1(static_cast<std::uint32_t>(offset + i)), lanes), x, y);
+            Io<D>::store(out, 2 * i, V::unpacklo(x, y));
+            Io<D>::store(out, 2 * i + V::W, V::unpackhi(x, y));
+        }
+    }
+    for (; i < end; ++i) {
+        scalar::store_row<D>(out, i, pj1::pj1_sample(key, static_cast<pj1::uint>(offset + i)));
+    }
+}
+
+// The table entry of this instruction set.
+void children_entry(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
+                    DType dtype, void* out) {
+    switch (dtype) {
+        case DType::uint32:
+            return children_vec<DType::uint32>(key, level, begin, end, count, out);
+        case DType::float32:
+            return children_vec<DType::float32>(key, level, begin, end, count, out);
+        case DType::float64:
+            return children_vec<DType::float64>(key, level, begin, end, count, out);
+    }
+}
+
+void window_entry(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
+                  void* out) {
+    switch (dtype) {
+        case DType::uint32:
+            return window_vec<DType::uint32>(key, offset, begin, end, out);
+        case DType::float32:
+            return window_vec<DType::float32>(key, offset, begin, end, out);
+        case DType::float64:
+            return window_vec<DType::float64>(key, offset, begin, end, out);
+    }
+}
