@@ -1,0 +1,129 @@
+"""``ppj bench`` arguments and the two runs: speed (default) and ``--accuracy``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from ppj_bench import core, machine
+
+
+def _levels(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer in 2..13; got '{text}'") from None
+    if not 2 <= value <= 13:
+        raise argparse.ArgumentTypeError(f"must be an integer in 2..13; got {value}")
+    return value
+
+
+def _runs(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer in 1..1000; got '{text}'") from None
+    if not 1 <= value <= 1000:
+        raise argparse.ArgumentTypeError(f"must be an integer in 1..1000; got {value}")
+    return value
+
+
+def _seeds(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer in 8..4096; got '{text}'") from None
+    if not 8 <= value <= 4096:
+        raise argparse.ArgumentTypeError(f"must be an integer in 8..4096; got {value}")
+    return value
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="ppj bench",
+        description="Benchmarks of ppj: the core against the published PJ loop and memset (the seed paper's "
+        "Table 1 on this machine), the Python peers, and (--accuracy) the speed/accuracy trade.",
+    )
+    p.add_argument("--quick", action="store_true", help="counts 4^2..4^11 and 7 runs (under two minutes)")
+    p.add_argument("--accuracy", action="store_true", help="the accuracy study instead of the speed run")
+    p.add_argument("--json", metavar="FILE", help="also write the results (JSON) to FILE")
+    p.add_argument("--core-bench", metavar="PATH", help="the ppj_core_bench program (default: found automatically)")
+    p.add_argument("--out-dir", metavar="DIR", help="where results go (default: bench/results of the source tree)")
+    p.add_argument("--machine", metavar="LABEL", help="file-name label of this machine (default: CPU model + CPUs)")
+    p.add_argument("--runs", type=_runs, help="timed runs per point, 1..1000 (default 7 quick, 9 full)")
+    p.add_argument("--max-level", type=_levels, help="largest count 4^K, 2..13 (default 11 quick, 12 full)")
+    p.add_argument(
+        "--dtype",
+        choices=["float32", "float64", "uint32"],
+        default="float32",
+        help="output dtype of the core benchmark (default float32)",
+    )
+    p.add_argument("--seeds", type=_seeds, default=256, help="seeds for the integration error, 8..4096 (default 256)")
+    p.add_argument("--no-core", action="store_true", help="skip the C++ core benchmark")
+    p.add_argument("--no-peers", action="store_true", help="skip the Python peers and ppj.generate")
+    p.add_argument("--no-plots", action="store_true", help="write no PNG files")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--http", action="store_true", help="run the HTTP load benchmark (bench/http) instead")
+    return p
+
+
+def results_dir(explicit: str | None) -> Path:
+    if explicit:
+        path = Path(explicit)
+    else:
+        root = core._repo_root()
+        path = root / "bench" / "results" if root is not None else Path.cwd() / "ppj-bench-results"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def import_ppj() -> Any | None:
+    try:
+        import ppj
+    except ImportError as error:
+        print(
+            f"ppj bench: the ppj package cannot be imported ({error}); Python figures of ppj are skipped",
+            file=sys.stderr,
+        )
+        return None
+    return ppj
+
+
+def write_json(path: Path, data: dict[str, Any]) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        json.dump(data, f, indent=1, sort_keys=False)
+        f.write("\n")
+    os.replace(tmp, path)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parser().parse_args(list(sys.argv[1:] if argv is None else argv))
+    command = "ppj bench " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
+    if args.http:
+        from ppj_bench import http
+
+        return http.run(list(argv or []))
+    try:
+        if args.accuracy:
+            from ppj_bench import accuracy
+
+            return accuracy.run(args, command.strip())
+        from ppj_bench import run_speed
+
+        return run_speed.run(args, command.strip())
+    except core.CoreBenchError as error:
+        print(f"ppj bench: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("ppj bench: interrupted", file=sys.stderr)
+        return 130
+
+
+__all__ = ["machine", "main"]

@@ -1,0 +1,139 @@
+"""Finding and running the C++ core benchmark, ``ppj_core_bench``."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sysconfig
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+BINARY = "ppj_core_bench"
+
+
+class CoreBenchError(RuntimeError):
+    """The core benchmark program is missing or failed."""
+
+
+def _repo_root() -> Path | None:
+    """The source tree this package sits in (bench/ppj_bench inside it), if it does."""
+    here = Path(__file__).resolve().parent
+    root = here.parent.parent
+    if (root / "bench" / "core_bench.cpp").is_file() and (root / "CMakeLists.txt").is_file():
+        return root
+    return None
+
+
+def candidates() -> list[Path]:
+    """Where ppj_core_bench may be, best first: inside the installed ppj package, then the build
+    trees of a source checkout (newest first), then PATH."""
+    found: list[Path] = []
+    try:
+        import importlib.util
+
+        spec = importlib.util.find_spec("ppj")
+        for location in (spec.submodule_search_locations or []) if spec else []:
+            found.append(Path(location) / "bin" / BINARY)
+    except (ImportError, ValueError):
+        pass
+    for key in ("platlib", "purelib"):
+        found.append(Path(sysconfig.get_paths()[key]) / "ppj" / "bin" / BINARY)
+    root = _repo_root()
+    if root is not None:
+        trees = [p for p in root.glob("build*/bench/" + BINARY)]
+        trees += [p for p in root.glob("build*/*/bench/" + BINARY)]
+        trees.sort(key=lambda p: p.stat().st_mtime if p.exists() else 0, reverse=True)
+        found += trees
+    on_path = shutil.which(BINARY)
+    if on_path:
+        found.append(Path(on_path))
+    unique: list[Path] = []
+    for p in found:
+        if p not in unique:
+            unique.append(p)
+    return unique
+
+
+def find(explicit: str | None = None) -> Path:
+    if explicit:
+        path = Path(explicit)
+        if not (path.is_file() and os.access(path, os.X_OK)):
+            raise CoreBenchError(f"--core-bench must name the ppj_core_bench executable; '{explicit}' is not one")
+        return path
+    for path in candidates():
+        if path.is_file() and os.access(path, os.X_OK):
+            return path
+    raise CoreBenchError(
+        "ppj_core_bench not found (looked in the ppj package's bin/, build*/bench/ of the source tree and PATH): "
+        "build it with 'cmake -S . -B build -G Ninja && cmake --build build --target ppj_core_bench', "
+        "or pass --core-bench PATH"
+    )
+
+
+def _environment() -> dict[str, str]:
+    env = dict(os.environ)
+    env.setdefault("XDG_RUNTIME_DIR", tempfile.gettempdir())  # quiets the Vulkan loader in headless runs
+    return env
+
+
+def run_timing(
+    binary: Path,
+    args: Sequence[str],
+    on_progress: Callable[[int, int], None] | None = None,
+    log: Callable[[str], None] | None = None,
+) -> tuple[dict[str, Any], str]:
+    """Runs the timing mode with --json and --progress; returns (results, printed table)."""
+    with tempfile.TemporaryDirectory(prefix="ppj-bench-") as tmp:
+        out_json = Path(tmp) / "core.json"
+        command = [str(binary), *args, "--progress", "--json", str(out_json)]
+        process = subprocess.Popen(
+            command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_environment()
+        )
+        assert process.stderr is not None and process.stdout is not None
+        # stdout is small (tables); read stderr line by line for the progress, then stdout.
+        errors: list[str] = []
+        for line in process.stderr:
+            if line.startswith("progress "):
+                parts = line.split()
+                if on_progress is not None and len(parts) == 3:
+                    on_progress(int(parts[1]), int(parts[2]))
+            elif line.strip() and "XDG_RUNTIME_DIR" not in line:
+                errors.append(line.rstrip())
+                if log is not None:
+                    log(line.rstrip())
+        printed = process.stdout.read()
+        code = process.wait()
+        if code != 0:
+            raise CoreBenchError(f"{' '.join(command)} exited with {code}: {' '.join(errors[-5:])}")
+        with open(out_json, encoding="utf-8") as f:
+            return json.load(f), printed
+
+
+def run_json_mode(binary: Path, args: Sequence[str], timeout: float = 600) -> tuple[dict[str, Any], str]:
+    """Runs a mode that writes --json (e.g. --exactness)."""
+    with tempfile.TemporaryDirectory(prefix="ppj-bench-") as tmp:
+        out_json = Path(tmp) / "out.json"
+        command = [str(binary), *args, "--json", str(out_json)]
+        done = subprocess.run(command, capture_output=True, text=True, env=_environment(), timeout=timeout, check=False)
+        if done.returncode != 0:
+            raise CoreBenchError(f"{' '.join(command)} exited with {done.returncode}: {done.stderr.strip()[-500:]}")
+        with open(out_json, encoding="utf-8") as f:
+            return json.load(f), done.stdout
+
+
+def points(binary: Path, method: str, count: int, seed: int, seeds: int) -> Any:
+    """Samples of the bench-only generators (paper-cpu-pj, naive-float32-pj) as a float64 array (seeds, count, 2)."""
+    import numpy as np
+
+    command = [str(binary), "--points", method, "--count", str(count), "--seed", str(seed), "--seeds", str(seeds)]
+    done = subprocess.run(command, capture_output=True, env=_environment(), timeout=600, check=False)
+    if done.returncode != 0:
+        raise CoreBenchError(f"{' '.join(command)} exited with {done.returncode}: {done.stderr.decode()[-500:]}")
+    values = np.frombuffer(done.stdout, dtype="<f8")
+    if values.size != seeds * count * 2:
+        raise CoreBenchError(f"{' '.join(command)} wrote {values.size} values, expected {seeds * count * 2}")
+    return values.reshape(seeds, count, 2)

@@ -1,0 +1,206 @@
+"""Markdown tables of the results."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ppj_bench import paper
+from ppj_bench.speed import PEERS
+
+CORE_ORDER = ["paper-cpu-pj", "cpu-reference", "cpu", "cpu-index", "vulkan-level", "vulkan-index", "memset"]
+PEER_ORDER = list(PEERS)
+
+
+def ms(value: float | None) -> str:
+    if value is None:
+        return "-"
+    if value < 0.001:
+        return f"{value:.2g}"
+    if value < 0.1:
+        return f"{value:.4f}"
+    if value < 10:
+        return f"{value:.3f}"
+    return f"{value:.1f}"
+
+
+def count_label(n: int) -> str:
+    k = 0
+    while 4**k < n:
+        k += 1
+    return f"{n} (4^{k})" if 4**k == n else str(n)
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _lookup(rows: list[dict[str, Any]]) -> dict[tuple[str, int], dict[str, Any]]:
+    return {(r["method"], r["count"]): r for r in rows}
+
+
+def environment(result: dict[str, Any]) -> str:
+    m = result["machine"]
+    lines = [
+        f"- date: {m['date']}",
+        f"- CPU: {m['cpu']}, {m['cpu_count']} logical CPUs ({m['os']})",
+    ]
+    for d in m.get("vulkan_devices", []):
+        lines.append(
+            f"- Vulkan device: {d.get('deviceName', '?')} ({d.get('deviceType', '?')}), driver "
+            f"{d.get('driverName', '?')} {d.get('driverInfo', '')}, API {d.get('apiVersion', '?')}"
+        )
+    if m.get("nvidia_smi"):
+        lines.append(f"- nvidia-smi: {m['nvidia_smi']}")
+    lines.append(
+        f"- Python {m['python']}, numpy {m.get('numpy')}, scipy {m.get('scipy')}, ppj {m.get('ppj')}"
+        + (f", OPENBLAS_CORETYPE={m['OPENBLAS_CORETYPE']}" if m.get("OPENBLAS_CORETYPE") else "")
+    )
+    lines.append(f"- command: `{result['command']}`")
+    return "\n".join(lines)
+
+
+def speed_markdown(result: dict[str, Any], stem: str) -> str:
+    out = [f"# ppj bench: {result['label']}", "", environment(result), ""]
+    core = result.get("core")
+    if core:
+        rows = _lookup(core["results"])
+        available = {m["name"]: m for m in core["methods"]}
+        methods = [m for m in CORE_ORDER if m in available]
+        paper_rows = {row[0]: row for row in paper.TABLE1}
+        header = ["samples"] + [m if available[m]["available"] else f"{m} (n/a)" for m in methods]
+        header += ["seed: PJ CPU (i7-5960X)", "seed: GPU (GTX 980Ti)"]
+        body = []
+        for n in core["counts"]:
+            line = [count_label(n)]
+            for m in methods:
+                r = rows.get((m, n))
+                line.append(f"{ms(r['median_ms'])} ({ms(r['min_ms'])})" if r and "median_ms" in r else "-")
+            p = paper_rows.get(n)
+            line += [ms(p[1]) if p else "-", ms(p[2]) if p else "-"]
+            body.append(line)
+        out += [
+            f"## Table 1 on this machine: time to generate, ms (median of {core['runs']} interleaved runs, minimum in "
+            f"parentheses), {core['dtype']} output into a preallocated, touched buffer",
+            "",
+            table(header, body),
+            "",
+            "The last two columns are the seed paper's own Table 1 (its hardware, not this machine).",
+            "",
+        ]
+        unavailable = [m for m in methods if not available[m]["available"]]
+        for m in unavailable:
+            out.append(f"- `{m}` unavailable: {available[m]['reason']}")
+        if unavailable:
+            out.append("")
+        body = []
+        for n in core["counts"]:
+            line = [count_label(n)]
+            for m in methods:
+                r = rows.get((m, n))
+                line.append(ms(r.get("e2e_median_ms")) if r else "-")
+            body.append(line)
+        out += [
+            "## End to end: a fresh malloc'd buffer per call (allocation and first-touch page faults included), "
+            "median ms",
+            "",
+            table(["samples", *methods], body),
+            "",
+        ]
+        one = core.get("one_time")
+        if one and one.get("figures_ms"):
+            labels = {
+                "raw_instance_ms": "Vulkan instance creation (plain API)",
+                "raw_device_ms": "Vulkan device creation (plain API)",
+                "cold_create_ms": "vulkan backend creation (instance, device, pipelines), empty shader cache",
+                "warm_create_ms": "vulkan backend creation, filled shader cache",
+                "cold_first_level_ms": "first level-kernel call after creation (1024 samples), empty cache",
+                "cold_first_index_ms": "first index-kernel call after creation (1024 samples), empty cache",
+                "warm_first_level_ms": "first level-kernel call, filled cache",
+                "warm_first_index_ms": "first index-kernel call, filled cache",
+                "cold_second_level_ms": "second level-kernel call (1024 samples)",
+                "cold_second_index_ms": "second index-kernel call (1024 samples)",
+            }
+            body = []
+            for key, text in labels.items():
+                fig = one["figures_ms"].get(key)
+                if fig and "median_ms" in fig:
+                    body.append([text, ms(fig["median_ms"]), ms(fig["min_ms"])])
+                elif fig and "error" in fig:
+                    body.append([text, "error: " + fig["error"], ""])
+            if one.get("pipelines_cold_ms_estimate") is not None:
+                body.append(
+                    [
+                        "pipelines, empty cache (estimate: creation - instance - device)",
+                        ms(one["pipelines_cold_ms_estimate"]),
+                        "",
+                    ]
+                )
+                body.append(["pipelines, filled cache (estimate)", ms(one.get("pipelines_warm_ms_estimate")), ""])
+            out += [
+                f"## One-time costs of the vulkan backend ({one.get('device', '')}; {one.get('repeats')} child "
+                "processes each)",
+                "",
+                table(["what", "median ms", "min ms"], body),
+                "",
+            ]
+    out += [peers_markdown(result), ratios_markdown(result)]
+    out += [
+        "## Plots",
+        "",
+        f"![time against count]({stem}-time.png)",
+        "",
+        f"![ns per sample]({stem}-ns-per-sample.png)",
+        "",
+    ]
+    return "\n".join(out)
+
+
+def peers_markdown(result: dict[str, Any]) -> str:
+    out: list[str] = []
+    peers = result.get("peers") or []
+    if peers:
+        rows = _lookup(peers)
+        methods = [m for m in PEER_ORDER if any(r["method"] == m for r in peers)]
+        counts = sorted({r["count"] for r in peers})
+        body = []
+        for n in counts:
+            line = [count_label(n)]
+            for m in methods:
+                r = rows.get((m, n))
+                line.append(ms(r["median_ms"]) if r and "median_ms" in r else ("error" if r else "-"))
+            body.append(line)
+        out += [
+            "## From Python, with a new array per call: the peers and ppj.generate, median ms",
+            "",
+            table(["samples", *methods], body),
+            "",
+        ]
+        out += [f"- `{m}`: `{PEERS[m]}`" for m in methods]
+        out.append("")
+    many = result.get("generate_many")
+    if many and "median_ms" in many["generate_many"]:
+        out += [
+            f"generate_many({many['count']}, {many['seeds']} seeds): {ms(many['generate_many']['median_ms'])} ms; "
+            f"{many['seeds']} separate generate({many['count']}, seed=s) calls: "
+            f"{ms(many['separate_calls']['median_ms'])} ms (medians).",
+            "",
+        ]
+    return "\n".join(out)
+
+
+def ratios_markdown(result: dict[str, Any]) -> str:
+    out: list[str] = []
+    if result.get("ratios"):
+        body = []
+        for r in result["ratios"]:
+            value = "-" if r["value"] is None else (f"{r['value']:.3g}" + (" us" if r["unit"] == "us" else "x"))
+            body.append([r["key"], value, r["meaning"]])
+        out += [
+            "## Ratios (4^11 = 4,194,304 samples, float32 where there is a choice)",
+            "",
+            table(["ratio", "value", "meaning"], body),
+            "",
+        ]
+    return "\n".join(out)

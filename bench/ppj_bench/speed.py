@@ -1,0 +1,171 @@
+"""``ppj bench``: the core benchmark, the Python peers, and the ratios the README quotes."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from ppj_bench import timing
+
+# Peer name -> what it is (the exact expression timed).
+PEERS = {
+    "sobol-f64": "scipy.stats.qmc.Sobol(d=2, scramble=True).random(n)",
+    "numpy-f32": "numpy.random.default_rng().random((n, 2), dtype=numpy.float32)",
+    "numpy-f64": "numpy.random.default_rng().random((n, 2))",
+    "ppj-auto-f32": "ppj.generate(n)  (backend auto, float32, new array)",
+    "ppj-cpu-f32": "ppj.generate(n, backend='cpu')",
+    "ppj-vulkan-f32": "ppj.generate(n, backend='vulkan')",
+    "ppj-cpu-f64": "ppj.generate(n, dtype='float64', backend='cpu')",
+}
+
+
+def vulkan_available(ppj: Any) -> bool:
+    try:
+        return any(b["name"] == "vulkan" and b["available"] for b in ppj.backends())
+    except Exception:
+        return False
+
+
+def peer_methods(n: int, ppj: Any | None, vulkan: bool) -> dict[str, Callable[[], Any]]:
+    import numpy as np
+    from scipy.stats import qmc
+
+    methods: dict[str, Callable[[], Any]] = {
+        "sobol-f64": lambda: qmc.Sobol(d=2, scramble=True).random(n),
+        "numpy-f32": lambda: np.random.default_rng().random((n, 2), dtype=np.float32),
+        "numpy-f64": lambda: np.random.default_rng().random((n, 2)),
+    }
+    if ppj is not None:
+        methods["ppj-auto-f32"] = lambda: ppj.generate(n)
+        methods["ppj-cpu-f32"] = lambda: ppj.generate(n, backend="cpu")
+        if vulkan:
+            methods["ppj-vulkan-f32"] = lambda: ppj.generate(n, backend="vulkan")
+        methods["ppj-cpu-f64"] = lambda: ppj.generate(n, dtype="float64", backend="cpu")
+    return methods
+
+
+def run_peers(
+    counts: list[int], runs: int, target_s: float, ppj: Any | None, tick: Callable[[], None]
+) -> list[dict[str, Any]]:
+    vulkan = ppj is not None and vulkan_available(ppj)
+    rows: list[dict[str, Any]] = []
+    for n in counts:
+        measured = timing.interleaved(peer_methods(n, ppj, vulkan), runs, target_s, tick)
+        for name, figures in measured.items():
+            row = {"method": name, "count": n, **figures}
+            if "median_ms" in figures:
+                row["ns_per_sample"] = figures["median_ms"] * 1e6 / n
+            rows.append(row)
+    return rows
+
+
+def batch_vs_loop(ppj: Any, runs: int, tick: Callable[[], None], seeds: int = 65536, count: int = 16) -> dict[str, Any]:
+    """One generate_many call for `seeds` seeds of `count` samples against one generate call per seed."""
+    import numpy as np
+
+    seed_array = np.arange(seeds, dtype=np.uint64)
+
+    def many() -> Any:
+        return ppj.generate_many(count, seed_array)
+
+    def loop() -> None:
+        generate = ppj.generate
+        for s in range(seeds):
+            generate(count, seed=s)
+
+    # Same bits either way (checked once, outside the clock).
+    batch = many()
+    for s in (0, 1, seeds // 2, seeds - 1):
+        if not np.array_equal(batch[s], ppj.generate(count, seed=s)):
+            raise AssertionError(f"generate_many row {s} differs from generate(seed={s})")
+    measured = timing.interleaved({"generate_many": many, "loop": loop}, runs, 0.0, tick)
+    return {
+        "seeds": seeds,
+        "count": count,
+        "generate_many": measured["generate_many"],
+        "separate_calls": measured["loop"],
+    }
+
+
+def _median(rows: list[dict[str, Any]], method: str, count: int) -> float | None:
+    for row in rows:
+        if row.get("method") == method and row.get("count") == count and "median_ms" in row:
+            return float(row["median_ms"])
+    return None
+
+
+def ratios(core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict[str, Any] | None) -> list[dict]:
+    """The comparisons quoted in the README, at 4^11 samples (float32 where there is a choice)."""
+    n = 4**11
+    core_rows = core.get("results", []) if core else []
+    c = {m: _median(core_rows, m, n) for m in ("paper-cpu-pj", "cpu", "memset", "vulkan-level", "vulkan-index")}
+    p = {m: _median(peers, m, n) for m in ("sobol-f64", "numpy-f32", "ppj-auto-f32", "ppj-cpu-f32")}
+    out: list[dict[str, Any]] = []
+
+    def add(key: str, meaning: str, numerator: float | None, denominator: float | None, unit: str = "x") -> None:
+        value = numerator / denominator if numerator is not None and denominator else None
+        out.append(
+            {
+                "key": key,
+                "meaning": meaning,
+                "value": value,
+                "unit": unit,
+                "numerator_ms": numerator,
+                "denominator_ms": denominator,
+            }
+        )
+
+    add(
+        "paper_cpu_pj/cpu",
+        "cpu backend speed-up over the published double/drand48 loop (core, 4^11)",
+        c["paper-cpu-pj"],
+        c["cpu"],
+    )
+    add("cpu/memset", "cpu backend time in units of a memset of the same bytes (core, 4^11)", c["cpu"], c["memset"])
+    add(
+        "paper_cpu_pj/vulkan-level",
+        "vulkan level kernel speed-up over the published loop (core, 4^11)",
+        c["paper-cpu-pj"],
+        c["vulkan-level"],
+    )
+    add(
+        "paper_cpu_pj/vulkan-index",
+        "vulkan index kernel speed-up over the published loop (core, 4^11)",
+        c["paper-cpu-pj"],
+        c["vulkan-index"],
+    )
+    add(
+        "sobol/cpu",
+        "scrambled Sobol (scipy, float64) time over the cpu backend's (core, 4^11)",
+        p["sobol-f64"],
+        c["cpu"],
+    )
+    add(
+        "sobol/ppj.generate(cpu)",
+        "scrambled Sobol over ppj.generate(backend='cpu') from Python (4^11)",
+        p["sobol-f64"],
+        p["ppj-cpu-f32"],
+    )
+    add(
+        "numpy_f32/ppj.generate",
+        "numpy default_rng().random float32 over ppj.generate(2^22) (auto, float32)",
+        p["numpy-f32"],
+        p["ppj-auto-f32"],
+    )
+    small = _median(peers, "ppj-auto-f32", 1024)
+    out.append(
+        {
+            "key": "ppj.generate(1024) us",
+            "meaning": "median time of ppj.generate(1024) (auto, float32)",
+            "value": small * 1e3 if small is not None else None,
+            "unit": "us",
+        }
+    )
+    if batch is not None and "median_ms" in batch["generate_many"] and "median_ms" in batch["separate_calls"]:
+        add(
+            "loop/generate_many",
+            f"{batch['seeds']} separate generate({batch['count']}) calls over one generate_many call",
+            batch["separate_calls"]["median_ms"],
+            batch["generate_many"]["median_ms"],
+        )
+    return out
