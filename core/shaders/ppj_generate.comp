@@ -46,11 +46,15 @@ layout(push_constant) uniform Step {
     uint float32_out;      // 1: store float32 bits (u >> 8) * 2^-24 instead of raw words
 } step;
 
-// Where sample i of the pass's seed j lives.
-uvec2 slot(uint j, uint i) {
-    uint chunk = (j / step.seeds_per_chunk) * step.chunks_per_seed + (i >> step.log2_chunk);
-    uint within = (j % step.seeds_per_chunk) * step.count + (i & ((1u << step.log2_chunk) - 1u));
-    return uvec2(chunk, within);
+// Where the samples of the pass's seed j begin: (first chunk, first slot in it). One division
+// per invocation: llvmpipe has no vector integer division and runs it lane by lane.
+uvec2 seed_origin(uint j) {
+    return uvec2((j / step.seeds_per_chunk) * step.chunks_per_seed, (j % step.seeds_per_chunk) * step.count);
+}
+
+// Where sample i of the seed whose origin is `origin` lives: (chunk, slot).
+uvec2 slot(uvec2 origin, uint i) {
+    return origin + uvec2(i >> step.log2_chunk, i & ((1u << step.log2_chunk) - 1u));
 }
 
 uvec2 encode(uvec2 u) {
@@ -61,8 +65,8 @@ uvec2 encode(uvec2 u) {
     return u;
 }
 
-void store(uint j, uint i, uvec2 u) {
-    uvec2 at = slot(j, i);
+void store(uvec2 origin, uint i, uvec2 u) {
+    uvec2 at = slot(origin, i);
     chunks[at.x].xy[at.y] = encode(u);
 }
 
@@ -74,13 +78,14 @@ void main() {
         return;
     }
     uvec2 key = keys[j];
+    uvec2 origin = seed_origin(j);
 #if defined(PPJ_KERNEL_LEVEL)
     if (step.first == 1u) {
-        store(j, 0u, pj1_first(key));
+        store(origin, 0u, pj1_first(key));
         return;
     }
     uint n = 1u << (2u * step.level);
-    uvec2 at = slot(j, s);
+    uvec2 at = slot(origin, s);
     uvec2 parent = chunks[at.x].xy[at.y];
     if (step.float32_out == 1u) {
         // The last level: nothing reads the parent again, so it becomes output too.
@@ -88,21 +93,21 @@ void main() {
     }
     uint child = n + s;
     if (child < step.count) {
-        store(j, child, pj1_child(parent, step.level, 1u, 0u, pj1_random(key, child)));
+        store(origin, child, pj1_child(parent, step.level, 1u, 0u, pj1_random(key, child)));
     }
     child += n;
     if (child < step.count) {
         uvec2 random_words = pj1_random(key, child);
         // The coin of the pair (2N+s, 3N+s) is bit 0 of the x word of 2N+s (pj1_coin).
         uint coin = random_words.x & 1u;
-        store(j, child, pj1_child(parent, step.level, 2u, coin, random_words));
+        store(origin, child, pj1_child(parent, step.level, 2u, coin, random_words));
         child += n;
         if (child < step.count) {
-            store(j, child, pj1_child(parent, step.level, 3u, coin, pj1_random(key, child)));
+            store(origin, child, pj1_child(parent, step.level, 3u, coin, pj1_random(key, child)));
         }
     }
 #elif defined(PPJ_KERNEL_INDEX)
-    store(j, s, pj1_sample(key, step.first_index + s));
+    store(origin, s, pj1_sample(key, step.first_index + s));
 #else
 #error "define PPJ_KERNEL_LEVEL or PPJ_KERNEL_INDEX"
 #endif
