@@ -8,6 +8,36 @@ from collections.abc import Mapping, Sequence
 from .settings import SettingsError, check_backend, load_settings
 
 
+def _server_class():
+    import contextlib
+    import signal
+    import threading
+
+    import uvicorn
+
+    class Server(uvicorn.Server):
+        """uvicorn's server, except that a graceful stop on SIGTERM or SIGINT exits 0.
+
+        uvicorn re-raises the signal after draining, so the process would end as killed by SIGTERM (143) although
+        every in-flight request finished; supervisors (Kubernetes, podman, systemd) read that as a failure.
+        """
+
+        @contextlib.contextmanager
+        def capture_signals(self):
+            if threading.current_thread() is not threading.main_thread():
+                yield
+                return
+            handled = (signal.SIGINT, signal.SIGTERM)
+            original = {sig: signal.signal(sig, self.handle_exit) for sig in handled}
+            try:
+                yield
+            finally:
+                for sig, handler in original.items():
+                    signal.signal(sig, handler)
+
+    return Server
+
+
 def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None) -> int:
     """Run the server until interrupted; returns the exit status (2 for bad settings, with a one-line message)."""
     argv = sys.argv[1:] if argv is None else argv
@@ -33,7 +63,7 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
         proxy_headers=False,
         lifespan="on",
     )
-    server = uvicorn.Server(config)
+    server = _server_class()(config)
     server.run()
     # uvicorn leaves the status in `started`/exit paths: a failed bind (port in use) never started.
     return 0 if server.started else 1
