@@ -59,12 +59,8 @@ class Service:
                           kind="backend-unavailable", headers={"Retry-After": "1"}) from None
 
     def backend_info(self) -> dict[str, Any]:
-        """The backend requested, and the device(s) behind it."""
+        """The backend requested and its device (for auto, the core names the backend it picks)."""
         name = self.settings.backend
-        available = [b for b in self.backends if b.get("available")]
-        if name == "auto":
-            return {"requested": "auto", "candidates": [{"name": b["name"], "device": b.get("device")}
-                                                        for b in available]}
         match = next((b for b in self.backends if b["name"] == name), {})
         return {"requested": name, "name": name, "device": match.get("device"),
                 "available": bool(match.get("available"))}

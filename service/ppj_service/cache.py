@@ -3,9 +3,10 @@
 What it holds: *segments*, each a run of rows [start, end) of one sequence (seed, dtype) as a numpy array.
 - The *prefix* segment of a sequence starts at 0 and is the longest prefix made so far. A request whose window
   [offset, offset + count) lies inside it is a slice of it: no generation, no copy.
-- A request that reaches past the prefix extends it when its window starts no further than max(prefix length, count)
-  from 0 (so at most about half of the new work lies outside the window): the old rows are copied into a new array and
-  only the missing rows [old end, new end) are generated (`ppj.generate(offset=...)` makes any window).
+- A request that reaches past the prefix extends it when the gap between the prefix's end and the window's start is
+  no longer than the window (so at most half of the new rows lie outside what was asked for): the old rows are copied
+  into a new array and only the missing rows [old end, new end) are generated (`ppj.generate(offset=...)` makes any
+  window).
 - A window further out (e.g. offset 2^32 - 10) is generated alone and kept as its own *window* segment; a later request
   inside it is a slice. Window segments are never extended: a request beyond one makes a new window.
 - One entry per (seed, dtype): a hit is a slice sent as it is, with no conversion per request; a sequence asked for in
@@ -148,13 +149,14 @@ class SampleCache:
         seed, dtype = stream
         prefix = self._streams.get(stream, {}).get(0)
         prefix_end = prefix.end if prefix is not None else 0
-        if offset <= max(prefix_end, end - offset):
+        if end - prefix_end <= 2 * (end - offset):  # the gap before the window is no longer than the window
             start, base = 0, prefix.array if prefix is not None else None
         else:
             start, base = offset, None
         loop = asyncio.get_running_loop()
         fut = loop.run_in_executor(self._executor, self._make, seed, dtype, start, end, base)
-        task = asyncio.ensure_future(self._finish(stream, start, fut))
+        fresh = end - start - (len(base) if base is not None else 0)
+        task = asyncio.ensure_future(self._finish(stream, start, fresh, fut))
         job = _Job(start, end, task)
         self._jobs.setdefault(stream, []).append(job)
         task.add_done_callback(lambda t: self._forget(stream, job, t))
@@ -170,7 +172,7 @@ class SampleCache:
         self._generate(end - start - done, seed, start + done, dtype, out[done:])
         return out
 
-    async def _finish(self, stream: Stream, start: int, fut: asyncio.Future[np.ndarray]) -> Segment:
+    async def _finish(self, stream: Stream, start: int, fresh: int, fut: asyncio.Future[np.ndarray]) -> Segment:
         try:
             array = await fut
         except BaseException:
@@ -178,7 +180,7 @@ class SampleCache:
             raise
         seg = Segment(stream[0], stream[1], start, array)
         self.stats.generations += 1
-        self.stats.generated_samples += len(array)
+        self.stats.generated_samples += fresh
         self._store(seg)
         return seg
 
