@@ -195,7 +195,7 @@ def test_backends_list() -> None:
 
 
 def test_vulkan_device_is_lavapipe_when_built() -> None:
-    from conftest import vulkan_built, vulkan_info
+    from ppj_test_support import vulkan_built, vulkan_info
 
     if not vulkan_built():
         pytest.skip("this build of ppj has no Vulkan backend")

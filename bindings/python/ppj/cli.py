@@ -180,21 +180,28 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 
 def _delegate(name: str, argv: Sequence[str]) -> int:
-    """Runs ``ppj NAME ARGS`` as ``<package>.main(ARGS)`` of ppj_service or ppj_bench."""
+    """Runs ``ppj NAME ARGS`` as ``main(ARGS)`` of the package ppj_service or ppj_bench.
+
+    ``main`` is looked up in the package, then in its ``cli`` module; it takes the list of the
+    remaining arguments and returns the exit status (None for 0).
+    """
     package = {"serve": "ppj_service", "bench": "ppj_bench"}[name]
-    extra = {"serve": "serve", "bench": "bench"}[name]
-    try:
-        module = importlib.import_module(package)
+    main = None
+    for module_name in (package, f"{package}.cli"):
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as error:
+            missing = error.name or module_name
+            if missing == module_name and module_name != package:
+                continue  # no cli module: fine, main() may live in the package
+            if missing == package:
+                raise CliError(f"'ppj {name}' is not available: the package {package} is not installed") from None
+            raise CliError(f"'ppj {name}' needs the module {missing}: pip install 'ppj[{name}]'") from None
         main = getattr(module, "main", None)
-        if main is None:
-            main = getattr(importlib.import_module(f"{package}.cli"), "main", None)
-    except ModuleNotFoundError as error:
-        missing = error.name or package
-        if missing == package or missing.startswith(package + "."):
-            raise CliError(f"'ppj {name}' is not available: the package {package} is not installed") from None
-        raise CliError(f"'ppj {name}' needs the module {missing}: pip install 'ppj[{extra}]'") from None
+        if callable(main):
+            break
     if not callable(main):
-        raise CliError(f"'ppj {name}' is not available: the package {package} has no main() in this install")
+        raise CliError(f"'ppj {name}' is not available: the package {package} has no main()")
     status = main(list(argv))
     return int(status or 0)
 

@@ -1,0 +1,264 @@
+"""The `ppj` command line, run as a real subprocess (the installed console script)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import types
+
+import numpy as np
+import pytest
+
+import ppj
+from ppj import cli
+
+
+@pytest.fixture
+def run(ppj_command, clean_env):
+    def run(*args: str, env: dict[str, str] | None = None, check: bool = True) -> subprocess.CompletedProcess[bytes]:
+        result = subprocess.run(
+            [ppj_command, *args], env={**clean_env, **(env or {})}, capture_output=True, timeout=120
+        )
+        if check:
+            assert result.returncode == 0, result.stderr.decode()
+            assert result.stderr == b"", result.stderr.decode()
+        return result
+
+    return run
+
+
+def assert_one_line_error(result: subprocess.CompletedProcess[bytes], pattern: str, status: int = 2) -> None:
+    stderr = result.stderr.decode()
+    assert result.returncode == status, stderr
+    assert result.stdout == b""
+    assert stderr.endswith("\n")
+    assert stderr.count("\n") == 1, stderr
+    assert "Traceback" not in stderr
+    assert stderr.startswith("ppj")
+    import re
+
+    assert re.search(pattern, stderr), stderr
+
+
+def parse_csv(text: str, dtype: str) -> np.ndarray:
+    lines = text.splitlines()
+    assert lines[0] == "x,y"
+    kind = np.dtype(dtype).type
+    return np.array([[kind(v) for v in line.split(",")] for line in lines[1:]], dtype=dtype).reshape(-1, 2)
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64", "uint32"])
+def test_generate_stdout_csv(run, dtype) -> None:
+    result = run("generate", "300", "--seed", "0xdeadbeefcafef00d", "--offset", "12", "--dtype", dtype)
+    got = parse_csv(result.stdout.decode(), dtype)
+    assert np.array_equal(got, ppj.generate(300, 0xDEADBEEFCAFEF00D, offset=12, dtype=dtype))
+
+
+def test_generate_csv_uses_shortest_float32_text(run) -> None:
+    text = run("generate", "2000", "-s", "5").stdout.decode()
+    values = ppj.generate(2000, 5)
+    expected = "x,y\n" + "".join(f"{x!s},{y!s}\n" for x, y in zip(values[:, 0], values[:, 1], strict=True))
+    assert text == expected  # numpy's shortest round-trip repr of each float32
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64", "uint32"])
+@pytest.mark.parametrize("suffix", ["npy", "bin", "csv", "json"])
+def test_generate_files(run, tmp_path, suffix, dtype) -> None:
+    path = tmp_path / f"samples.{suffix}"
+    result = run("generate", "1234", "--seed", "7", "--offset", "99", "--dtype", dtype, "-o", str(path))
+    assert result.stdout == b""
+    expected = ppj.generate(1234, 7, offset=99, dtype=dtype)
+    if suffix == "npy":
+        got = np.load(path)
+        assert got.dtype == expected.dtype
+    elif suffix == "bin":
+        got = np.fromfile(path, dtype=np.dtype(dtype).newbyteorder("<")).reshape(-1, 2)
+        assert path.stat().st_size == expected.nbytes
+    elif suffix == "csv":
+        got = parse_csv(path.read_text(), dtype)
+    else:
+        document = json.loads(path.read_text())
+        assert {k: document[k] for k in ("algorithm", "seed", "offset", "count", "dtype")} == {
+            "algorithm": "pj-1",
+            "seed": 7,
+            "offset": 99,
+            "count": 1234,
+            "dtype": dtype,
+        }
+        # The shortest text that round-trips in the dtype: parsed (as a double) and cast back to
+        # the dtype, each number is exactly the value returned.
+        got = np.array(document["samples"], dtype=np.float64).astype(dtype)
+    assert np.array_equal(got, expected)
+
+
+def test_generate_format_flag_and_stdout_binary(run, tmp_path) -> None:
+    path = tmp_path / "data.out"
+    run("generate", "10", "-s", "3", "-o", str(path), "--format", "json")
+    assert json.loads(path.read_text())["count"] == 10
+    result = run("generate", "10", "-s", "3", "--dtype", "uint32", "--format", "bin")
+    assert np.array_equal(np.frombuffer(result.stdout, "<u4").reshape(10, 2), ppj.generate(10, 3, dtype="uint32"))
+    result = run("generate", "10", "-s", "3", "--format", "npy")
+    assert result.stdout.startswith(b"\x93NUMPY")
+    result = run("generate", "3", "--format", "json", "-o", "-")
+    samples = np.array(json.loads(result.stdout)["samples"], dtype=np.float64).astype(np.float32)
+    assert np.array_equal(samples, ppj.generate(3))
+
+
+def test_generate_zero(run) -> None:
+    assert run("generate", "0").stdout == b"x,y\n"
+    assert json.loads(run("generate", "0", "--format", "json").stdout)["samples"] == []
+
+
+def test_generate_every_backend(run, available_backends) -> None:
+    outputs = {b: run("generate", "500", "-s", "1", "-b", b, "-d", "uint32").stdout for b in available_backends}
+    assert len(set(outputs.values())) == 1
+
+
+def test_generate_to_a_closed_pipe(ppj_command, clean_env) -> None:
+    # `ppj generate ... | head -1`: the reader goes away; no traceback, no error message.
+    result = subprocess.run(
+        f"'{ppj_command}' generate 3000000 | head -c 10 > /dev/null; echo ${{PIPESTATUS[0]}}",
+        shell=True,
+        executable="/bin/bash",
+        env=clean_env,
+        capture_output=True,
+        timeout=120,
+    )
+    assert b"Traceback" not in result.stderr
+    assert result.stderr == b""
+
+
+@pytest.mark.parametrize(
+    ("args", "pattern"),
+    [
+        (["generate", "-1"], r"^ppj generate: error: count must be in 0\.\.4294967296 \(2\^32\); got -1$"),
+        (["generate", "4294967297"], r"count must be in 0\.\.4294967296 \(2\^32\); got 4294967297"),
+        (["generate", "1.5"], r"^ppj generate: error: argument COUNT: not an integer: '1\.5'"),
+        (["generate", "ten"], r"argument COUNT: not an integer: 'ten'"),
+        (["generate"], r"the following arguments are required: COUNT"),
+        (["generate", "4", "--seed", "-1"], r"seed must be in 0\.\.18446744073709551615 \(2\^64 - 1\); got -1"),
+        (["generate", "4", "--seed", str(1 << 64)], r"seed must be in 0\.\.18446744073709551615"),
+        (["generate", "4", "--offset", "4294967295"], r"offset \+ count must be at most 4294967296 \(2\^32\)"),
+        (["generate", "4", "--dtype", "int8"], r"argument --dtype/-d: invalid choice: 'int8'"),
+        (["generate", "4", "--backend", "gpu"], r"argument --backend/-b: invalid choice: 'gpu'"),
+        (["generate", "4", "-o", "samples.txt"], r"cannot tell the format of 'samples\.txt' from its suffix"),
+        (["generate", "4", "--format", "xml"], r"argument --format/-f: invalid choice: 'xml'"),
+        (["generate", "4", "--bogus"], r"unrecognized arguments: --bogus"),
+        (["frobnicate"], r"^ppj: error: argument COMMAND: invalid choice: 'frobnicate'"),
+        (["plot", "100"], r"the following arguments are required: --output/-o"),
+        (["plot", "0", "-o", "x.png"], r"count must be in 1\.\.1048576 for a plot; got 0"),
+        (["plot", "100", "-o", "x.jpg"], r"-o must end in \.png; got 'x\.jpg'"),
+        (["plot", "100", "--grid", "11", "-o", "x.png"], r"--grid must be in 0\.\.10 \(a 2\^k x 2\^k grid\); got 11"),
+        (["plot", "100", "--seed", "-5", "-o", "x.png"], r"seed must be in 0\.\.18446744073709551615"),
+    ],
+)
+def test_usage_errors(run, tmp_path, args, pattern) -> None:
+    assert_one_line_error(run(*args, check=False), pattern, status=2)
+
+
+def test_unwritable_output(run, tmp_path) -> None:
+    result = run("generate", "4", "-o", str(tmp_path / "missing" / "x.npy"), check=False)
+    assert_one_line_error(result, r"^ppj generate: error: .*missing/x\.npy: No such file or directory$", status=1)
+
+
+def test_vulkan_unavailable(run) -> None:
+    env = {"VK_ICD_FILENAMES": "/nonexistent", "VK_DRIVER_FILES": "/nonexistent"}
+    result = run("generate", "4", "--backend", "vulkan", env=env, check=False)
+    assert_one_line_error(result, r"^ppj generate: error: backend 'vulkan' is not available: ", status=1)
+    assert run("generate", "4", env=env).stdout.startswith(b"x,y\n")
+
+
+def test_info(run) -> None:
+    text = run("info").stdout.decode()
+    assert text.startswith(f"ppj {ppj.__version__}, algorithm pj-1\n")
+    for backend in ppj.backends():
+        line = next(line for line in text.splitlines() if line.split()[0] == backend["name"])
+        assert (backend["device"] or backend["reason"]) in line
+    document = json.loads(run("info", "--json").stdout)
+    assert document["version"] == ppj.__version__
+    assert document["algorithm"] == "pj-1"
+    assert [b["name"] for b in document["backends"]] == ["cpu-reference", "cpu", "vulkan", "auto"]
+
+
+def test_version_and_help(run) -> None:
+    assert run("--version").stdout.decode().strip() == f"ppj {ppj.__version__} (pj-1)"
+    help_text = run("--help").stdout.decode()
+    for command in ("generate", "info", "plot", "serve", "bench"):
+        assert command in help_text
+    assert "--grid" in run("plot", "--help").stdout.decode()
+    no_command = run(check=False)
+    assert no_command.returncode == 2
+    assert b"usage: ppj" in no_command.stderr
+
+
+def test_python_dash_m(clean_env) -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "ppj", "generate", "2", "-d", "uint32"], env=clean_env, capture_output=True, timeout=60
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.decode().splitlines()[1] == "{},{}".format(*ppj.generate(2, dtype="uint32")[0])
+
+
+@pytest.mark.parametrize("grid", [None, 0, 3])
+def test_plot_writes_a_png(run, tmp_path, grid) -> None:
+    from matplotlib.image import imread
+
+    path = tmp_path / "plot.png"
+    args = ["plot", "256", "--seed", "3", "--size", "300", "-o", str(path)]
+    if grid is not None:
+        args += ["--grid", str(grid)]
+    run(*args)
+    assert path.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+    image = imread(path)
+    assert image.shape[:2] == (300, 300)
+    gray = image[..., :3].mean(axis=2)
+    assert (gray < 0.2).sum() > 256  # the points are drawn (black)
+    assert (gray > 0.9).mean() > 0.5  # on a white background
+
+
+def test_plot_grid_is_drawn(run, tmp_path) -> None:
+    from matplotlib.image import imread
+
+    plain, gridded = tmp_path / "plain.png", tmp_path / "grid.png"
+    run("plot", "16", "--size", "200", "-o", str(plain))
+    run("plot", "16", "--size", "200", "--grid", "2", "-o", str(gridded))
+    a, b = imread(plain)[..., :3].mean(axis=2), imread(gridded)[..., :3].mean(axis=2)
+    # The grid adds gray lines: many pixels neither white nor black appear.
+    assert ((b > 0.4) & (b < 0.9)).sum() > ((a > 0.4) & (a < 0.9)).sum() + 200
+
+
+def test_delegation_forwards_arguments(monkeypatch, capsys) -> None:
+    calls = []
+    for package in ("ppj_service", "ppj_bench"):
+        module = types.ModuleType(package)
+        module.main = lambda argv, package=package: calls.append((package, argv)) or 3
+        monkeypatch.setitem(sys.modules, package, module)
+    assert cli.main(["serve", "--port", "9000", "--help"]) == 3
+    assert cli.main(["bench", "--json", "x.json"]) == 3
+    assert calls == [("ppj_service", ["--port", "9000", "--help"]), ("ppj_bench", ["--json", "x.json"])]
+
+
+def test_delegation_errors(monkeypatch, capsys) -> None:
+    empty = types.ModuleType("ppj_service")  # no main(), and no ppj_service.cli
+    monkeypatch.setitem(sys.modules, "ppj_service", empty)
+    monkeypatch.setitem(sys.modules, "ppj_service.cli", None)
+    assert cli.main(["serve"]) == 1
+    error = capsys.readouterr().err
+    assert error == "ppj serve: error: 'ppj serve' is not available: the package ppj_service has no main()\n"
+
+    def missing_dependency(name, *args):
+        raise ModuleNotFoundError("No module named 'uvicorn'", name="uvicorn")
+
+    monkeypatch.setattr(cli.importlib, "import_module", missing_dependency)
+    assert cli.main(["serve"]) == 1
+    error = capsys.readouterr().err
+    assert error == "ppj serve: error: 'ppj serve' needs the module uvicorn: pip install 'ppj[serve]'\n"
+
+    def not_installed(name, *args):
+        raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+
+    monkeypatch.setattr(cli.importlib, "import_module", not_installed)
+    assert cli.main(["bench", "--quick"]) == 1
+    error = capsys.readouterr().err
+    assert error == "ppj bench: error: 'ppj bench' is not available: the package ppj_bench is not installed\n"
