@@ -118,7 +118,7 @@ def test_generate_every_backend(run, available_backends) -> None:
 def test_generate_to_a_closed_pipe(ppj_command, clean_env) -> None:
     # `ppj generate ... | head -1`: the reader goes away; no traceback, no error message.
     result = subprocess.run(
-        f"'{ppj_command}' generate 3000000 | head -c 10 > /dev/null; echo ${{PIPESTATUS[0]}}",
+        f"'{ppj_command}' generate 1000000 | head -c 10 > /dev/null; echo ${{PIPESTATUS[0]}}",
         shell=True,
         executable="/bin/bash",
         env=clean_env,
@@ -127,6 +127,7 @@ def test_generate_to_a_closed_pipe(ppj_command, clean_env) -> None:
     )
     assert b"Traceback" not in result.stderr
     assert result.stderr == b""
+    assert result.stdout == b"0\n"  # the exit status of ppj
 
 
 @pytest.mark.parametrize(

@@ -16,7 +16,7 @@ import importlib
 import json
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import IO, Any, NoReturn
 
 import ppj
@@ -68,32 +68,35 @@ def _format_of(path: str, fmt: str | None) -> str:
     )
 
 
-def _text_columns(samples: Any) -> tuple[list[str], list[str]]:
-    """x and y as text that parses back to exactly the same values.
+# Rows converted to text at a time: bounds the memory of a large CSV or JSON output.
+TEXT_CHUNK = 1 << 16
+
+
+def _text_rows(samples: Any, template: str) -> Iterator[str]:
+    """Chunks of rows as text, each number the shortest text that parses back to the same value.
 
     numpy's str() of a float32 or float64 is the shortest text that round-trips in that type
     (e.g. '0.1' for the float32 nearest 0.1); integers are exact anyway.
     """
-    return samples[:, 0].astype(str).tolist(), samples[:, 1].astype(str).tolist()
+    for start in range(0, len(samples), TEXT_CHUNK):
+        block = samples[start : start + TEXT_CHUNK]
+        xs, ys = block[:, 0].astype(str).tolist(), block[:, 1].astype(str).tolist()
+        yield "".join(template.format(x, y) for x, y in zip(xs, ys, strict=True))
 
 
 def _write_csv(samples: Any, stream: IO[str]) -> None:
-    xs, ys = _text_columns(samples)
     stream.write("x,y\n")
-    chunk = 65536
-    for start in range(0, len(xs), chunk):
-        stream.write(
-            "".join(f"{x},{y}\n" for x, y in zip(xs[start : start + chunk], ys[start : start + chunk], strict=True))
-        )
+    for text in _text_rows(samples, "{},{}\n"):
+        stream.write(text)
 
 
 def _write_json(samples: Any, stream: IO[str], args: argparse.Namespace) -> None:
-    xs, ys = _text_columns(samples)
     head = json.dumps(
         {"algorithm": ppj.ALGORITHM, "seed": args.seed, "offset": args.offset, "count": args.count, "dtype": args.dtype}
     )
     stream.write(head[:-1] + ', "samples": [')
-    stream.write(",".join(f"[{x},{y}]" for x, y in zip(xs, ys, strict=True)))
+    for i, text in enumerate(_text_rows(samples, "[{},{}],")):
+        stream.write(("," if i else "") + text[:-1])
     stream.write("]}\n")
 
 
