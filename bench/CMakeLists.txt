@@ -18,3 +18,12 @@ endif()
 if(SKBUILD)
   install(TARGETS ppj_core_bench RUNTIME DESTINATION ppj/bin)
 endif()
+
+# Smoke runs of the benchmark program under ctest (with the C++ tests): every pj-1 method must
+# equal cpu-reference bit for bit, and every pj-1 prefix 4^k must be exactly stratified (exit 3
+# otherwise). No timing is checked.
+if(PPJ_TESTS)
+  add_test(NAME bench.core_bench_agrees COMMAND ppj_core_bench --max-level 5 --runs 1 --no-one-time --no-e2e)
+  add_test(NAME bench.exactness COMMAND ppj_core_bench --exactness --max-level 9 --seeds 1)
+  set_tests_properties(bench.core_bench_agrees bench.exactness PROPERTIES ENVIRONMENT "XDG_RUNTIME_DIR=/tmp" TIMEOUT 300)
+endif()

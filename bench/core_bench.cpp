@@ -195,12 +195,14 @@ Timing (default mode):
   --no-verify         skip the check that every pj-1 method equals cpu-reference
   --json FILE         write the results as JSON
   --progress          print "progress DONE TOTAL" lines on stderr (for a driver's progress bar)
+  Exit status 3 when a pj-1 method's output differs from cpu-reference's.
 
 Exactness:
   --exactness         count cells of the 2^k x 2^k grid not holding exactly one sample in the
                       prefixes 4^k (k = 8..12, --max-level to change) for pj-1 (each available
                       backend, uint32 and float32 output), the double PJ listing and the same
-                      listing in float32; --seeds N (1..64, default 4) sequences each; --json FILE
+                      listing in float32; --seeds N (1..64, default 4) sequences each; --json FILE.
+                      Exit status 3 when any pj-1 prefix is not exactly stratified.
 
 Points:
   --points METHOD     write samples as raw little-endian float64 (x, y) pairs to stdout (or --out
@@ -1102,11 +1104,12 @@ int time_mode(const Options& o) {
             std::printf("%s\n", l.c_str());
         }
     }
+    bool mismatch = false;
     for (const auto& v : verified) {
-        if (!v.second) {
-            std::printf("\nWARNING: some method's output differs from cpu-reference (see stderr)\n");
-            break;
-        }
+        mismatch = mismatch || !v.second;
+    }
+    if (mismatch) {
+        std::printf("\nERROR: some method's output differs from cpu-reference (see stderr); exit status 3\n");
     }
 
     if (!o.json_path.empty()) {
@@ -1187,7 +1190,7 @@ int time_mode(const Options& o) {
         }
         std::printf("\nwrote %s\n", o.json_path.c_str());
     }
-    return 0;
+    return mismatch ? 3 : 0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1342,6 +1345,7 @@ int exactness_mode(const Options& o) {
     }
     std::printf("\n");
     Json list = Json::array();
+    bool pj1_failed = false;
     for (const auto& s : subjects) {
         Json js = Json::object();
         js.str("name", s.name).str("what", s.what);
@@ -1381,6 +1385,9 @@ int exactness_mode(const Options& o) {
                             .add("failures_by_seed", failures.text())
                             .add("duplicated_by_seed", duplicated.text())
                             .text());
+            if (s.name.rfind("pj-1", 0) == 0 && (sum.failures() != 0 || sum.outside != 0)) {
+                pj1_failed = true;
+            }
             const std::string cell = std::to_string(sum.failures()) + "/" + std::to_string(sum.duplicated);
             std::printf(" %16s", cell.c_str());
         }
@@ -1406,6 +1413,10 @@ int exactness_mode(const Options& o) {
             return 1;
         }
         std::printf("\nwrote %s\n", o.json_path.c_str());
+    }
+    if (pj1_failed) {
+        std::printf("\nERROR: pj-1 output is not stratified at some prefix 4^k; exit status 3\n");
+        return 3;
     }
     return 0;
 }
