@@ -52,18 +52,27 @@ class Service:
         try:
             return await self.cache.get(q.seed, q.offset, q.count, q.dtype)
         except MemoryError:
-            raise Problem(503, f"out of memory making {q.count} samples; try a smaller count",
-                          kind="backend-unavailable") from None
+            raise Problem(
+                503, f"out of memory making {q.count} samples; try a smaller count", kind="backend-unavailable"
+            ) from None
         except Exception as exc:  # the core's BackendUnavailableError and any other failure to generate
-            raise Problem(503, f"backend {self.settings.backend!r} could not generate: {exc}",
-                          kind="backend-unavailable", headers={"Retry-After": "1"}) from None
+            raise Problem(
+                503,
+                f"backend {self.settings.backend!r} could not generate: {exc}",
+                kind="backend-unavailable",
+                headers={"Retry-After": "1"},
+            ) from None
 
     def backend_info(self) -> dict[str, Any]:
         """The backend requested and its device (for auto, the core names the backend it picks)."""
         name = self.settings.backend
         match = next((b for b in self.backends if b["name"] == name), {})
-        return {"requested": name, "name": name, "device": match.get("device"),
-                "available": bool(match.get("available"))}
+        return {
+            "requested": name,
+            "name": name,
+            "device": match.get("device"),
+            "available": bool(match.get("available")),
+        }
 
     def info(self) -> dict[str, Any]:
         return {
@@ -72,8 +81,11 @@ class Service:
             "algorithm": self.algorithm,
             "backend": self.backend_info(),
             "backends": self.backends,
-            "limits": {"max_count": self.settings.max_count, "index_space": INDEX_SPACE,
-                       "cache_bytes": self.settings.cache_bytes},
+            "limits": {
+                "max_count": self.settings.max_count,
+                "index_space": INDEX_SPACE,
+                "cache_bytes": self.settings.cache_bytes,
+            },
             "cache": self.cache.figures(),
         }
 

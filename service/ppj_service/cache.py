@@ -83,7 +83,8 @@ class SampleCache:
     def __init__(self, capacity: int, generate: Generator, *, workers: int = 2) -> None:
         self.capacity = capacity
         self._generate = generate
-        self._executor = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="ppj-generate")
+        self._workers = workers
+        self._executor: ThreadPoolExecutor | None = None  # made on first use, again after close()
         self._lru: OrderedDict[tuple[int, str, int], Segment] = OrderedDict()
         self._streams: dict[Stream, dict[int, Segment]] = {}
         self._jobs: dict[Stream, list[_Job]] = {}
@@ -98,8 +99,12 @@ class SampleCache:
 
     def figures(self) -> dict[str, int]:
         d = dataclasses.asdict(self.stats)
-        d.update(bytes=self.bytes, capacity_bytes=self.capacity, entries=self.entries,
-                 in_flight=sum(len(j) for j in self._jobs.values()))
+        d.update(
+            bytes=self.bytes,
+            capacity_bytes=self.capacity,
+            entries=self.entries,
+            in_flight=sum(len(j) for j in self._jobs.values()),
+        )
         return d
 
     def segments(self) -> list[tuple[int, str, int, int]]:
@@ -107,7 +112,15 @@ class SampleCache:
         return [(s.seed, s.dtype, s.start, s.end) for s in self._lru.values()]
 
     def close(self) -> None:
-        self._executor.shutdown(wait=False, cancel_futures=True)
+        """Stop the worker threads (at the app's shutdown); the held segments stay, a later miss starts new ones."""
+        if self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+            self._executor = None
+
+    def _pool(self) -> ThreadPoolExecutor:
+        if self._executor is None:
+            self._executor = ThreadPoolExecutor(max_workers=self._workers, thread_name_prefix="ppj-generate")
+        return self._executor
 
     # ---- lookup ------------------------------------------------------------------------------------------------
 
@@ -154,7 +167,7 @@ class SampleCache:
         else:
             start, base = offset, None
         loop = asyncio.get_running_loop()
-        fut = loop.run_in_executor(self._executor, self._make, seed, dtype, start, end, base)
+        fut = loop.run_in_executor(self._pool(), self._make, seed, dtype, start, end, base)
         fresh = end - start - (len(base) if base is not None else 0)
         task = asyncio.ensure_future(self._finish(stream, start, fresh, fut))
         job = _Job(start, end, task)

@@ -54,7 +54,7 @@ def little_endian(array: np.ndarray) -> np.ndarray:
 def npy_header(dtype: str, count: int) -> bytes:
     """The .npy v1.0 header for a C-order little-endian (count, 2) array of `dtype`."""
     descr = np.dtype(dtype).newbyteorder("<").str
-    text = "{'descr': '%s', 'fortran_order': False, 'shape': (%d, 2), }" % (descr, count)
+    text = f"{{'descr': '{descr}', 'fortran_order': False, 'shape': ({count}, 2), }}"
     # magic (6) + version (2) + length (2) + text + padding + newline: a multiple of 64 bytes.
     total = -(-(10 + len(text) + 1) // 64) * 64
     text = text + " " * (total - 10 - len(text) - 1) + "\n"
@@ -78,9 +78,10 @@ def binary_chunks(array: np.ndarray, chunk: int = BINARY_CHUNK) -> Iterator[memo
 
 def json_head(seed: int, offset: int, count: int, dtype: str, algorithm: str) -> bytes:
     """The body up to the samples array (the samples come last so that they can be streamed)."""
-    return orjson.dumps({"algorithm": algorithm, "seed": seed, "offset": offset, "count": count, "dtype": dtype})[
-        :-1
-    ] + b',"samples":'
+    return (
+        orjson.dumps({"algorithm": algorithm, "seed": seed, "offset": offset, "count": count, "dtype": dtype})[:-1]
+        + b',"samples":'
+    )
 
 
 def json_rows(array: np.ndarray) -> bytes:
@@ -92,8 +93,9 @@ def json_body(array: np.ndarray, seed: int, offset: int, dtype: str, algorithm: 
     return json_head(seed, offset, len(array), dtype, algorithm) + json_rows(array) + b"}"
 
 
-def json_blocks(array: np.ndarray, seed: int, offset: int, dtype: str, algorithm: str,
-                rows: int = TEXT_ROWS) -> Iterator[bytes]:
+def json_blocks(
+    array: np.ndarray, seed: int, offset: int, dtype: str, algorithm: str, rows: int = TEXT_ROWS
+) -> Iterator[bytes]:
     """The json body in blocks of `rows` samples; b''.join of them equals json_body."""
     n = len(array)
     if n == 0:

@@ -13,8 +13,12 @@ CONTENT_TYPE = "text/plain; version=0.0.4; charset=utf-8"
 _CACHE_METRICS = [
     ("hits", "ppj_cache_hits_total", "counter", "Sample requests served from a cached segment."),
     ("misses", "ppj_cache_misses_total", "counter", "Sample requests that started a generation."),
-    ("coalesced", "ppj_cache_coalesced_total", "counter",
-     "Sample requests that waited for a generation another request had started."),
+    (
+        "coalesced",
+        "ppj_cache_coalesced_total",
+        "counter",
+        "Sample requests that waited for a generation another request had started.",
+    ),
     ("evictions", "ppj_cache_evictions_total", "counter", "Segments dropped to stay within the byte bound."),
     ("uncached", "ppj_cache_uncached_total", "counter", "Segments made but larger than the whole cache."),
     ("generations", "ppj_generations_total", "counter", "Generation jobs that succeeded."),
@@ -44,8 +48,10 @@ def render(service: Service) -> bytes:
     ]
     for key, name, kind, text in _CACHE_METRICS:
         lines += [f"# HELP {name} {text}", f"# TYPE {name} {kind}", f"{name} {figures[key]}"]
-    lines += ["# HELP ppj_http_responses_total HTTP responses sent, by status code.",
-              "# TYPE ppj_http_responses_total counter"]
+    lines += [
+        "# HELP ppj_http_responses_total HTTP responses sent, by status code.",
+        "# TYPE ppj_http_responses_total counter",
+    ]
     for code, n in sorted(service.responses.items()):
         lines.append(f'ppj_http_responses_total{{code="{code}"}} {n}')
     return ("\n".join(lines) + "\n").encode()

@@ -27,33 +27,65 @@ def document(service: Service) -> dict[str, Any]:
     max_count = service.settings.max_count
     algorithm = service.algorithm
     cache_headers = {
-        "ETag": {"description": "Strong tag naming the algorithm and every parameter, e.g. "
-                                f'"{algorithm}-s7-o0-c16-float32-json".', "schema": {"type": "string"}},
-        "Cache-Control": {"description": "public, max-age=31536000, immutable: a sequence never changes.",
-                          "schema": {"type": "string"}},
-        "Vary": {"description": "Accept, when `format` was not given and the Accept header chose it.",
-                 "schema": {"type": "string"}},
+        "ETag": {
+            "description": "Strong tag naming the algorithm and every parameter, e.g. "
+            f'"{algorithm}-s7-o0-c16-float32-json".',
+            "schema": {"type": "string"},
+        },
+        "Cache-Control": {
+            "description": "public, max-age=31536000, immutable: a sequence never changes.",
+            "schema": {"type": "string"},
+        },
+        "Vary": {
+            "description": "Accept, when `format` was not given and the Accept header chose it.",
+            "schema": {"type": "string"},
+        },
     }
     params = [
-        {"name": "count", "in": "query", "required": True,
-         "description": f"Number of samples, 0..{max_count} (this server's limit).",
-         "schema": {"type": "integer", "minimum": 0, "maximum": max_count}},
-        {"name": "seed", "in": "query", "required": False, "description": "Any unsigned 64-bit integer.",
-         "schema": {"type": "integer", "minimum": 0, "maximum": UINT64_MAX, "default": 0}},
-        {"name": "offset", "in": "query", "required": False,
-         "description": f"Index of the first sample; offset + count must be at most {INDEX_SPACE}.",
-         "schema": {"type": "integer", "minimum": 0, "maximum": INDEX_SPACE, "default": 0}},
-        {"name": "dtype", "in": "query", "required": False,
-         "description": "uint32: the raw fixed-point coordinates u; float64: u * 2^-32 (exact); "
-                        "float32: (u >> 8) * 2^-24 (exact, never 1.0).",
-         "schema": {"type": "string", "enum": list(encoders.DTYPES), "default": "float32"}},
-        {"name": "format", "in": "query", "required": False,
-         "description": "Body format. When absent, the Accept header chooses (application/json, "
-                        "application/x-npy, application/octet-stream, text/csv), and json when it does not say.",
-         "schema": {"type": "string", "enum": list(encoders.FORMATS)}},
-        {"name": "If-None-Match", "in": "header", "required": False,
-         "description": "Entity tags (or *) of a copy the client holds; a match answers 304.",
-         "schema": {"type": "string"}},
+        {
+            "name": "count",
+            "in": "query",
+            "required": True,
+            "description": f"Number of samples, 0..{max_count} (this server's limit).",
+            "schema": {"type": "integer", "minimum": 0, "maximum": max_count},
+        },
+        {
+            "name": "seed",
+            "in": "query",
+            "required": False,
+            "description": "Any unsigned 64-bit integer.",
+            "schema": {"type": "integer", "minimum": 0, "maximum": UINT64_MAX, "default": 0},
+        },
+        {
+            "name": "offset",
+            "in": "query",
+            "required": False,
+            "description": f"Index of the first sample; offset + count must be at most {INDEX_SPACE}.",
+            "schema": {"type": "integer", "minimum": 0, "maximum": INDEX_SPACE, "default": 0},
+        },
+        {
+            "name": "dtype",
+            "in": "query",
+            "required": False,
+            "description": "uint32: the raw fixed-point coordinates u; float64: u * 2^-32 (exact); "
+            "float32: (u >> 8) * 2^-24 (exact, never 1.0).",
+            "schema": {"type": "string", "enum": list(encoders.DTYPES), "default": "float32"},
+        },
+        {
+            "name": "format",
+            "in": "query",
+            "required": False,
+            "description": "Body format. When absent, the Accept header chooses (application/json, "
+            "application/x-npy, application/octet-stream, text/csv), and json when it does not say.",
+            "schema": {"type": "string", "enum": list(encoders.FORMATS)},
+        },
+        {
+            "name": "If-None-Match",
+            "in": "header",
+            "required": False,
+            "description": "Entity tags (or *) of a copy the client holds; a match answers 304.",
+            "schema": {"type": "string"},
+        },
     ]
     binary = {"schema": {"type": "string", "format": "binary"}}
     sample_content = {
@@ -71,9 +103,9 @@ def document(service: Service) -> dict[str, Any]:
         "operationId": "getSamples",
         "summary": "A window of a pj-1 sample sequence",
         "description": "Rows [offset, offset + count) of the sequence of `seed`, shape (count, 2), as (x, y) in "
-                       "[0, 1)^2 (or raw uint32). Formats: json (numbers that parse back exactly), npy (the .npy "
-                       "format), bin (little-endian rows, 8 bytes per sample, 16 for float64), csv (a header "
-                       "`x,y`, then one line per sample). Unknown query parameters are refused.",
+        "[0, 1)^2 (or raw uint32). Formats: json (numbers that parse back exactly), npy (the .npy "
+        "format), bin (little-endian rows, 8 bytes per sample, 16 for float64), csv (a header "
+        "`x,y`, then one line per sample). Unknown query parameters are refused.",
         "parameters": params,
         "responses": {
             "200": {"description": "The samples.", "headers": cache_headers, "content": sample_content},
@@ -85,7 +117,7 @@ def document(service: Service) -> dict[str, Any]:
         "operationId": "headSamples",
         "summary": "Headers of GET /v1/samples, no body",
         "description": "The same headers as GET, with Content-Length. For bin and npy they follow from the "
-                       "parameters alone, so nothing is generated.",
+        "parameters alone, so nothing is generated.",
         "parameters": params,
         "responses": {
             "200": {"description": "Headers only.", "headers": cache_headers},
@@ -103,74 +135,124 @@ def document(service: Service) -> dict[str, Any]:
             "version": service.version,
             "summary": f"Progressive jittered ({algorithm}) 2D sample sequences by count and seed.",
             "description": "Every sequence is a pure function of (seed, index), so responses never change: they "
-                           "carry a strong ETag and are cacheable for a year. Errors are RFC 9457 problem details.",
+            "carry a strong ETag and are cacheable for a year. Errors are RFC 9457 problem details.",
             "license": {"name": "see the project's license"},
         },
         "paths": {
             "/v1/samples": {"get": samples_get, "head": samples_head},
-            "/healthz": {"get": {
-                "operationId": "getHealth", "summary": "Liveness",
-                "responses": {"200": {"description": "The server answers.", "content": {"application/json": {
-                    "schema": {"type": "object", "required": ["status"],
-                               "properties": {"status": {"const": "ok"}}}}}}}}},
-            "/v1/info": {"get": {
-                "operationId": "getInfo", "summary": "Version, algorithm, backend and device, limits, cache figures",
-                "responses": {"200": {"description": "About this server.", "content": {"application/json": {
-                    "schema": {"$ref": "#/components/schemas/Info"}}}}}}},
-            "/metrics": {"get": {
-                "operationId": "getMetrics", "summary": "Counters in the Prometheus text format",
-                "responses": {"200": {"description": "Prometheus text exposition format 0.0.4.",
-                                      "content": {"text/plain": {"schema": {"type": "string"}}}}}}},
-            "/openapi.json": {"get": {"operationId": "getOpenApi", "summary": "This document",
-                                      "responses": {"200": json_ok}}},
-            "/docs": {"get": {"operationId": "getDocs", "summary": "This document as a page",
-                              "responses": {"200": {"description": "HTML.",
-                                                    "content": {"text/html": {"schema": {"type": "string"}}}}}}},
+            "/healthz": {
+                "get": {
+                    "operationId": "getHealth",
+                    "summary": "Liveness",
+                    "responses": {
+                        "200": {
+                            "description": "The server answers.",
+                            "content": {
+                                "application/json": {
+                                    "schema": {
+                                        "type": "object",
+                                        "required": ["status"],
+                                        "properties": {"status": {"const": "ok"}},
+                                    }
+                                }
+                            },
+                        }
+                    },
+                }
+            },
+            "/v1/info": {
+                "get": {
+                    "operationId": "getInfo",
+                    "summary": "Version, algorithm, backend and device, limits, cache figures",
+                    "responses": {
+                        "200": {
+                            "description": "About this server.",
+                            "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Info"}}},
+                        }
+                    },
+                }
+            },
+            "/metrics": {
+                "get": {
+                    "operationId": "getMetrics",
+                    "summary": "Counters in the Prometheus text format",
+                    "responses": {
+                        "200": {
+                            "description": "Prometheus text exposition format 0.0.4.",
+                            "content": {"text/plain": {"schema": {"type": "string"}}},
+                        }
+                    },
+                }
+            },
+            "/openapi.json": {
+                "get": {"operationId": "getOpenApi", "summary": "This document", "responses": {"200": json_ok}}
+            },
+            "/docs": {
+                "get": {
+                    "operationId": "getDocs",
+                    "summary": "This document as a page",
+                    "responses": {
+                        "200": {"description": "HTML.", "content": {"text/html": {"schema": {"type": "string"}}}}
+                    },
+                }
+            },
         },
-        "components": {"schemas": {
-            "SampleSet": {
-                "type": "object",
-                "required": ["algorithm", "seed", "offset", "count", "dtype", "samples"],
-                "additionalProperties": False,
-                "properties": {
-                    "algorithm": {"const": algorithm},
-                    "seed": {"type": "integer", "minimum": 0, "maximum": UINT64_MAX},
-                    "offset": {"type": "integer", "minimum": 0, "maximum": INDEX_SPACE},
-                    "count": {"type": "integer", "minimum": 0, "maximum": max_count},
-                    "dtype": {"type": "string", "enum": list(encoders.DTYPES)},
-                    "samples": {"type": "array", "maxItems": max_count, "items": {
-                        "type": "array", "minItems": 2, "maxItems": 2,
-                        "items": {"type": "number", "minimum": 0, "maximum": (1 << 32) - 1}}},
+        "components": {
+            "schemas": {
+                "SampleSet": {
+                    "type": "object",
+                    "required": ["algorithm", "seed", "offset", "count", "dtype", "samples"],
+                    "additionalProperties": False,
+                    "properties": {
+                        "algorithm": {"const": algorithm},
+                        "seed": {"type": "integer", "minimum": 0, "maximum": UINT64_MAX},
+                        "offset": {"type": "integer", "minimum": 0, "maximum": INDEX_SPACE},
+                        "count": {"type": "integer", "minimum": 0, "maximum": max_count},
+                        "dtype": {"type": "string", "enum": list(encoders.DTYPES)},
+                        "samples": {
+                            "type": "array",
+                            "maxItems": max_count,
+                            "items": {
+                                "type": "array",
+                                "minItems": 2,
+                                "maxItems": 2,
+                                "items": {"type": "number", "minimum": 0, "maximum": (1 << 32) - 1},
+                            },
+                        },
+                    },
                 },
-            },
-            "Problem": {
-                "type": "object",
-                "required": ["type", "title", "status", "detail"],
-                "properties": {
-                    "type": {"type": "string", "format": "uri-reference"},
-                    "title": {"type": "string"},
-                    "status": {"type": "integer", "minimum": 400, "maximum": 599},
-                    "detail": {"type": "string"},
-                    "instance": {"type": "string", "format": "uri-reference"},
-                    "parameter": {"type": "string", "description": "The parameter at fault."},
-                    "allowed": {"type": "string", "description": "What the parameter may be."},
+                "Problem": {
+                    "type": "object",
+                    "required": ["type", "title", "status", "detail"],
+                    "properties": {
+                        "type": {"type": "string", "format": "uri-reference"},
+                        "title": {"type": "string"},
+                        "status": {"type": "integer", "minimum": 400, "maximum": 599},
+                        "detail": {"type": "string"},
+                        "instance": {"type": "string", "format": "uri-reference"},
+                        "parameter": {"type": "string", "description": "The parameter at fault."},
+                        "allowed": {"type": "string", "description": "What the parameter may be."},
+                    },
                 },
-            },
-            "Info": {
-                "type": "object",
-                "required": ["service", "version", "algorithm", "backend", "backends", "limits", "cache"],
-                "properties": {
-                    "service": {"const": "ppj"},
-                    "version": {"type": "string"},
-                    "algorithm": {"type": "string"},
-                    "backend": {"type": "object", "required": ["requested"]},
-                    "backends": {"type": "array", "items": {"type": "object", "required": ["name", "available"]}},
-                    "limits": {"type": "object", "required": ["max_count", "index_space", "cache_bytes"]},
-                    "cache": {"type": "object", "required": ["hits", "misses", "evictions", "bytes", "entries"],
-                              "additionalProperties": {"type": "integer", "minimum": 0}},
+                "Info": {
+                    "type": "object",
+                    "required": ["service", "version", "algorithm", "backend", "backends", "limits", "cache"],
+                    "properties": {
+                        "service": {"const": "ppj"},
+                        "version": {"type": "string"},
+                        "algorithm": {"type": "string"},
+                        "backend": {"type": "object", "required": ["requested"]},
+                        "backends": {"type": "array", "items": {"type": "object", "required": ["name", "available"]}},
+                        "limits": {"type": "object", "required": ["max_count", "index_space", "cache_bytes"]},
+                        "cache": {
+                            "type": "object",
+                            "required": ["hits", "misses", "evictions", "bytes", "entries"],
+                            "additionalProperties": {"type": "integer", "minimum": 0},
+                        },
+                    },
                 },
-            },
-        }},
+            }
+        },
     }
 
 
@@ -197,33 +279,42 @@ def _schema_text(schema: dict[str, Any]) -> str:
 
 def docs_page(spec: dict[str, Any]) -> str:
     e = html.escape
-    out = [f"<!doctype html><html lang=en><head><meta charset=utf-8><title>{e(spec['info']['title'])} API</title>"
-           f"<style>{_STYLE}</style></head><body>",
-           f"<h1>{e(spec['info']['title'])} {e(spec['info']['version'])}</h1>",
-           f"<p>{e(spec['info']['summary'])} {e(spec['info']['description'])}</p>",
-           "<p>Machine-readable: <a href=/openapi.json>/openapi.json</a> (OpenAPI 3.1).</p>",
-           "<pre>curl '127.0.0.1:8000/v1/samples?count=16&amp;seed=7'\n"
-           "curl -o s.npy '127.0.0.1:8000/v1/samples?count=1048576&amp;seed=7&amp;format=npy'</pre>"]
+    out = [
+        f"<!doctype html><html lang=en><head><meta charset=utf-8><title>{e(spec['info']['title'])} API</title>"
+        f"<style>{_STYLE}</style></head><body>",
+        f"<h1>{e(spec['info']['title'])} {e(spec['info']['version'])}</h1>",
+        f"<p>{e(spec['info']['summary'])} {e(spec['info']['description'])}</p>",
+        "<p>Machine-readable: <a href=/openapi.json>/openapi.json</a> (OpenAPI 3.1).</p>",
+        "<pre>curl '127.0.0.1:8000/v1/samples?count=16&amp;seed=7'\n"
+        "curl -o s.npy '127.0.0.1:8000/v1/samples?count=1048576&amp;seed=7&amp;format=npy'</pre>",
+    ]
     for path, ops in spec["paths"].items():
         for method, op in ops.items():
-            out.append(f"<h2 id={e(op['operationId'])}><span class=m>{method.upper()}</span> <code>{e(path)}</code>"
-                       f"</h2><p>{e(op.get('summary', ''))}. {e(op.get('description', ''))}</p>")
+            out.append(
+                f"<h2 id={e(op['operationId'])}><span class=m>{method.upper()}</span> <code>{e(path)}</code>"
+                f"</h2><p>{e(op.get('summary', ''))}. {e(op.get('description', ''))}</p>"
+            )
             if op.get("parameters"):
-                out.append("<table><tr><th>parameter</th><th>in</th><th>required</th><th>schema</th>"
-                           "<th>meaning</th></tr>")
+                out.append(
+                    "<table><tr><th>parameter</th><th>in</th><th>required</th><th>schema</th><th>meaning</th></tr>"
+                )
                 for p in op["parameters"]:
-                    out.append(f"<tr><td><code>{e(p['name'])}</code></td><td>{e(p['in'])}</td>"
-                               f"<td>{'yes' if p.get('required') else 'no'}</td>"
-                               f"<td>{e(_schema_text(p['schema']))}</td><td>{e(p.get('description', ''))}</td></tr>")
+                    out.append(
+                        f"<tr><td><code>{e(p['name'])}</code></td><td>{e(p['in'])}</td>"
+                        f"<td>{'yes' if p.get('required') else 'no'}</td>"
+                        f"<td>{e(_schema_text(p['schema']))}</td><td>{e(p.get('description', ''))}</td></tr>"
+                    )
                 out.append("</table>")
             out.append("<table><tr><th>status</th><th>meaning</th><th>content</th></tr>")
             for code, r in op["responses"].items():
                 types = ", ".join(r.get("content", {}))
                 out.append(f"<tr><td>{e(code)}</td><td>{e(r['description'])}</td><td>{e(types)}</td></tr>")
             out.append("</table>")
-    out.append("<h2 id=problems>Problem types</h2><p>Every error is <code>application/problem+json</code> "
-               "(RFC 9457) with <code>type</code>, <code>title</code>, <code>status</code> and <code>detail</code>; "
-               "404 and 405 use <code>about:blank</code>.</p>")
+    out.append(
+        "<h2 id=problems>Problem types</h2><p>Every error is <code>application/problem+json</code> "
+        "(RFC 9457) with <code>type</code>, <code>title</code>, <code>status</code> and <code>detail</code>; "
+        "404 and 405 use <code>about:blank</code>.</p>"
+    )
     for name, (title, text) in PROBLEM_TYPES.items():
         out.append(f"<h3 id=problem-{e(name)}>{e(title)} (<code>/docs#problem-{e(name)}</code>)</h3><p>{e(text)}</p>")
     out.append("</body></html>")

@@ -43,8 +43,9 @@ def problem_type(name: str) -> str:
 class Problem(Exception):
     """Raised by route code; turned into a problem+json response by the app's exception handler."""
 
-    def __init__(self, status: int, detail: str, *, kind: str | None = None, headers: dict[str, str] | None = None,
-                 **extra: Any) -> None:
+    def __init__(
+        self, status: int, detail: str, *, kind: str | None = None, headers: dict[str, str] | None = None, **extra: Any
+    ) -> None:
         super().__init__(detail)
         self.status = status
         self.detail = detail
@@ -57,8 +58,15 @@ def invalid_parameter(parameter: str, detail: str, allowed: str) -> Problem:
     return Problem(400, detail, kind="invalid-parameter", parameter=parameter, allowed=allowed)
 
 
-def problem_response(status: int, detail: str, *, kind: str | None = None, instance: str | None = None,
-                     headers: dict[str, str] | None = None, **extra: Any) -> Response:
+def problem_response(
+    status: int,
+    detail: str,
+    *,
+    kind: str | None = None,
+    instance: str | None = None,
+    headers: dict[str, str] | None = None,
+    **extra: Any,
+) -> Response:
     if kind is not None:
         body: dict[str, Any] = {"type": problem_type(kind), "title": PROBLEM_TYPES[kind][0]}
     else:
@@ -79,8 +87,9 @@ def _instance(request: Request) -> str:
 
 async def handle_problem(request: Request, exc: Exception) -> Response:
     assert isinstance(exc, Problem)
-    return problem_response(exc.status, exc.detail, kind=exc.kind, instance=_instance(request), headers=exc.headers,
-                            **exc.extra)
+    return problem_response(
+        exc.status, exc.detail, kind=exc.kind, instance=_instance(request), headers=exc.headers, **exc.extra
+    )
 
 
 async def handle_http_exception(request: Request, exc: Exception) -> Response:

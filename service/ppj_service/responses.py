@@ -16,8 +16,15 @@ _END = object()
 
 
 class BodyResponse:
-    def __init__(self, status: int, headers: Headers, body: bytes = b"", *,
-                 blocks: Iterable[Any] | None = None, encode_in_thread: bool = False) -> None:
+    def __init__(
+        self,
+        status: int,
+        headers: Headers,
+        body: bytes = b"",
+        *,
+        blocks: Iterable[Any] | None = None,
+        encode_in_thread: bool = False,
+    ) -> None:
         self.status = status
         self.headers = headers
         self.body = body

@@ -70,11 +70,11 @@ def parse_sample_query(query_string: bytes, max_count: int) -> SampleQuery:
     """The query of /v1/samples, checked in full before any work: unknown, repeated and missing parameters,
     ranges (count <= max_count, seed within uint64, offset + count <= 2^32) and the dtype and format names."""
     try:
-        pairs = parse_qsl(query_string.decode("latin-1"), keep_blank_values=True, encoding="utf-8",
-                          errors="strict")
+        pairs = parse_qsl(query_string.decode("latin-1"), keep_blank_values=True, encoding="utf-8", errors="strict")
     except (UnicodeDecodeError, ValueError):
-        raise invalid_parameter("query", "the query string is not valid UTF-8 form encoding", "count, seed, "
-                                "offset, dtype, format") from None
+        raise invalid_parameter(
+            "query", "the query string is not valid UTF-8 form encoding", "count, seed, offset, dtype, format"
+        ) from None
     raw: dict[str, str] = {}
     for key, value in pairs:
         if key not in PARAMETERS:
@@ -118,9 +118,14 @@ async def samples(request: Request) -> BodyResponse:
     if fmt is None:
         fmt = choose(request.headers.get("accept"), OFFERS)
         if fmt is None:
-            raise Problem(406, f"no format matches Accept {request.headers.get('accept')!r}; acceptable: "
-                          f"{ACCEPTABLE} (or give ?format=json|npy|bin|csv)", kind="not-acceptable",
-                          headers={"Vary": "Accept"}, allowed=ACCEPTABLE)
+            raise Problem(
+                406,
+                f"no format matches Accept {request.headers.get('accept')!r}; acceptable: "
+                f"{ACCEPTABLE} (or give ?format=json|npy|bin|csv)",
+                kind="not-acceptable",
+                headers={"Vary": "Accept"},
+                allowed=ACCEPTABLE,
+            )
     etag = etag_for(svc.algorithm, q, fmt)
     headers = [(b"etag", etag.encode()), (b"cache-control", CACHE_CONTROL)]
     if vary:
@@ -144,16 +149,18 @@ async def samples(request: Request) -> BodyResponse:
 
     array = await svc.samples(q)
     if fmt == "json":
+
         def one_piece() -> bytes:
             return encoders.json_body(array, q.seed, q.offset, q.dtype, svc.algorithm)
 
-        def blocks():  # noqa: ANN202
+        def blocks():
             return encoders.json_blocks(array, q.seed, q.offset, q.dtype, svc.algorithm)
     else:
+
         def one_piece() -> bytes:
             return encoders.csv_body(array)
 
-        def blocks():  # noqa: ANN202
+        def blocks():
             return encoders.csv_blocks(array)
 
     if q.count <= TEXT_ON_LOOP:
@@ -208,4 +215,4 @@ def routes() -> list[Route]:
     ]
 
 
-__all__ = ["routes", "parse_sample_query", "SampleQuery", "openapi"]
+__all__ = ["SampleQuery", "openapi", "parse_sample_query", "routes"]

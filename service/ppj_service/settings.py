@@ -92,14 +92,17 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--host", help=f"address to bind (env PPJ_HOST, default {DEFAULT_HOST})")
     p.add_argument("--port", help=f"TCP port, 1..65535 (env PPJ_PORT, default {DEFAULT_PORT})")
-    p.add_argument("--backend", help="generator backend: auto or a name from `ppj info` (env PPJ_BACKEND, default auto)")
+    p.add_argument(
+        "--backend", help="generator backend: auto or a name from `ppj info` (env PPJ_BACKEND, default auto)"
+    )
     p.add_argument(
         "--cache-bytes",
         help="bound on the sample cache, e.g. 536870912 or 512MiB; 0 disables it (env PPJ_CACHE_BYTES, default 512MiB)",
     )
     p.add_argument(
         "--max-count",
-        help=f"largest count one request may ask for, 1..{INDEX_SPACE} (env PPJ_MAX_COUNT, default {DEFAULT_MAX_COUNT})",
+        help=f"largest count one request may ask for, 1..{INDEX_SPACE}"
+        f" (env PPJ_MAX_COUNT, default {DEFAULT_MAX_COUNT})",
     )
     p.add_argument("--log-level", help="critical, error, warning, info or debug (env PPJ_LOG_LEVEL, default info)")
     p.add_argument(
@@ -176,6 +179,4 @@ def check_backend(settings: Settings) -> None:
     if settings.backend not in available:
         info = next(b for b in infos if b["name"] == settings.backend)
         why = info.get("reason") or info.get("error") or "not available on this machine"
-        raise SettingsError(
-            f"backend {settings.backend!r}: {why}; available: auto, {', '.join(available) or '(none)'}"
-        )
+        raise SettingsError(f"backend {settings.backend!r}: {why}; available: auto, {', '.join(available) or '(none)'}")

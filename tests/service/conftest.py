@@ -95,8 +95,9 @@ class LiveServer:
         self.process = process
         self.base = f"http://127.0.0.1:{port}"
 
-    def get(self, path: str, headers: dict[str, str] | None = None, method: str = "GET"
-            ) -> tuple[int, dict[str, str], bytes]:
+    def get(
+        self, path: str, headers: dict[str, str] | None = None, method: str = "GET"
+    ) -> tuple[int, dict[str, str], bytes]:
         req = urllib.request.Request(self.base + path, headers=headers or {}, method=method)
         try:
             with urllib.request.urlopen(req, timeout=60) as r:

@@ -39,8 +39,7 @@ def test_live_conditional_request_and_head(server):
     assert status == 200 and headers["vary"] == "Accept"
     status, h304, body304 = server.get(url, {"Accept": "text/csv", "If-None-Match": headers["etag"]})
     assert status == 304 and body304 == b""
-    assert (h304["etag"], h304["cache-control"], h304["vary"]) == (headers["etag"], headers["cache-control"],
-                                                                   "Accept")
+    assert (h304["etag"], h304["cache-control"], h304["vary"]) == (headers["etag"], headers["cache-control"], "Accept")
     status, hhead, bhead = server.get(url, {"Accept": "text/csv"}, method="HEAD")
     assert status == 200 and bhead == b""
     assert int(hhead["content-length"]) == len(body)
@@ -110,8 +109,14 @@ def test_live_info_and_metrics(server):
         if line and not line.startswith("#"):
             name, value = line.rsplit(" ", 1)
             values[name] = float(value)
-    for name in ("ppj_cache_hits_total", "ppj_cache_misses_total", "ppj_cache_evictions_total", "ppj_cache_bytes",
-                 "ppj_cache_entries", "ppj_generations_total"):
+    for name in (
+        "ppj_cache_hits_total",
+        "ppj_cache_misses_total",
+        "ppj_cache_evictions_total",
+        "ppj_cache_bytes",
+        "ppj_cache_entries",
+        "ppj_generations_total",
+    ):
         assert name in values, name
     assert values["ppj_cache_bytes"] <= values["ppj_cache_capacity_bytes"]
     assert values['ppj_http_responses_total{code="200"}'] >= 1
@@ -150,8 +155,9 @@ def test_invalid_settings_stop_the_start_with_one_line(args, env, piece):
     import os
 
     port = [] if "--port" in args or "PPJ_PORT" in env else ["--port", str(free_port())]
-    run = subprocess.run([*serve_command(), *port, *args], env=dict(os.environ, **env), capture_output=True,
-                         text=True, timeout=30)
+    run = subprocess.run(
+        [*serve_command(), *port, *args], env=dict(os.environ, **env), capture_output=True, text=True, timeout=30
+    )
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1, run.stderr
@@ -166,8 +172,7 @@ def test_a_port_in_use_fails_the_start():
 
 
 def test_python_m_ppj_service_runs_the_same_server():
-    run = subprocess.run([sys.executable, "-m", "ppj_service", "--help"], capture_output=True, text=True,
-                         timeout=60)
+    run = subprocess.run([sys.executable, "-m", "ppj_service", "--help"], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0
     for flag in ("--host", "--port", "--backend", "--cache-bytes", "--max-count"):
         assert flag in run.stdout

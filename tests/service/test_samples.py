@@ -19,8 +19,9 @@ DTYPES = ("float32", "float64", "uint32")
 @pytest.mark.parametrize("dtype", DTYPES)
 @pytest.mark.parametrize(("count", "seed", "offset"), [(1000, 7, 0), (77, 2**64 - 1, 12345), (5, 3, 2**32 - 5)])
 def test_every_format_and_dtype_decodes_to_generate(client, fmt, dtype, count, seed, offset):
-    r = client.get("/v1/samples", params={"count": count, "seed": seed, "offset": offset, "dtype": dtype,
-                                          "format": fmt})
+    r = client.get(
+        "/v1/samples", params={"count": count, "seed": seed, "offset": offset, "dtype": dtype, "format": fmt}
+    )
     assert r.status_code == 200, r.text
     got = decode(fmt, dtype, r.content)
     want = ppj.generate(count, seed, offset=offset, dtype=dtype)
