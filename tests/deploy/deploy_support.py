@@ -125,9 +125,16 @@ def assert_problem(status: int, headers: dict[str, str], body: bytes, lo: int = 
 class Server:
     """A `ppj serve` process on a loopback port, its output in a log file."""
 
-    def __init__(self, env: dict[str, str] | None = None, args: list[str] | None = None, port: int | None = None):
+    def __init__(
+        self,
+        env: dict[str, str] | None = None,
+        args: list[str] | None = None,
+        port: int | None = None,
+        command: list[str] | None = None,
+    ):
         self.port = port or free_port()
         self.args = args if args is not None else ["--port", str(self.port)]
+        self.command = command
         self.env = dict(os.environ)
         self.env.setdefault("XDG_RUNTIME_DIR", "/tmp")
         self.env.update(env or {})
@@ -141,7 +148,7 @@ class Server:
 
     def start(self, wait: bool = True) -> Server:
         self.proc = subprocess.Popen(
-            [*ppj_command(), "serve", *self.args],
+            self.command or [*ppj_command(), "serve", *self.args],
             env=self.env,
             stdin=subprocess.DEVNULL,
             stdout=self.log,
