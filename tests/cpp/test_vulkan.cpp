@@ -10,6 +10,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -217,6 +218,46 @@ TEST_F(Vulkan, LargeBatchesEqualOneCallPerSeed) {
             generate_into("cpu", seeds.data(), seeds.size(), request, want.data(), want.size() * 4);
             EXPECT_EQ(first_difference(got, want), -1)
                 << kernel_name(kernel) << " " << shape.seeds << " x " << shape.count << " offset " << shape.offset;
+        }
+    }
+}
+
+// Page-aligned output: lavapipe imports it (VK_EXT_external_memory_host) and the shader writes
+// the caller's rows in place, chunk boundaries and batches included.
+TEST_F(Vulkan, DirectWritesIntoAlignedCallerMemoryEqualCpu) {
+    struct Freer {
+        void operator()(void* p) const { std::free(p); }
+    };
+    struct Shape {
+        std::size_t seeds;
+        std::uint64_t count;
+        std::uint64_t offset;
+    };
+    for (const Shape shape : {Shape{1, 1u << 22, 0}, Shape{1, (1u << 24) + 512, 0}, Shape{3, 4096, 0},
+                              Shape{2, 1u << 20, 12345}}) {
+        std::vector<std::uint64_t> seeds(shape.seeds);
+        for (std::size_t j = 0; j < seeds.size(); ++j) {
+            seeds[j] = 1000 + j;
+        }
+        for (DType dtype : {DType::uint32, DType::float32}) {
+            for (Kernel kernel : {Kernel::level, Kernel::index}) {
+                Request request;
+                request.count = shape.count;
+                request.offset = shape.offset;
+                request.dtype = dtype;
+                request.kernel = kernel;
+                const std::size_t bytes = output_bytes(request, seeds.size());
+                std::unique_ptr<void, Freer> out(std::aligned_alloc(4096, bytes));
+                ASSERT_NE(out.get(), nullptr);
+                std::memset(out.get(), 0xAB, bytes);
+                const std::size_t before = vulkan_direct_writes();
+                generate_into("vulkan", seeds.data(), seeds.size(), request, out.get(), bytes);
+                EXPECT_EQ(vulkan_direct_writes(), before + 1) << "lavapipe offers VK_EXT_external_memory_host";
+                std::vector<unsigned char> want(bytes);
+                generate_into("cpu", seeds.data(), seeds.size(), request, want.data(), bytes);
+                EXPECT_EQ(std::memcmp(out.get(), want.data(), bytes), 0)
+                    << dtype_name(dtype) << " " << kernel_name(kernel) << " " << shape.seeds << " x " << shape.count;
+            }
         }
     }
 }

@@ -18,6 +18,10 @@ std::string vulkan_validation_last_message();
 // Whether the running Vulkan backend was made with the validation layer on.
 bool vulkan_validation_enabled();
 
+// generate() calls whose shader wrote straight into the caller's memory, imported with
+// VK_EXT_external_memory_host (uint32/float32 output whose chunks are aligned as the driver asks).
+std::size_t vulkan_direct_writes();
+
 // One-time costs of the Vulkan backend, in milliseconds, measured in make_vulkan_backend().
 struct VulkanSetupTimes {
     double instance_ms = 0;   // vkCreateInstance (+ messenger)

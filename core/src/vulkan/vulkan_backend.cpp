@@ -90,6 +90,7 @@ std::atomic<bool> g_validation_enabled{false};
 std::mutex g_validation_mutex;
 std::string g_validation_last;
 VulkanSetupTimes g_setup_times;
+std::atomic<std::size_t> g_direct_writes{0};
 
 VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                      VkDebugUtilsMessageTypeFlagsEXT /*types*/,
@@ -157,6 +158,7 @@ struct HostBuffer {
     vk::Memory memory;
     void* mapped = nullptr;
     VkDeviceSize capacity = 0;
+    bool imported = false;  // the caller's memory (VK_EXT_external_memory_host): not pooled
 };
 
 const char* device_type_name(VkPhysicalDeviceType type) {
@@ -252,6 +254,7 @@ class Vulkan final : public VulkanBackend {
     void open_device();
     void make_pipelines();
     std::unique_ptr<HostBuffer> acquire(VkDeviceSize bytes);
+    std::unique_ptr<HostBuffer> import_host(void* pointer, VkDeviceSize bytes);
     void release(std::vector<std::unique_ptr<HostBuffer>>& buffers);
     std::vector<Pass> plan(std::size_t seed_count, const Request& request) const;
     void dispatch(VkCommandBuffer cmd, const Step& step, std::uint64_t invocations) const;
@@ -270,6 +273,8 @@ class Vulkan final : public VulkanBackend {
     VkDeviceSize max_allocation_ = 0;
     std::uint32_t log2_chunk_ = 0;   // a chunk holds 2^log2_chunk_ samples
     std::uint32_t chunk_slots_ = 0;  // chunk descriptors per pass (the shader's PPJ_CHUNKS)
+    VkDeviceSize import_alignment_ = 0;  // minImportedHostPointerAlignment; 0: no host import
+    PFN_vkGetMemoryHostPointerPropertiesEXT host_pointer_properties_ = nullptr;
 
     vk::DescriptorSetLayout set_layout_;
     vk::PipelineLayout pipeline_layout_;
@@ -463,6 +468,37 @@ void Vulkan::open_device() {
     vkGetPhysicalDeviceProperties2(physical_, &properties2);
     max_allocation_ = maintenance3.maxMemoryAllocationSize;
 
+    // VK_EXT_external_memory_host: the shader can write straight into the caller's `out`.
+    std::uint32_t extension_count = 0;
+    vk::check(vkEnumerateDeviceExtensionProperties(physical_, nullptr, &extension_count, nullptr),
+              "vkEnumerateDeviceExtensionProperties");
+    std::vector<VkExtensionProperties> extensions(extension_count);
+    vk::check(vkEnumerateDeviceExtensionProperties(physical_, nullptr, &extension_count, extensions.data()),
+              "vkEnumerateDeviceExtensionProperties");
+    const bool host_import = std::any_of(extensions.begin(), extensions.end(), [](const VkExtensionProperties& e) {
+        return std::strcmp(e.extensionName, VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME) == 0;
+    });
+    if (host_import) {
+        VkPhysicalDeviceExternalMemoryHostPropertiesEXT host{};
+        host.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_MEMORY_HOST_PROPERTIES_EXT;
+        VkPhysicalDeviceProperties2 p2{};
+        p2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2;
+        p2.pNext = &host;
+        vkGetPhysicalDeviceProperties2(physical_, &p2);
+        VkPhysicalDeviceExternalBufferInfo buffer_info{};
+        buffer_info.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_BUFFER_INFO;
+        buffer_info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+        buffer_info.handleType = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
+        VkExternalBufferProperties buffer_properties{};
+        buffer_properties.sType = VK_STRUCTURE_TYPE_EXTERNAL_BUFFER_PROPERTIES;
+        vkGetPhysicalDeviceExternalBufferProperties(physical_, &buffer_info, &buffer_properties);
+        if ((buffer_properties.externalMemoryProperties.externalMemoryFeatures &
+             VK_EXTERNAL_MEMORY_FEATURE_IMPORTABLE_BIT) != 0 &&
+            host.minImportedHostPointerAlignment > 0) {
+            import_alignment_ = host.minImportedHostPointerAlignment;
+        }
+    }
+
     // A chunk: the largest power-of-two sample count that one descriptor can see and one
     // allocation can hold, at most 2^28 (so the shader's 32-bit slot arithmetic cannot wrap).
     const VkDeviceSize chunk_bytes_limit = std::min<VkDeviceSize>(limits_.maxStorageBufferRange, max_allocation_);
@@ -486,10 +522,22 @@ void Vulkan::open_device() {
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queue;
     info.pEnabledFeatures = &enabled;
+    const char* device_extensions[] = {VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME};
+    if (import_alignment_ != 0) {
+        info.enabledExtensionCount = 1;
+        info.ppEnabledExtensionNames = device_extensions;
+    }
     VkDevice device = VK_NULL_HANDLE;
     vk::check(vkCreateDevice(physical_, &info, nullptr, &device), "vkCreateDevice");
     device_ = vk::Device(device);
     vkGetDeviceQueue(device, queue_family_, 0, &queue_);
+    if (import_alignment_ != 0) {
+        host_pointer_properties_ = reinterpret_cast<PFN_vkGetMemoryHostPointerPropertiesEXT>(
+            vkGetDeviceProcAddr(device, "vkGetMemoryHostPointerPropertiesEXT"));
+        if (host_pointer_properties_ == nullptr) {
+            import_alignment_ = 0;
+        }
+    }
     g_setup_times.device_ms = ms_since(start);
 }
 
@@ -622,12 +670,67 @@ std::unique_ptr<HostBuffer> Vulkan::acquire(VkDeviceSize bytes) {
     return buffer;
 }
 
+// A storage buffer over the caller's memory [pointer, pointer + bytes), both aligned to
+// minImportedHostPointerAlignment; null when the driver declines it (the caller then uses a
+// pooled buffer).
+std::unique_ptr<HostBuffer> Vulkan::import_host(void* pointer, VkDeviceSize bytes) {
+    VkDevice device = device_.get();
+    VkMemoryHostPointerPropertiesEXT pointer_properties{};
+    pointer_properties.sType = VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT;
+    if (host_pointer_properties_(device, VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT, pointer,
+                                 &pointer_properties) != VK_SUCCESS) {
+        return nullptr;
+    }
+    auto buffer = std::make_unique<HostBuffer>();
+    VkExternalMemoryBufferCreateInfo external{};
+    external.sType = VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO;
+    external.handleTypes = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
+    VkBufferCreateInfo info{};
+    info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
+    info.pNext = &external;
+    info.size = bytes;
+    info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VkBuffer handle = VK_NULL_HANDLE;
+    vk::check(vkCreateBuffer(device, &info, nullptr, &handle), "vkCreateBuffer");
+    buffer->buffer = vk::Buffer(device, handle);
+    VkMemoryRequirements requirements{};
+    vkGetBufferMemoryRequirements(device, handle, &requirements);
+    const std::uint32_t types = requirements.memoryTypeBits & pointer_properties.memoryTypeBits;
+    if (types == 0 || requirements.size > bytes) {
+        return nullptr;
+    }
+    std::uint32_t type = 0;
+    while ((types & (1u << type)) == 0) {
+        ++type;
+    }
+    VkImportMemoryHostPointerInfoEXT import{};
+    import.sType = VK_STRUCTURE_TYPE_IMPORT_MEMORY_HOST_POINTER_INFO_EXT;
+    import.handleType = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
+    import.pHostPointer = pointer;
+    VkMemoryAllocateInfo allocate{};
+    allocate.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+    allocate.pNext = &import;
+    allocate.allocationSize = bytes;
+    allocate.memoryTypeIndex = type;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    if (vkAllocateMemory(device, &allocate, nullptr, &memory) != VK_SUCCESS) {
+        return nullptr;
+    }
+    buffer->memory = vk::Memory(device, memory);
+    vk::check(vkBindBufferMemory(device, handle, memory, 0), "vkBindBufferMemory");
+    buffer->mapped = pointer;
+    buffer->capacity = bytes;
+    buffer->imported = true;
+    return buffer;
+}
+
 // Returns buffers to the pool, keeping at most kPoolBytes of idle memory.
 void Vulkan::release(std::vector<std::unique_ptr<HostBuffer>>& buffers) {
     constexpr VkDeviceSize kPoolBytes = VkDeviceSize{256} << 20;
     std::lock_guard<std::mutex> lock(pool_mutex_);
     for (auto& b : buffers) {
-        if (b) {
+        if (b && !b->imported) {
             free_buffers_.push_back(std::move(b));
         }
     }
@@ -748,11 +851,38 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
             }
         }
     }
+    // Chunks: the caller's own memory where the driver can import it (8-byte rows, i.e. uint32
+    // and float32, with every chunk aligned as the driver asks), else pooled mapped buffers.
+    bool direct = import_alignment_ != 0 && request.dtype != DType::float64;
+    for (const Pass& p : passes) {
+        for (const ChunkPlan& c : p.chunks) {
+            const auto address = reinterpret_cast<std::uintptr_t>(out) + c.out_row * 8;
+            direct = direct && address % import_alignment_ == 0 && (c.rows * 8) % import_alignment_ == 0;
+        }
+    }
     std::vector<std::vector<HostBuffer*>> pass_chunks(passes.size());
-    for (std::size_t pi = 0; pi < passes.size(); ++pi) {
-        for (const ChunkPlan& c : passes[pi].chunks) {
-            buffers.push_back(acquire(c.rows * 8));
-            pass_chunks[pi].push_back(buffers.back().get());
+    if (direct) {
+        for (std::size_t pi = 0; pi < passes.size() && direct; ++pi) {
+            for (const ChunkPlan& c : passes[pi].chunks) {
+                buffers.push_back(import_host(static_cast<unsigned char*>(out) + c.out_row * 8, c.rows * 8));
+                if (!buffers.back()) {
+                    direct = false;
+                    break;
+                }
+                pass_chunks[pi].push_back(buffers.back().get());
+            }
+        }
+        if (!direct) {  // declined: drop what was imported, use pooled buffers for all
+            buffers.resize(1);
+            pass_chunks.assign(passes.size(), {});
+        }
+    }
+    if (!direct) {
+        for (std::size_t pi = 0; pi < passes.size(); ++pi) {
+            for (const ChunkPlan& c : passes[pi].chunks) {
+                buffers.push_back(acquire(c.rows * 8));
+                pass_chunks[pi].push_back(buffers.back().get());
+            }
         }
     }
 
@@ -896,7 +1026,12 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
     }
     vk::check(vkWaitForFences(device, 1, &fence_handle, VK_TRUE, UINT64_MAX), "vkWaitForFences");
 
-    // Into the caller's rows: a copy per chunk (uint32, float32), or the float64 conversion.
+    // Into the caller's rows: nothing to do for imported memory; else a copy per chunk (uint32,
+    // float32) or the float64 conversion.
+    if (direct) {
+        g_direct_writes.fetch_add(1);
+        return;
+    }
     for (std::size_t pi = 0; pi < passes.size(); ++pi) {
         for (std::size_t c = 0; c < passes[pi].chunks.size(); ++c) {
             const ChunkPlan& plan_c = passes[pi].chunks[c];
@@ -923,6 +1058,8 @@ std::string vulkan_validation_last_message() {
 bool vulkan_validation_enabled() { return g_validation_enabled.load(); }
 
 VulkanSetupTimes vulkan_setup_times() { return g_setup_times; }
+
+std::size_t vulkan_direct_writes() { return g_direct_writes.load(); }
 
 std::unique_ptr<VulkanBackend> make_vulkan_backend() { return std::make_unique<Vulkan>(); }
 
