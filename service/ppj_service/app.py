@@ -13,12 +13,14 @@ from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
 
 from . import openapi, problems
-from .cache import Generator, SampleCache
+from .cache import BodyCache, Generator, SampleCache
 from .problems import Problem
 from .settings import INDEX_SPACE, Settings
 
 if TYPE_CHECKING:
     from .routes import SampleQuery
+
+BODY_CACHE_MAX = 64 << 20
 
 
 def ppj_generator(backend: str) -> Generator:
@@ -41,7 +43,10 @@ class Service:
         self.algorithm: str = ppj.ALGORITHM
         self.version: str = ppj.__version__
         self.backends: list[dict[str, Any]] = [dict(b) for b in ppj.backends()]
-        self.cache = SampleCache(settings.cache_bytes, generate or ppj_generator(settings.backend))
+        # PPJ_CACHE_BYTES bounds both caches together: an eighth (at most 64 MiB) for encoded text bodies.
+        body_bytes = min(settings.cache_bytes // 8, BODY_CACHE_MAX)
+        self.bodies = BodyCache(body_bytes)
+        self.cache = SampleCache(settings.cache_bytes - body_bytes, generate or ppj_generator(settings.backend))
         self.responses: Counter[int] = Counter()
         spec = openapi.document(self)
         self.openapi_bytes = orjson.dumps(spec)
@@ -86,7 +91,7 @@ class Service:
                 "index_space": INDEX_SPACE,
                 "cache_bytes": self.settings.cache_bytes,
             },
-            "cache": self.cache.figures(),
+            "cache": {**self.cache.figures(), **self.bodies.figures()},
         }
 
     def close(self) -> None:

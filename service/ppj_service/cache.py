@@ -234,3 +234,45 @@ class SampleCache:
         self._lru[(seg.seed, seg.dtype, seg.start)] = seg
         self._streams.setdefault(stream, {})[seg.start] = seg
         self.bytes += seg.nbytes
+
+
+class BodyCache:
+    """Encoded bodies of small text responses (json, csv) by ETag, least recently used out first.
+
+    Encoding is most of the cost of a small cached json request; a repeat of the same URL is sent from here without
+    encoding again (and without touching the sample cache). Bodies over `max_body` bytes are not kept.
+    """
+
+    def __init__(self, capacity: int, max_body: int = 1 << 20) -> None:
+        self.capacity = capacity
+        self.max_body = min(max_body, capacity)
+        self._bodies: OrderedDict[str, bytes] = OrderedDict()
+        self.bytes = 0
+        self.hits = 0
+        self.evictions = 0
+
+    def get(self, key: str) -> bytes | None:
+        body = self._bodies.get(key)
+        if body is not None:
+            self._bodies.move_to_end(key)
+            self.hits += 1
+        return body
+
+    def put(self, key: str, body: bytes) -> None:
+        if len(body) > self.max_body or key in self._bodies:
+            return
+        while self.bytes + len(body) > self.capacity:
+            _, old = self._bodies.popitem(last=False)
+            self.bytes -= len(old)
+            self.evictions += 1
+        self._bodies[key] = body
+        self.bytes += len(body)
+
+    def figures(self) -> dict[str, int]:
+        return {
+            "body_hits": self.hits,
+            "body_bytes": self.bytes,
+            "body_entries": len(self._bodies),
+            "body_evictions": self.evictions,
+            "body_capacity_bytes": self.capacity,
+        }

@@ -28,6 +28,11 @@ _CACHE_METRICS = [
     ("capacity_bytes", "ppj_cache_capacity_bytes", "gauge", "The cache's byte bound."),
     ("entries", "ppj_cache_entries", "gauge", "Segments the cache holds."),
     ("in_flight", "ppj_generations_in_flight", "gauge", "Generation jobs running now."),
+    ("body_hits", "ppj_body_cache_hits_total", "counter", "Text responses sent from the encoded-body cache."),
+    ("body_evictions", "ppj_body_cache_evictions_total", "counter", "Encoded bodies dropped to stay in bound."),
+    ("body_bytes", "ppj_body_cache_bytes", "gauge", "Bytes of encoded bodies held."),
+    ("body_capacity_bytes", "ppj_body_cache_capacity_bytes", "gauge", "The encoded-body cache's byte bound."),
+    ("body_entries", "ppj_body_cache_entries", "gauge", "Encoded bodies held."),
 ]
 
 
@@ -36,7 +41,7 @@ def _label(value: str) -> str:
 
 
 def render(service: Service) -> bytes:
-    figures = service.cache.figures()
+    figures = {**service.cache.figures(), **service.bodies.figures()}
     lines = [
         "# HELP ppj_info The service's version, algorithm and configured backend.",
         "# TYPE ppj_info gauge",

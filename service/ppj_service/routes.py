@@ -69,8 +69,12 @@ def _choice(name: str, raw: str, options: tuple[str, ...]) -> str:
 def parse_sample_query(query_string: bytes, max_count: int) -> SampleQuery:
     """The query of /v1/samples, checked in full before any work: unknown, repeated and missing parameters,
     ranges (count <= max_count, seed within uint64, offset + count <= 2^32) and the dtype and format names."""
+    text = query_string.decode("latin-1")
     try:
-        pairs = parse_qsl(query_string.decode("latin-1"), keep_blank_values=True, encoding="utf-8", errors="strict")
+        if "%" in text or "+" in text:
+            pairs = parse_qsl(text, keep_blank_values=True, encoding="utf-8", errors="strict")
+        else:  # the common case, nothing to unquote: the same pairs as parse_qsl, without its cost
+            pairs = [(k, v) for k, _, v in (item.partition("=") for item in text.split("&") if item)]
     except (UnicodeDecodeError, ValueError):
         raise invalid_parameter(
             "query", "the query string is not valid UTF-8 form encoding", "count, seed, offset, dtype, format"
@@ -147,6 +151,10 @@ async def samples(request: Request) -> BodyResponse:
             blocks.insert(0, encoders.npy_header(q.dtype, q.count))
         return BodyResponse(200, headers, blocks=blocks)
 
+    small = q.count <= TEXT_ONE_PIECE
+    if small and (body := svc.bodies.get(etag)) is not None:
+        headers.append((b"content-length", str(len(body)).encode()))
+        return BodyResponse(200, headers, b"" if head else body)
     array = await svc.samples(q)
     if fmt == "json":
 
@@ -173,6 +181,7 @@ async def samples(request: Request) -> BodyResponse:
             headers.append((b"content-length", str(length).encode()))
             return BodyResponse(200, headers)
         return BodyResponse(200, headers, blocks=blocks(), encode_in_thread=True)
+    svc.bodies.put(etag, body)
     headers.append((b"content-length", str(len(body)).encode()))
     return BodyResponse(200, headers, b"" if head else body)
 

@@ -74,12 +74,15 @@ def test_dtypes_are_separate_entries(client):
 
 def test_the_byte_bound_holds_under_a_stream_of_seeds_and_lru_goes_first():
     entry = 1024 * 8  # 1024 float32 samples
-    bound = 5 * entry + 100
+    bound = 48_000  # 7/8 of it for samples: room for 5 entries
     with app_client(cache_bytes=bound) as client:
+        f = figures(client)
+        assert f["capacity_bytes"] + f["body_capacity_bytes"] == bound
+        assert f["capacity_bytes"] // entry == 5
         for seed in range(40):
             assert client.get(f"/v1/samples?count=1024&seed={seed}&format=bin").status_code == 200
             f = figures(client)
-            assert f["bytes"] <= bound
+            assert f["bytes"] <= f["capacity_bytes"]
             assert f["entries"] <= 5
         f = figures(client)
         assert f["evictions"] == 35
@@ -186,3 +189,28 @@ def test_cached_slices_equal_fresh_generation_across_extensions(dtype):
             cache.close()
 
     asyncio.run(scenario())
+
+
+def test_both_caches_stay_within_the_bound_under_json_and_csv_too():
+    bound = 200_000
+    with app_client(cache_bytes=bound) as client:
+        for seed in range(60):
+            fmt = ("json", "csv", "bin")[seed % 3]
+            r = client.get(f"/v1/samples?count={100 + seed * 37}&seed={seed}&format={fmt}")
+            assert r.status_code == 200
+            f = figures(client)
+            assert f["bytes"] + f["body_bytes"] <= bound
+            assert f["bytes"] <= f["capacity_bytes"] and f["body_bytes"] <= f["body_capacity_bytes"]
+        assert f["evictions"] > 0 and f["body_evictions"] > 0
+
+
+def test_a_repeated_json_request_is_sent_from_the_body_cache(client):
+    url = "/v1/samples?count=1024&seed=41"
+    first = client.get(url)
+    before = figures(client)
+    again = client.get(url)
+    after = figures(client)
+    assert again.content == first.content
+    assert after["body_hits"] == before["body_hits"] + 1
+    assert after["hits"] == before["hits"] and after["misses"] == before["misses"]
+    assert np.array_equal(decode("json", "float32", again.content), ppj.generate(1024, 41))
