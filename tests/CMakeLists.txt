@@ -18,13 +18,19 @@ gtest_discover_tests(ppj_core_tests
 
 if(PPJ_VULKAN)
   target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp)
-  # The Vulkan backend without a driver: its own executable (test_vulkan.cpp built with
-  # PPJ_TEST_NO_DRIVER), run with a loader that finds no ICD.
-  add_executable(ppj_vulkan_no_driver_test cpp/test_vulkan.cpp)
-  target_compile_definitions(ppj_vulkan_no_driver_test PRIVATE PPJ_TEST_NO_DRIVER=1 PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(ppj_vulkan_no_driver_test PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
-  target_compile_options(ppj_vulkan_no_driver_test PRIVATE -Wall -Wextra -Wpedantic)
-  add_test(NAME VulkanNoDriver.IsUnavailableWithAClearMessage COMMAND ppj_vulkan_no_driver_test)
+  # The Vulkan backend in broken environments: its own executable (test_vulkan.cpp built with
+  # PPJ_TEST_ENVIRONMENTS), one ctest entry per environment: no driver, no validation layer.
+  add_executable(ppj_vulkan_environment_tests cpp/test_vulkan.cpp)
+  target_compile_definitions(ppj_vulkan_environment_tests PRIVATE PPJ_TEST_ENVIRONMENTS=1
+                             PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(ppj_vulkan_environment_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
+  target_compile_options(ppj_vulkan_environment_tests PRIVATE -Wall -Wextra -Wpedantic)
+  add_test(NAME VulkanNoDriver.IsUnavailableWithAClearMessage
+           COMMAND ppj_vulkan_environment_tests --gtest_filter=VulkanNoDriver.*)
   set_tests_properties(VulkanNoDriver.IsUnavailableWithAClearMessage PROPERTIES
     ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent;PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 120)
+  add_test(NAME VulkanMissingLayer.ValidationAskedForButMissingIsUnavailable
+           COMMAND ppj_vulkan_environment_tests --gtest_filter=VulkanMissingLayer.*)
+  set_tests_properties(VulkanMissingLayer.ValidationAskedForButMissingIsUnavailable PROPERTIES
+    ENVIRONMENT "VK_LAYER_PATH=/nonexistent;PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 120)
 endif()

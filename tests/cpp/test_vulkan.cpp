@@ -12,6 +12,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "backends.hpp"
@@ -59,10 +60,12 @@ std::string error_of(void (*f)()) {
     return "";
 }
 
-#if defined(PPJ_TEST_NO_DRIVER)
+#if defined(PPJ_TEST_ENVIRONMENTS)
 
-// Built into its own executable, which ctest runs with VK_ICD_FILENAMES=/nonexistent: the
-// loader finds no driver, and every way to the Vulkan backend says so without crashing.
+// Built into their own executable, which ctest runs once per test with the environment it names.
+
+// VK_ICD_FILENAMES=/nonexistent: the loader finds no driver, and every way to the Vulkan backend
+// says so without crashing.
 TEST(VulkanNoDriver, IsUnavailableWithAClearMessage) {
     const char* icd = std::getenv("VK_ICD_FILENAMES");
     ASSERT_TRUE(icd != nullptr && std::strcmp(icd, "/nonexistent") == 0)
@@ -82,6 +85,19 @@ TEST(VulkanNoDriver, IsUnavailableWithAClearMessage) {
     EXPECT_TRUE(listed);
     // `auto` still serves, from the CPU.
     EXPECT_EQ(generate_u32("auto", 5, 1 << 20), generate_u32("cpu", 5, 1 << 20));
+}
+
+// VK_LAYER_PATH=/nonexistent with PPJ_VULKAN_VALIDATION=1: validation is asked for but the layer
+// cannot be found, so the backend refuses to run rather than run unchecked.
+TEST(VulkanMissingLayer, ValidationAskedForButMissingIsUnavailable) {
+    const char* layers = std::getenv("VK_LAYER_PATH");
+    const char* flag = std::getenv("PPJ_VULKAN_VALIDATION");
+    ASSERT_TRUE(layers != nullptr && std::strcmp(layers, "/nonexistent") == 0 && flag != nullptr &&
+                std::strcmp(flag, "1") == 0)
+        << "run this test with VK_LAYER_PATH=/nonexistent PPJ_VULKAN_VALIDATION=1 (tests/CMakeLists.txt does)";
+    const std::string message = error_of([] { (void)make_vulkan_backend(); });
+    EXPECT_NE(message.find("VK_LAYER_KHRONOS_validation"), std::string::npos) << message;
+    EXPECT_THROW(backend("vulkan"), BackendUnavailable);
 }
 
 #else
@@ -262,6 +278,26 @@ TEST_F(Vulkan, DirectWritesIntoAlignedCallerMemoryEqualCpu) {
     }
 }
 
+// generate() from several threads at once on the one backend.
+TEST_F(Vulkan, ConcurrentCallsEqualCpu) {
+    std::vector<std::vector<std::uint32_t>> got(6);
+    std::vector<std::thread> threads;
+    for (std::size_t t = 0; t < got.size(); ++t) {
+        threads.emplace_back([&got, t] {
+            for (int repeat = 0; repeat < 5; ++repeat) {
+                got[t] = generate_u32("vulkan", t, 50000 + 1000 * t, t % 2 == 0 ? 0 : 77,
+                                      t % 3 == 0 ? Kernel::index : Kernel::level);
+            }
+        });
+    }
+    for (std::thread& th : threads) {
+        th.join();
+    }
+    for (std::size_t t = 0; t < got.size(); ++t) {
+        EXPECT_EQ(got[t], generate_u32("cpu", t, 50000 + 1000 * t, t % 2 == 0 ? 0 : 77)) << t;
+    }
+}
+
 TEST_F(Vulkan, DeviceOverrideByIndexAndName) {
     for (const char* value : {"0", "LLVMPIPE", "llvm"}) {
         ScopedEnv env("PPJ_VULKAN_DEVICE", value);
@@ -288,7 +324,7 @@ TEST_F(Vulkan, BogusDeviceOverrideIsUnavailableAndNamesTheDevices) {
     }
 }
 
-#endif  // PPJ_TEST_NO_DRIVER
+#endif  // PPJ_TEST_ENVIRONMENTS
 
 }  // namespace
 }  // namespace ppj
