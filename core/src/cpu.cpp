@@ -33,10 +33,11 @@ constexpr std::uint64_t kParallelWindowSamples = kParallelSamples / 8;
 // Chunks per thread: the machine is shared, so a few chunks each let a free core take over.
 constexpr std::size_t kChunksPerThread = 4;
 
-void store_first(uvec2 key, DType dtype, void* out) {
-    const uvec2 p = pj1::pj1_first(key);
-    const std::uint32_t raw[2] = {p.x, p.y};
-    convert(raw, 2, dtype, out);
+// The samples below the first level that the level kernel vectorises, with the index kernel;
+// returns the first N of the level loop.
+std::uint64_t first_samples(const Kernels& k, uvec2 key, std::uint64_t count, DType dtype, void* out) {
+    k.window(key, 0, 0, std::min(count, k.first_level_samples), dtype, out);
+    return k.first_level_samples;
 }
 
 // Samples [offset, offset + count) of one seed on this thread.
@@ -48,9 +49,8 @@ void one_seed(const Kernels& k, uvec2 key, const Request& request, bool windowed
         k.window(key, request.offset, 0, request.count, request.dtype, out);
         return;
     }
-    store_first(key, request.dtype, out);
-    unsigned level = 0;
-    for (std::uint64_t n = 1; n < request.count; n *= 4, ++level) {
+    std::uint64_t n = first_samples(k, key, request.count, request.dtype, out);
+    for (unsigned level = pj1::level_of(n); n < request.count; n *= 4, ++level) {
         k.children(key, level, 0, n, request.count, request.dtype, out);
     }
 }
@@ -81,9 +81,8 @@ void one_seed_parallel(const Kernels& k, ThreadPool& pool, uvec2 key, const Requ
         });
         return;
     }
-    store_first(key, request.dtype, out);
-    unsigned level = 0;
-    for (std::uint64_t n = 1; n < count; n *= 4, ++level) {
+    std::uint64_t n = first_samples(k, key, count, request.dtype, out);
+    for (unsigned level = pj1::level_of(n); n < count; n *= 4, ++level) {
         const std::uint64_t parents = std::min(n, count - n);
         const std::uint64_t children = std::min(3 * n, count - n);
         if (children < kParallelSamples) {

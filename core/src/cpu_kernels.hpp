@@ -29,6 +29,9 @@ struct Kernels {
     const char* name;  // "scalar", "avx2", "avx512"
     // Parents per vector group of the level kernel: thread chunks start at multiples of it.
     std::uint64_t parent_group;
+    // The first power of 4 with at least parent_group parents: the samples below it are made by
+    // the index kernel (as a window at offset 0), the levels from it on by the level kernel.
+    std::uint64_t first_level_samples;
     // Children at `level` (N = 4^level) of parents [begin, end), those with index < count,
     // into `out` (rows of dtype). begin must be a multiple of parent_group; parents [0, N) must
     // already be in `out`.

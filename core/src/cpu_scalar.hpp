@@ -49,14 +49,19 @@ template <DType D>
 inline void parent_children(uvec2 key, uint level, std::uint64_t n, std::uint64_t s, std::uint64_t count,
                             uint first_kind, void* out) noexcept {
     const uvec2 parent(load_word<D>(out, 2 * s), load_word<D>(out, 2 * s + 1));
-    const std::uint64_t pair = 2 * n + s;
-    const uint coin = pair < count ? pj1::pj1_coin(key, uint(pair)) : 0u;
+    // The coin of kinds 2 and 3 is bit 0 of the x word of kind 2's own random words.
+    uvec2 pair_random(0u, 0u);
+    if (2 * n + s < count) {
+        pair_random = pj1::pj1_random(key, uint(2 * n + s));
+    }
+    const uint coin = pair_random.x & 1u;
     for (uint which = first_kind; which <= 3; ++which) {
         const std::uint64_t i = which * n + s;
         if (i >= count) {
             break;
         }
-        store_row<D>(out, i, pj1::pj1_child(parent, level, which, coin, pj1::pj1_random(key, uint(i))));
+        const uvec2 random_words = which == 2 ? pair_random : pj1::pj1_random(key, uint(i));
+        store_row<D>(out, i, pj1::pj1_child(parent, level, which, coin, random_words));
     }
 }
 

@@ -68,6 +68,7 @@ struct V {
     static PPJ_VEC_FN R add(R a, R b) { return _mm256_add_epi32(a, b); }
     static PPJ_VEC_FN R sub(R a, R b) { return _mm256_sub_epi32(a, b); }
     static PPJ_VEC_FN R xor_(R a, R b) { return _mm256_xor_si256(a, b); }
+    static PPJ_VEC_FN R xor3(R a, R b, R c) { return _mm256_xor_si256(_mm256_xor_si256(a, b), c); }
     static PPJ_VEC_FN R and_(R a, R b) { return _mm256_and_si256(a, b); }
     static PPJ_VEC_FN R or_(R a, R b) { return _mm256_or_si256(a, b); }
     static PPJ_VEC_FN R srl(R a, unsigned n) { return _mm256_srl_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
@@ -176,6 +177,7 @@ struct V {
     static PPJ_VEC_FN R add(R a, R b) { return _mm512_add_epi32(a, b); }
     static PPJ_VEC_FN R sub(R a, R b) { return _mm512_sub_epi32(a, b); }
     static PPJ_VEC_FN R xor_(R a, R b) { return _mm512_xor_si512(a, b); }
+    static PPJ_VEC_FN R xor3(R a, R b, R c) { return _mm512_ternarylogic_epi32(a, b, c, 0x96); }
     static PPJ_VEC_FN R and_(R a, R b) { return _mm512_and_si512(a, b); }
     static PPJ_VEC_FN R or_(R a, R b) { return _mm512_or_si512(a, b); }
     static PPJ_VEC_FN R srl(R a, unsigned n) { return _mm512_srl_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
@@ -183,8 +185,9 @@ struct V {
     static PPJ_VEC_FN void mulhilo(R a, R m, R& hi, R& lo) {
         const R even = _mm512_mul_epu32(a, m);
         const R odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), m);
-        lo = _mm512_mask_blend_epi32(0xAAAA, even, _mm512_slli_epi64(odd, 32));
-        hi = _mm512_mask_blend_epi32(0xAAAA, _mm512_srli_epi64(even, 32), odd);
+        // lo: odd lanes take the low word of their product; hi: even lanes the high word of theirs.
+        lo = _mm512_mask_shuffle_epi32(even, 0xAAAA, odd, _MM_PERM_CCAA);
+        hi = _mm512_mask_shuffle_epi32(odd, 0x5555, even, _MM_PERM_DDBB);
     }
     static PPJ_VEC_FN void transpose4(R& a, R& b, R& c, R& d) {
         const R t0 = _mm512_unpacklo_epi32(a, b);
@@ -259,10 +262,10 @@ struct Io<DType::float64> {
 
 namespace {
 
-const Kernels kScalar = {Isa::scalar, "scalar", 2, children_scalar, window_scalar};
+const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, window_scalar};
 #if PPJ_CPU_X86
-const Kernels kAvx2 = {Isa::avx2, "avx2", 2 * avx2::V::W, avx2::children_entry, avx2::window_entry};
-const Kernels kAvx512 = {Isa::avx512, "avx512", 2 * avx512::V::W, avx512::children_entry, avx512::window_entry};
+const Kernels kAvx2 = {Isa::avx2, "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::window_entry};
+const Kernels kAvx512 = {Isa::avx512, "avx512", 2 * avx512::V::W, 64, avx512::children_entry, avx512::window_entry};
 #endif
 
 }  // namespace

@@ -34,37 +34,57 @@ struct Keys {
     }
 };
 
-// The Philox block of counter (ctr, 0, 0, 0) in every lane: words w[0..3] (structure of arrays).
-PPJ_VEC_FN void philox(const Keys& k, R ctr, R* w) {
+// The Philox blocks of counters (ctr[j], 0, 0, 0), j < S, in every lane: words w[j][0..3]
+// (structure of arrays). The S blocks are independent and computed round by round together, so
+// the multiplies of one hide the latency of another.
+template <int S>
+PPJ_VEC_FN void philox(const Keys& k, const R* ctr, R (*w)[4]) {
     const R m0 = V::set1(0xD2511F53u);
     const R m1 = V::set1(0xCD9E8D57u);
-    R hi0;
-    R lo0;
-    R hi1;
-    R lo1;
-    // Round 0: counter words 1..3 are 0.
-    V::mulhilo(ctr, m0, hi0, lo0);
-    R c0 = k.k0[0];
-    R c2 = V::xor_(hi0, k.k1[0]);
-    R c3 = lo0;
-    // Round 1: word 0 is the key word, its product precomputed; word 1 is 0.
-    V::mulhilo(c2, m1, hi1, lo1);
-    c0 = V::xor_(hi1, k.k0[1]);
-    R c1 = lo1;
-    c2 = V::xor_(V::xor_(k.hi_r1, c3), k.k1[1]);
-    c3 = k.lo_r1;
-    for (int r = 2; r < 10; ++r) {
-        V::mulhilo(c0, m0, hi0, lo0);
-        V::mulhilo(c2, m1, hi1, lo1);
-        c0 = V::xor_(V::xor_(hi1, c1), k.k0[r]);
-        c1 = lo1;
-        c2 = V::xor_(V::xor_(hi0, c3), k.k1[r]);
-        c3 = lo0;
+    R c0[S];
+    R c1[S];
+    R c2[S];
+    R c3[S];
+#pragma GCC unroll 8
+    for (int j = 0; j < S; ++j) {
+        R hi0;
+        R lo0;
+        R hi1;
+        R lo1;
+        // Round 0: counter words 1..3 are 0.
+        V::mulhilo(ctr[j], m0, hi0, lo0);
+        c2[j] = V::xor_(hi0, k.k1[0]);
+        c3[j] = lo0;
+        // Round 1: word 0 is the key word, its product precomputed; word 1 is 0.
+        V::mulhilo(c2[j], m1, hi1, lo1);
+        c0[j] = V::xor_(hi1, k.k0[1]);
+        c1[j] = lo1;
+        c2[j] = V::xor3(k.hi_r1, c3[j], k.k1[1]);
+        c3[j] = k.lo_r1;
     }
-    w[0] = c0;
-    w[1] = c1;
-    w[2] = c2;
-    w[3] = c3;
+#pragma GCC unroll 8
+    for (int r = 2; r < 10; ++r) {
+#pragma GCC unroll 8
+        for (int j = 0; j < S; ++j) {
+            R hi0;
+            R lo0;
+            R hi1;
+            R lo1;
+            V::mulhilo(c0[j], m0, hi0, lo0);
+            V::mulhilo(c2[j], m1, hi1, lo1);
+            c0[j] = V::xor3(hi1, c1[j], k.k0[r]);
+            c1[j] = lo1;
+            c2[j] = V::xor3(hi0, c3[j], k.k1[r]);
+            c3[j] = lo0;
+        }
+    }
+#pragma GCC unroll 8
+    for (int j = 0; j < S; ++j) {
+        w[j][0] = c0[j];
+        w[j][1] = c1[j];
+        w[j][2] = c2[j];
+        w[j][3] = c3[j];
+    }
 }
 
 // ---- level kernel -------------------------------------------------------------------------
@@ -87,13 +107,18 @@ PPJ_VEC_FN R level_lane_blocks() {
     return V::load(offsets);
 }
 
-// The W blocks of the group whose first sample is `first` (even), as rows: r[0..3].
-PPJ_VEC_FN void level_randoms(const Keys& k, R lanes, std::uint64_t first, R* r) {
-    R w[4];
-    philox(k, V::add(V::set1(static_cast<std::uint32_t>(first >> 1)), lanes), w);
-    V::transpose4(w[0], w[1], w[2], w[3]);
-    for (int b = 0; b < 4; ++b) {
-        r[b] = w[b];
+// The W blocks of each group whose first sample is first[j] (even), as rows: r[j][0..3].
+template <int S>
+PPJ_VEC_FN void level_randoms(const Keys& k, R lanes, const std::uint64_t* first, R (*r)[4]) {
+    R ctr[S];
+#pragma GCC unroll 8
+    for (int j = 0; j < S; ++j) {
+        ctr[j] = V::add(V::set1(static_cast<std::uint32_t>(first[j] >> 1)), lanes);
+    }
+    philox<S>(k, ctr, r);
+#pragma GCC unroll 8
+    for (int j = 0; j < S; ++j) {
+        V::transpose4(r[j][0], r[j][1], r[j][2], r[j][3]);
     }
 }
 
@@ -125,34 +150,35 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
             for (int b = 0; b < 4; ++b) {
                 cell[b] = V::and_(Io<D>::load(out, 2 * s + b * V::W), keep);
             }
-            R r[4];
-            level_randoms(k, lanes, n + s, r);
-            for (int b = 0; b < 4; ++b) {
-                Io<D>::store(out, 2 * (n + s) + b * V::W, V::or_(V::xor_(cell[b], sub), V::srl(r[b], jitter)));
+            R r[3][4];
+            const std::uint64_t first[3] = {n + s, 2 * n + s, 3 * n + s};
+            int kinds = 3;
+            if (s + G <= limit[3]) {
+                level_randoms<3>(k, lanes, first, r);
+            } else if (s + G <= limit[2]) {
+                level_randoms<2>(k, lanes, first, r);
+                kinds = 2;
+            } else {
+                level_randoms<1>(k, lanes, first, r);
+                kinds = 1;
             }
-            if (s + G > limit[2]) {
-                for (std::uint64_t p = s; p < std::min(s + G, limit[2]); ++p) {
-                    scalar::parent_children<D>(key, level, n, p, count, 2, out);
+            for (int b = 0; b < 4; ++b) {
+                Io<D>::store(out, 2 * first[0] + b * V::W, V::or_(V::xor_(cell[b], sub), V::srl(r[0][b], jitter)));
+            }
+            if (kinds >= 2) {
+                for (int b = 0; b < 4; ++b) {
+                    const R coin = V::sll(V::and_(V::dup_even(r[1][b]), one), bit);
+                    const R flipped = V::xor_(cell[b], coin);
+                    Io<D>::store(out, 2 * first[1] + b * V::W, V::or_(V::xor_(flipped, flip_x), V::srl(r[1][b], jitter)));
+                    if (kinds == 3) {
+                        Io<D>::store(out, 2 * first[2] + b * V::W,
+                                     V::or_(V::xor_(flipped, flip_y), V::srl(r[2][b], jitter)));
+                    }
                 }
-                continue;
             }
-            level_randoms(k, lanes, 2 * n + s, r);
-            R coin[4];
-            for (int b = 0; b < 4; ++b) {
-                coin[b] = V::sll(V::and_(V::dup_even(r[b]), one), bit);
-                Io<D>::store(out, 2 * (2 * n + s) + b * V::W,
-                             V::or_(V::xor_(V::xor_(cell[b], coin[b]), flip_x), V::srl(r[b], jitter)));
-            }
-            if (s + G > limit[3]) {
-                for (std::uint64_t p = s; p < std::min(s + G, limit[3]); ++p) {
-                    scalar::parent_children<D>(key, level, n, p, count, 3, out);
-                }
-                continue;
-            }
-            level_randoms(k, lanes, 3 * n + s, r);
-            for (int b = 0; b < 4; ++b) {
-                Io<D>::store(out, 2 * (3 * n + s) + b * V::W,
-                             V::or_(V::xor_(V::xor_(cell[b], coin[b]), flip_y), V::srl(r[b], jitter)));
+            // The kinds cut short by count, one parent at a time.
+            for (std::uint64_t p = s; kinds < 3 && p < std::min(s + G, limit[kinds + 1]); ++p) {
+                scalar::parent_children<D>(key, level, n, p, count, static_cast<unsigned>(kinds + 1), out);
             }
         }
     }
@@ -198,19 +224,23 @@ PPJ_VEC_FN void window_samples(const Keys& k, pj1::uvec2 first, R index, R& x, R
             continue;
         }
         prefix = V::add(prefix, V::sll(which, 2 * level));
-        R w[4];
-        philox(k, V::srl(prefix, 1), w);
-        const M odd = V::nonzero(V::and_(prefix, one));
-        const R rx = V::select(odd, w[2], w[0]);
-        const R ry = V::select(odd, w[3], w[1]);
+        R w[2][4];
+        const R ctr[2] = {V::srl(prefix, 1), V::srl(V::sub(prefix, V::set1(1u << (2 * level))), 1)};
         const M is3 = V::mand(V::eq(which, three), step);
+        const bool sibling = V::any(is3);
+        if (sibling) {
+            philox<2>(k, ctr, w);
+        } else {
+            philox<1>(k, ctr, w);
+        }
+        const M odd = V::nonzero(V::and_(prefix, one));
+        const R rx = V::select(odd, w[0][2], w[0][0]);
+        const R ry = V::select(odd, w[0][3], w[0][1]);
         R coin_word = rx;
-        if (V::any(is3)) {
-            const R sibling = V::sub(prefix, V::set1(1u << (2 * level)));
-            R v[4];
-            philox(k, V::srl(sibling, 1), v);
-            const R sibling_x = V::select(V::nonzero(V::and_(sibling, one)), v[2], v[0]);
-            coin_word = V::select(is3, sibling_x, rx);
+        if (sibling) {
+            // The coin of a `3` is the x word of its sibling 2N + s = prefix - N.
+            const M sibling_odd = V::nonzero(V::and_(V::sub(prefix, V::set1(1u << (2 * level))), one));
+            coin_word = V::select(is3, V::select(sibling_odd, w[1][2], w[1][0]), rx);
         }
         const M coin = V::nonzero(V::and_(coin_word, one));
         const M is1 = V::eq(which, one);
