@@ -24,12 +24,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from deploy_support import LOOPBACK, REPO, Server, assert_same, expected, free_port, get
+from deploy_support import LOOPBACK, REPO, Server, assert_problem, assert_same, expected, free_port, get
 
 CONFIG = REPO / "deploy" / "nginx.conf"
 
 
-def render_config(prefix: Path, port: int, replicas: list[int]) -> str:
+def render_config(prefix: Path, port: int, replicas: list[int], rate: str) -> str:
     text = CONFIG.read_text()
     rewrites = [
         (r"^pid /run/nginx-ppj\.pid;$", f"pid {prefix}/nginx.pid;", 1),
@@ -39,6 +39,7 @@ def render_config(prefix: Path, port: int, replicas: list[int]) -> str:
         (r"^(\s*)server ppj-1:8000 ", rf"\g<1>server {LOOPBACK}:{replicas[0]} ", 1),
         (r"^(\s*)server ppj-2:8000 ", rf"\g<1>server {LOOPBACK}:{replicas[1]} ", 1),
         (r"^worker_processes auto;$", "worker_processes 2;", 1),
+        (r" rate=100r/s;", f" rate={rate};", 1),
     ]
     for pattern, repl, count in rewrites:
         text, n = re.subn(pattern, repl, text, flags=re.MULTILINE)
@@ -65,8 +66,9 @@ class Tier:
         return total
 
 
-@pytest.fixture(scope="module")
-def tier() -> Iterator[Tier]:
+@contextlib.contextmanager
+def nginx_in_front(replicas: list[Server], rate: str) -> Iterator[Tier]:
+    """deploy/nginx.conf, rewritten to loopback, in front of two running replicas."""
     nginx = shutil.which("nginx") or "/usr/sbin/nginx"
     if not os.path.exists(nginx):
         pytest.fail("nginx is not installed: run scripts/install-deps.sh deploy (make test does)")
@@ -75,23 +77,18 @@ def tier() -> Iterator[Tier]:
         (prefix / sub).mkdir()
     if os.geteuid() == 0:
         # nginx's workers drop to 'nobody' when started as root; they write the cache and temp files.
-        os.chmod(prefix, 0o755)
         import pwd
 
+        os.chmod(prefix, 0o755)
         nobody = pwd.getpwnam("nobody")
         os.chown(prefix / "cache", nobody.pw_uid, nobody.pw_gid)
-    replicas = [Server(env={"PPJ_CACHE_BYTES": str(64 << 20), "PPJ_ACCESS_LOG": "0"}) for _ in range(2)]
     port = free_port()
-    (prefix / "nginx.conf").write_text(render_config(prefix, port, [r.port for r in replicas]))
+    (prefix / "nginx.conf").write_text(render_config(prefix, port, [r.port for r in replicas], rate))
     cmd = [nginx, "-p", f"{prefix}/", "-c", str(prefix / "nginx.conf"), "-g", "daemon off;"]
     proc = None
     try:
         check = subprocess.run([*cmd, "-t"], capture_output=True, text=True, timeout=30, check=False)
         assert check.returncode == 0, check.stderr
-        for r in replicas:
-            r.start(wait=False)
-        for r in replicas:
-            r.wait_ready()
         proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         deadline = time.monotonic() + 30
         while True:
@@ -112,9 +109,28 @@ def tier() -> Iterator[Tier]:
                 proc.wait()
             if proc.stderr:
                 proc.stderr.close()
-        for r in replicas:
-            r.close()
         shutil.rmtree(prefix, ignore_errors=True)
+
+
+@pytest.fixture(scope="module")
+def replicas() -> Iterator[list[Server]]:
+    servers = [Server(env={"PPJ_CACHE_BYTES": str(64 << 20), "PPJ_ACCESS_LOG": "0"}) for _ in range(2)]
+    try:
+        for r in servers:
+            r.start(wait=False)
+        for r in servers:
+            r.wait_ready()
+        yield servers
+    finally:
+        for r in servers:
+            r.close()
+
+
+@pytest.fixture(scope="module")
+def tier(replicas: list[Server]) -> Iterator[Tier]:
+    # The rate limit raised out of the way of the load below; test_request_rate_is_bounded checks it.
+    with nginx_in_front(replicas, rate="100000r/s") as t:
+        yield t
 
 
 def test_repeated_requests_are_hits_with_identical_bytes(tier: Tier) -> None:
@@ -184,6 +200,32 @@ def test_stalled_clients_are_cut_off_at_the_edge(tier: Tier) -> None:
             data += chunk
     assert data == b"" or data.startswith(b"HTTP/1.1 408"), data[:200]
     assert get(tier.port, "/v1/samples?count=16&format=bin")[0] == 200
+
+
+def test_request_rate_is_bounded(replicas: list[Server]) -> None:
+    # The shipped burst (200) with a low rate: a quick run of cached requests from one client goes past it.
+    with nginx_in_front(replicas, rate="5r/s") as t:
+        path = "/v1/samples?count=16&seed=31&format=bin"
+        statuses, limited = [], None
+        conn = http.client.HTTPConnection(LOOPBACK, t.port, timeout=30)
+        try:
+            for _ in range(400):
+                conn.request("GET", path)
+                resp = conn.getresponse()
+                body = resp.read()
+                statuses.append(resp.status)
+                if resp.status == 429 and limited is None:
+                    limited = (dict((k.lower(), v) for k, v in resp.getheaders()), body)
+        finally:
+            conn.close()
+        assert set(statuses) == {200, 429}, set(statuses)
+        assert statuses[:200] == [200] * 200, "the burst allowance was not honoured"
+        assert limited is not None
+        assert_problem(429, *limited)
+        assert limited[0].get("retry-after") == "1"
+        # Tokens come back at the configured rate.
+        time.sleep(1.0)
+        assert get(t.port, path)[0] == 200
 
 
 def test_stopping_a_replica_during_load_loses_no_request(tier: Tier) -> None:
