@@ -6,6 +6,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -337,6 +338,33 @@ py::list backends() {
     return list;
 }
 
+// For the overhead benchmark (bindings/tools/overhead.py): the seconds of each of `repeats`
+// calls of the core alone, generate_into() into one reused buffer, timed here in C++.
+py::list core_call_seconds(py::handle count, py::handle seed, py::handle offset, py::handle dtype, py::handle backend,
+                           py::handle repeats) {
+    const ppj::Request request = make_request(count, offset, dtype);
+    const std::uint64_t seed_value = to_uint(seed, "seed", kMaxSeed, kSeedRange);
+    const std::string_view backend_name = to_backend(backend);
+    const std::uint64_t n = to_uint(repeats, "repeats", 1u << 24, "16777216");
+    ppj::validate(request, 1);
+    const std::size_t bytes = ppj::output_bytes(request, 1);
+    Buffer buffer = allocate(bytes);
+    std::vector<double> seconds(static_cast<std::size_t>(n));
+    {
+        py::gil_scoped_release release;
+        for (double& s : seconds) {
+            const auto start = std::chrono::steady_clock::now();
+            ppj::generate_into(backend_name, &seed_value, 1, request, buffer.data, bytes);
+            s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        }
+    }
+    py::list list;
+    for (double s : seconds) {
+        list.append(s);
+    }
+    return list;
+}
+
 // Docstrings begin with a text signature ("name(...)\n--\n\n"), which inspect.signature reads.
 constexpr const char* kGenerateDoc = R"doc(generate(count, seed=0, *, offset=0, dtype='float32', backend='auto', out=None)
 --
@@ -449,4 +477,8 @@ PYBIND11_MODULE(_core, m) {
     m.def("generate_many", &generate_many, kGenerateManyDoc, py::arg("count"), py::arg("seeds"), py::kw_only(),
           py::arg("offset") = 0, py::arg("dtype") = "float32", py::arg("backend") = "auto");
     m.def("backends", &backends, kBackendsDoc);
+    m.def("_core_call_seconds", &core_call_seconds,
+          "_core_call_seconds(count, seed, offset, dtype, backend, repeats)\n--\n\n"
+          "Benchmark helper: the seconds of each of `repeats` calls of the C++ core alone (into one reused buffer).",
+          py::arg("count"), py::arg("seed"), py::arg("offset"), py::arg("dtype"), py::arg("backend"), py::arg("repeats"));
 }
