@@ -175,7 +175,8 @@ Buffer allocate(std::size_t bytes) {
     size = (size + alignment - 1) / alignment * alignment;
     void* data = std::aligned_alloc(alignment, size);
     if (data == nullptr) {
-        throw std::bad_alloc();
+        PyErr_Format(PyExc_MemoryError, "cannot allocate %zu bytes for the samples", size);
+        throw py::error_already_set();
     }
     return {data, py::capsule(data, "ppj.samples", [](void* p) { std::free(p); })};
 }

@@ -141,3 +141,15 @@ def test_no_leak_on_errors() -> None:
             ppj.generate_many(1 << 20, [1, -1])
     gc.collect()
     assert _resident_bytes() - before < 16 * 2**20
+
+
+def test_allocation_failure_is_memory_error() -> None:
+    """64 GiB of float64 samples: more than this machine has, refused at once (never filled)."""
+    with open("/proc/meminfo") as meminfo:
+        kib = {line.split(":")[0]: int(line.split()[1]) for line in meminfo}
+    with open("/proc/sys/vm/overcommit_memory") as policy:
+        overcommit = policy.read().strip()
+    if (kib["MemTotal"] + kib.get("SwapTotal", 0)) * 1024 >= 64 << 30 or overcommit == "1":
+        pytest.skip("this machine could grant 64 GiB: the request would really be filled")
+    with pytest.raises(MemoryError, match=r"^cannot allocate 68719476736 bytes for the samples$"):
+        ppj.generate(1 << 32, dtype="float64")

@@ -269,8 +269,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(error), EXIT_FAILURE, args_list)
     except (TypeError, ValueError) as error:
         return _fail(str(error), EXIT_USAGE, args_list)
-    except MemoryError:
-        return _fail("out of memory: ask for fewer samples", EXIT_FAILURE, args_list)
+    except MemoryError as error:
+        detail = f" ({error})" if str(error) else ""
+        return _fail(f"out of memory{detail}: ask for fewer samples", EXIT_FAILURE, args_list)
     except OSError as error:
         if isinstance(error, BrokenPipeError):
             # The reader went away (e.g. `ppj generate ... | head`): not an error worth a message.
