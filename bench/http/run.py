@@ -1,0 +1,351 @@
+"""HTTP load benchmark of `ppj serve` on loopback (a program, not a test).
+
+Starts a server on a free 127.0.0.1 port, then measures, each for a bounded time:
+  - requests/s and p50/p99 latency of /healthz, of a cached count=1024 request in json and in bin,
+  - a cached 2^22-sample bin response (32 MiB) in MB/s,
+  - cache misses (new seeds, one at a time) against the core's own time for the same count, in-process,
+and prints a table and writes JSON (bench/results/http-<machine>.json by default).
+
+Load comes from wrk when it is installed, else from a small asyncio client in this file (which is itself slower than
+the server on a small machine, so its figures are a lower bound).
+
+    python bench/http/run.py [--duration S] [--connections N] [--quick] [--json FILE] [--client auto|wrk|python]
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import contextlib
+import datetime
+import http.client
+import json
+import os
+import platform
+import re
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import time
+import urllib.request
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[2]
+BIG = 1 << 22
+
+
+# ---- the server -----------------------------------------------------------------------------------------------
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@contextlib.contextmanager
+def server(backend: str, cache_bytes: str) -> Iterator[str]:
+    port = free_port()
+    cmd = [
+        sys.executable,
+        "-m",
+        "ppj_service",
+        "--host",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        "--no-access-log",
+        "--log-level",
+        "warning",
+        "--backend",
+        backend,
+        "--cache-bytes",
+        cache_bytes,
+        "--max-count",
+        str(BIG),
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            if proc.poll() is not None:
+                raise SystemExit(f"the server exited with {proc.returncode}: {proc.stderr.read().decode()}")
+            with contextlib.suppress(OSError):
+                with urllib.request.urlopen(base + "/healthz", timeout=5) as r:
+                    if r.status == 200:
+                        break
+            if time.monotonic() > deadline:
+                raise SystemExit("the server did not answer within 60 s")
+            time.sleep(0.1)
+        yield base
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def fetch(base: str, path: str) -> bytes:
+    with urllib.request.urlopen(base + path, timeout=120) as r:
+        return r.read()
+
+
+# ---- load: wrk ------------------------------------------------------------------------------------------------
+
+_UNITS = {"us": 1e-3, "ms": 1.0, "s": 1e3, "m": 60e3}
+
+
+def _ms(text: str) -> float:
+    m = re.fullmatch(r"([0-9.]+)(us|ms|s|m)", text)
+    if m is None:
+        raise ValueError(f"unexpected wrk latency {text!r}")
+    return float(m.group(1)) * _UNITS[m.group(2)]
+
+
+def load_wrk(url: str, duration: float, connections: int, threads: int) -> dict[str, Any]:
+    cmd = ["wrk", f"-t{threads}", f"-c{connections}", f"-d{max(1, round(duration))}s", "--latency", url]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=duration + 60, check=True).stdout
+    pct = dict(re.findall(r"^\s+(50|75|90|99)%\s+(\S+)$", out, re.MULTILINE))
+    total = re.search(r"^\s+(\d+) requests in ([0-9.]+)(\w+),", out, re.MULTILINE)
+    bad = re.search(r"Non-2xx or 3xx responses: (\d+)", out)
+    errors = re.search(r"Socket errors: (.*)$", out, re.MULTILINE)
+    return {
+        "requests_per_s": float(re.search(r"Requests/sec:\s+([0-9.]+)", out).group(1)),  # type: ignore[union-attr]
+        "p50_ms": _ms(pct["50"]),
+        "p99_ms": _ms(pct["99"]),
+        "requests": int(total.group(1)) if total else None,
+        "non_2xx": int(bad.group(1)) if bad else 0,
+        "socket_errors": errors.group(1).strip() if errors else None,
+        "client": f"wrk -t{threads} -c{connections}",
+    }
+
+
+# ---- load: asyncio client -------------------------------------------------------------------------------------
+
+
+async def _connection(
+    host: str, port: int, request: bytes, deadline: float, latencies: list[float], statuses: dict[int, int]
+) -> None:
+    reader, writer = await asyncio.open_connection(host, port)
+    try:
+        while time.perf_counter() < deadline:
+            t0 = time.perf_counter()
+            writer.write(request)
+            head = await reader.readuntil(b"\r\n\r\n")
+            status = int(head.split(b" ", 2)[1])
+            length = 0
+            for line in head.split(b"\r\n")[1:]:
+                name, _, value = line.partition(b":")
+                if name.strip().lower() == b"content-length":
+                    length = int(value)
+            await reader.readexactly(length)
+            latencies.append((time.perf_counter() - t0) * 1e3)
+            statuses[status] = statuses.get(status, 0) + 1
+    finally:
+        writer.close()
+
+
+def load_python(url: str, duration: float, connections: int) -> dict[str, Any]:
+    m = re.fullmatch(r"http://([^:/]+):(\d+)(/.*)", url)
+    assert m is not None
+    host, port, path = m.group(1), int(m.group(2)), m.group(3)
+    request = f"GET {path} HTTP/1.1\r\nHost: {host}:{port}\r\n\r\n".encode()
+    latencies: list[float] = []
+    statuses: dict[int, int] = {}
+
+    async def main() -> float:
+        t0 = time.perf_counter()
+        deadline = t0 + duration
+        await asyncio.gather(
+            *(_connection(host, port, request, deadline, latencies, statuses) for _ in range(connections))
+        )
+        return time.perf_counter() - t0
+
+    elapsed = asyncio.run(main())
+    latencies.sort()
+    return {
+        "requests_per_s": len(latencies) / elapsed,
+        "p50_ms": latencies[len(latencies) // 2],
+        "p99_ms": latencies[min(len(latencies) - 1, int(len(latencies) * 0.99))],
+        "requests": len(latencies),
+        "non_2xx": sum(n for s, n in statuses.items() if not 200 <= s < 400),
+        "socket_errors": None,
+        "client": f"python asyncio, {connections} connections",
+    }
+
+
+# ---- misses ---------------------------------------------------------------------------------------------------
+
+
+def misses(base: str, count: int, runs: int, backend: str, seed0: int) -> dict[str, Any]:
+    """Sequential requests for new seeds (each a miss), the same again (hits), and the core alone."""
+    import ppj
+
+    host, port = base.removeprefix("http://").split(":")
+    conn = http.client.HTTPConnection(host, int(port), timeout=120)
+
+    def get(seed: int) -> float:
+        t0 = time.perf_counter()
+        conn.request("GET", f"/v1/samples?count={count}&seed={seed}&format=bin")
+        r = conn.getresponse()
+        body = r.read()
+        elapsed = (time.perf_counter() - t0) * 1e3
+        assert r.status == 200 and len(body) == count * 8, (r.status, len(body))
+        return elapsed
+
+    seeds = [seed0 + i for i in range(runs)]
+    miss = [get(s) for s in seeds]
+    hit = [get(s) for s in seeds]
+    conn.close()
+    ppj.generate(count, 0, backend=backend)  # warm-up
+    core = []
+    for s in seeds:
+        t0 = time.perf_counter()
+        ppj.generate(count, s, backend=backend)
+        core.append((time.perf_counter() - t0) * 1e3)
+    return {
+        "count": count,
+        "runs": runs,
+        "miss_ms": statistics.median(miss),
+        "hit_ms": statistics.median(hit),
+        "core_ms": statistics.median(core),
+        "miss_minus_core_ms": statistics.median(miss) - statistics.median(core),
+    }
+
+
+# ---- the machine ----------------------------------------------------------------------------------------------
+
+
+def describe_machine() -> tuple[dict[str, Any], str]:
+    try:
+        import ppj
+        from ppj_bench import machine
+
+        info = machine.describe(ppj)
+        return info, machine.label(info)
+    except ImportError:
+        info = {
+            "cpu": platform.processor() or platform.machine(),
+            "cpu_count": os.cpu_count(),
+            "python": platform.python_version(),
+            "os": platform.platform(),
+        }
+        label = re.sub(r"[^a-z0-9]+", "-", f"{info['cpu']}-{info['cpu_count']}cpu".lower()).strip("-")
+        return info, label
+
+
+# ---- main -----------------------------------------------------------------------------------------------------
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="bench/http/run.py", description=__doc__.split("\n\n")[0])
+    p.add_argument("--duration", type=float, default=5.0, help="seconds per load scenario (default 5)")
+    p.add_argument("--connections", type=int, default=32, help="concurrent connections (default 32)")
+    p.add_argument("--threads", type=int, default=1, help="wrk threads (default 1)")
+    p.add_argument("--client", choices=("auto", "wrk", "python"), default="auto", help="load generator")
+    p.add_argument("--backend", default="auto", help="the server's and the core's backend (default auto)")
+    p.add_argument("--miss-runs", type=int, default=7, help="new seeds per miss measurement (default 7)")
+    p.add_argument("--quick", action="store_true", help="1 s per scenario, 3 misses: a smoke run")
+    p.add_argument("--machine", metavar="LABEL", help="file-name label of this machine (default: CPU model + CPUs)")
+    p.add_argument("--json", metavar="FILE", help="where to write the results (default bench/results/http-LABEL.json)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    if args.quick:
+        args.duration, args.miss_runs = 1.0, 3
+    if not (0.5 <= args.duration <= 120 and 1 <= args.connections <= 1024 and 1 <= args.miss_runs <= 100):
+        print(
+            "bench/http: --duration must be in 0.5..120 s, --connections in 1..1024, --miss-runs in 1..100",
+            file=sys.stderr,
+        )
+        return 2
+    client = args.client
+    if client == "auto":
+        client = "wrk" if shutil.which("wrk") else "python"
+    elif client == "wrk" and not shutil.which("wrk"):
+        print("bench/http: --client wrk, but wrk is not installed", file=sys.stderr)
+        return 2
+
+    def load(url: str, connections: int) -> dict[str, Any]:
+        if client == "wrk":
+            return load_wrk(url, args.duration, connections, min(args.threads, connections))
+        return load_python(url, args.duration, connections)
+
+    info, label = describe_machine()
+    label = args.machine or label
+    scenarios = [
+        ("healthz", "/healthz", args.connections, None),
+        ("json count=1024 (cached)", "/v1/samples?count=1024&seed=1", args.connections, None),
+        ("bin count=1024 (cached)", "/v1/samples?count=1024&seed=1&format=bin", args.connections, None),
+        (f"bin count={BIG} (cached)", f"/v1/samples?count={BIG}&seed=1&format=bin", min(4, args.connections), BIG * 8),
+    ]
+    rows: list[dict[str, Any]] = []
+    with server(args.backend, "1GiB") as base:
+        for _, path, _, _ in scenarios:
+            fetch(base, path)  # fill the cache: these are hits from now on
+        for name, path, connections, body_bytes in scenarios:
+            print(f"  {name} ...", file=sys.stderr, flush=True)
+            r = load(base + path, connections)
+            r.update(name=name, path=path, connections=connections)
+            if body_bytes:
+                r["body_bytes"] = body_bytes
+                r["MB_per_s"] = r["requests_per_s"] * body_bytes / 1e6
+            rows.append(r)
+        seed0 = int(time.time()) * 1000
+        print("  misses ...", file=sys.stderr, flush=True)
+        miss_rows = [
+            misses(base, count, args.miss_runs, args.backend, seed0 + i * 1000)
+            for i, count in enumerate((1024, 1 << 20))
+        ]
+        server_info = json.loads(fetch(base, "/v1/info"))
+
+    print(f"\nppj serve on loopback, {label}; load from {rows[0]['client']}; {args.duration:g} s per scenario")
+    print("(a shared 2-core machine: the client, the server and other work compete for the CPUs; indicative only)\n")
+    print(f"{'scenario':34} {'req/s':>10} {'p50 ms':>9} {'p99 ms':>9} {'MB/s':>9} {'errors':>7}")
+    for r in rows:
+        mbs = f"{r['MB_per_s']:9.0f}" if "MB_per_s" in r else f"{'':9}"
+        print(
+            f"{r['name']:34} {r['requests_per_s']:10.0f} {r['p50_ms']:9.2f} {r['p99_ms']:9.2f} {mbs} {r['non_2xx']:7d}"
+        )
+    print(f"\n{'miss (new seed, bin), median of':34} {'miss ms':>9} {'hit ms':>9} {'core ms':>9} {'miss-core':>10}")
+    for m in miss_rows:
+        label_m = f"count={m['count']} ({m['runs']} seeds)"
+        print(
+            f"{label_m:34} {m['miss_ms']:9.2f} {m['hit_ms']:9.2f} {m['core_ms']:9.2f} {m['miss_minus_core_ms']:10.2f}"
+        )
+
+    result = {
+        "benchmark": "bench/http (ppj serve load)",
+        "label": label,
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "command": " ".join(["python", "bench/http/run.py", *(argv if argv is not None else sys.argv[1:])]),
+        "settings": {
+            "duration_s": args.duration,
+            "connections": args.connections,
+            "client": client,
+            "backend": args.backend,
+        },
+        "note": "loopback on a shared machine: client and server compete for the same CPUs",
+        "machine": info,
+        "server": {k: server_info[k] for k in ("version", "algorithm", "backend", "limits")},
+        "load": rows,
+        "misses": miss_rows,
+    }
+    out = Path(args.json) if args.json else ROOT / "bench" / "results" / f"http-{label}.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"\nwrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
