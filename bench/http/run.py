@@ -28,6 +28,7 @@ import socket
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.request
 from collections.abc import Iterator
@@ -68,17 +69,19 @@ def server(backend: str, cache_bytes: str) -> Iterator[str]:
         "--max-count",
         str(BIG),
     ]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # The server's warnings go to a file: a pipe nobody reads could fill and stall it.
+    log = tempfile.TemporaryFile()  # noqa: SIM115 (closed in the finally below)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log)
     base = f"http://127.0.0.1:{port}"
     try:
         deadline = time.monotonic() + 60
         while True:
             if proc.poll() is not None:
-                raise SystemExit(f"the server exited with {proc.returncode}: {proc.stderr.read().decode()}")
-            with contextlib.suppress(OSError):
-                with urllib.request.urlopen(base + "/healthz", timeout=5) as r:
-                    if r.status == 200:
-                        break
+                log.seek(0)
+                raise SystemExit(f"the server exited with {proc.returncode}: {log.read().decode()}")
+            with contextlib.suppress(OSError), urllib.request.urlopen(base + "/healthz", timeout=5) as r:
+                if r.status == 200:
+                    break
             if time.monotonic() > deadline:
                 raise SystemExit("the server did not answer within 60 s")
             time.sleep(0.1)
@@ -90,6 +93,7 @@ def server(backend: str, cache_bytes: str) -> Iterator[str]:
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+        log.close()
 
 
 def fetch(base: str, path: str) -> bytes:
