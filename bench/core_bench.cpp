@@ -40,6 +40,8 @@
 
 #ifdef PPJ_BENCH_RAW_VULKAN
 #include <vulkan/vulkan.h>
+
+#include "validation.hpp"  // ppj::vulkan_setup_times(): the backend's own one-time cost breakdown
 #endif
 
 #include "output.hpp"
@@ -789,6 +791,11 @@ int child_backend() {
         std::printf("create_ms %.4f\nfirst_level_ms %.4f\nfirst_index_ms %.4f\nsecond_level_ms %.4f\n"
                     "second_index_ms %.4f\ndevice %s\n",
                     create_ms, first[0], first[1], second[0], second[1], b.device().c_str());
+#ifdef PPJ_BENCH_RAW_VULKAN
+        const ppj::VulkanSetupTimes t = ppj::vulkan_setup_times();
+        std::printf("backend_instance_ms %.4f\nbackend_device_ms %.4f\nbackend_pipelines_ms %.4f\n", t.instance_ms,
+                    t.device_ms, t.pipelines_ms);
+#endif
     } catch (const std::exception& e) {
         std::string what = e.what();
         std::replace(what.begin(), what.end(), '\n', ' ');
@@ -909,25 +916,16 @@ OneTime measure_one_time(int repeats, const std::function<void()>& tick) {
     line("Vulkan instance creation (plain API)", "raw_instance_ms");
     line("Vulkan device creation (plain API)", "raw_device_ms");
     line("vulkan backend creation, cold shader cache", "cold_create_ms");
+    line("  of which instance (backend's own timer)", "cold_backend_instance_ms");
+    line("  of which device", "cold_backend_device_ms");
+    line("  of which shader modules + both pipelines, cold", "cold_backend_pipelines_ms");
     line("vulkan backend creation, warm shader cache", "warm_create_ms");
+    line("  of which shader modules + both pipelines, warm", "warm_backend_pipelines_ms");
     line("first level-kernel call (1024 samples), cold", "cold_first_level_ms");
     line("first index-kernel call (1024 samples), cold", "cold_first_index_ms");
     line("second level-kernel call (1024 samples)", "cold_second_level_ms");
     line("first level-kernel call (1024 samples), warm", "warm_first_level_ms");
     line("first index-kernel call (1024 samples), warm", "warm_first_index_ms");
-    if (medians.count("raw_instance_ms") != 0 && medians.count("cold_create_ms") != 0) {
-        const double base = medians["raw_instance_ms"] + medians["raw_device_ms"];
-        const double cold = medians["cold_create_ms"] - base;
-        const double warm = medians.count("warm_create_ms") != 0 ? medians["warm_create_ms"] - base : NAN;
-        j.num("pipelines_cold_ms_estimate", cold);
-        j.num("pipelines_warm_ms_estimate", warm);
-        j.str("pipelines_estimate_method", "backend creation minus plain-API instance + device creation (medians)");
-        char buf[200];
-        std::snprintf(buf, sizeof buf, "  %-58s %9.3f ms\n  %-58s %9.3f ms",
-                      "pipelines, cold (estimate: creation - instance - device)", cold,
-                      "pipelines, warm (estimate)", warm);
-        result.lines.push_back(buf);
-    }
     result.json = j.text();
     return result;
 }

@@ -114,7 +114,11 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
                 "raw_instance_ms": "Vulkan instance creation (plain API)",
                 "raw_device_ms": "Vulkan device creation (plain API)",
                 "cold_create_ms": "vulkan backend creation (instance, device, pipelines), empty shader cache",
+                "cold_backend_instance_ms": "- of which instance (the backend's own timer)",
+                "cold_backend_device_ms": "- of which device choice and creation",
+                "cold_backend_pipelines_ms": "- of which shader modules + both compute pipelines, empty cache",
                 "warm_create_ms": "vulkan backend creation, filled shader cache",
+                "warm_backend_pipelines_ms": "- of which shader modules + both compute pipelines, filled cache",
                 "cold_first_level_ms": "first level-kernel call after creation (1024 samples), empty cache",
                 "cold_first_index_ms": "first index-kernel call after creation (1024 samples), empty cache",
                 "warm_first_level_ms": "first level-kernel call, filled cache",
@@ -129,15 +133,6 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
                     body.append([text, ms(fig["median_ms"]), ms(fig["min_ms"])])
                 elif fig and "error" in fig:
                     body.append([text, "error: " + fig["error"], ""])
-            if one.get("pipelines_cold_ms_estimate") is not None:
-                body.append(
-                    [
-                        "pipelines, empty cache (estimate: creation - instance - device)",
-                        ms(one["pipelines_cold_ms_estimate"]),
-                        "",
-                    ]
-                )
-                body.append(["pipelines, filled cache (estimate)", ms(one.get("pipelines_warm_ms_estimate")), ""])
             out += [
                 f"## One-time costs of the vulkan backend ({one.get('device', '')}; {one.get('repeats')} child "
                 "processes each)",
