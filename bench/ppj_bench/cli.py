@@ -69,7 +69,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--no-peers", action="store_true", help="skip the Python peers and ppj.generate")
     p.add_argument("--no-plots", action="store_true", help="write no PNG files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--http", action="store_true", help="run the HTTP load benchmark (bench/http) instead")
+    p.add_argument(
+        "--http",
+        action="store_true",
+        help="run the HTTP load benchmark (bench/http/run.py) instead; the other arguments go to it",
+    )
     return p
 
 
@@ -104,12 +108,13 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = parser().parse_args(list(sys.argv[1:] if argv is None else argv))
-    command = "ppj bench " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
-    if args.http:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if "--http" in argv:  # the rest of the arguments belong to the HTTP benchmark
         from ppj_bench import http
 
-        return http.run(list(argv or []))
+        return http.run(argv)
+    args = parser().parse_args(argv)
+    command = "ppj bench " + " ".join(shlex.quote(a) for a in argv)
     try:
         if args.accuracy:
             from ppj_bench import accuracy
