@@ -29,8 +29,8 @@ def _repo_root() -> Path | None:
 
 
 def candidates() -> list[Path]:
-    """Where ppj_core_bench may be, best first: inside the installed ppj package, then the build
-    trees of a source checkout (newest first), then PATH."""
+    """Where ppj_core_bench may be: inside the installed ppj package, the build trees of a source
+    checkout, PATH."""
     found: list[Path] = []
     try:
         import importlib.util
@@ -64,9 +64,10 @@ def find(explicit: str | None = None) -> Path:
         if not (path.is_file() and os.access(path, os.X_OK)):
             raise CoreBenchError(f"--core-bench must name the ppj_core_bench executable; '{explicit}' is not one")
         return path
-    for path in candidates():
-        if path.is_file() and os.access(path, os.X_OK):
-            return path
+    # The newest build wins: an installed copy can be older than a build tree's (or the reverse).
+    found = [p for p in candidates() if p.is_file() and os.access(p, os.X_OK)]
+    if found:
+        return max(found, key=lambda p: p.stat().st_mtime)
     raise CoreBenchError(
         "ppj_core_bench not found (looked in the ppj package's bin/, build*/bench/ of the source tree and PATH): "
         "build it with 'cmake -S . -B build -G Ninja && cmake --build build --target ppj_core_bench', "

@@ -73,6 +73,7 @@ def run(args: argparse.Namespace, command: str) -> int:
     }
     try:
         if binary:
+            progress.write(f"ppj bench: core benchmark {binary}")
             progress.phase("core benchmark")
             core_args = ["--dtype", args.dtype, "--runs", str(runs), "--max-level", str(max_level)]
             if args.quick:
