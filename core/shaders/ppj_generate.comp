@@ -2,19 +2,22 @@
 // PPJ_KERNEL_INDEX defined (core/src/vulkan/CMakeLists.txt).
 //
 // Level kernel (the parallel PJ of the seed paper): `first` writes sample 0 of every seed; then
-// one dispatch per level N = 4^level, one invocation per parent s, which loads s once and
-// stores its children N+s, 2N+s, 3N+s (those below `count`). The host records every level in
-// one command buffer with a compute->compute barrier between levels.
+// one dispatch per level N = 4^level, which makes the children N+s, 2N+s, 3N+s (those below
+// `count`) of every parent s it is given. At level 0 one invocation makes the three children
+// of sample 0; from level 1 on one invocation takes the two parents s, s+1 (s even): their
+// children at N+s and N+s+1 draw their random words from one Philox block (pj1_random), so
+// each block is computed once, and the pairs are loaded and stored as 16 bytes. The host
+// records every level in one command buffer with a compute->compute barrier between levels.
 // Index kernel: one invocation per sample of the window, each made from its ancestors by
 // pj1_sample() (O(log4 i)), so any window [offset, offset + count) is one dispatch.
 //
-// Memory: a sample is one uvec2 (8 bytes), loaded and stored whole. A pass of seeds is spread
+// Memory: a sample is one uvec2 (8 bytes), loaded and stored whole (two as one uvec4). A pass of seeds is spread
 // over up to PPJ_CHUNKS (a specialization constant) storage buffers ("chunks") of at most
 // 2^log2_chunk samples each, so requests past the device's maxStorageBufferRange work: either
 // `seeds_per_chunk` whole seeds share a chunk (count <= chunk size), or one seed spans
-// `chunks_per_seed` chunks. The host
-// keeps every workgroup (64 samples of one seed, 64-aligned) inside one chunk, so the chunk
-// index is dynamically uniform (shaderStorageBufferArrayDynamicIndexing suffices).
+// `chunks_per_seed` chunks. The host keeps every workgroup (64 samples or sample pairs of one
+// seed, aligned) inside one chunk, so the chunk index is dynamically uniform
+// (shaderStorageBufferArrayDynamicIndexing suffices).
 // Grid: x (with z for more than 65535 workgroups) runs over the samples of a seed, y over the
 // seeds of the pass.
 #version 450
@@ -36,7 +39,7 @@ layout(std430, set = 0, binding = 1) buffer Chunk { uvec2 xy[]; } chunks[PPJ_CHU
 layout(push_constant) uniform Step {
     uint level;            // level kernel: this level (N = 4^level)
     uint first;            // level kernel: 1 = write sample 0 of every seed (no level)
-    uint parents;          // level kernel: parents s in [0, parents); index kernel: samples per seed
+    uint width;            // invocations per seed (x): 1 (first, level 0), parent pairs, or samples
     uint count;            // level kernel: samples per seed; children at or past it are not made
     uint first_index;      // index kernel: sequence index of the pass's sample 0
     uint seeds;            // seeds in the pass (rows of the grid)
@@ -70,11 +73,96 @@ void store(uvec2 origin, uint i, uvec2 u) {
     chunks[at.x].xy[at.y] = encode(u);
 }
 
+#if defined(PPJ_KERNEL_LEVEL)
+// The same chunks seen 16 bytes at a time: the samples 2k and 2k+1 of a chunk as one uvec4.
+layout(std430, set = 0, binding = 1) buffer ChunkPairs { uvec4 xy[]; } chunk_pairs[PPJ_CHUNKS];
+
+// pj1_random(key, i) and pj1_random(key, i + 1) for an even i: the two halves of the one Philox
+// block that pj1_random draws for both (block i/2: words 0,1 for i, words 2,3 for i + 1).
+void random_pair(uvec2 key, uint even_index, out uvec2 first, out uvec2 second) {
+    uvec4 block = pj1_philox4x32_10(uvec4(even_index >> 1u, 0u, 0u, 0u), key);
+    first = block.xy;
+    second = block.zw;
+}
+
+// Stores samples i (at `at`) and i + 1 of one chunk: one 16-byte store when the slot is even.
+void store_pair(uvec2 at, bool even_slot, uvec2 a, uvec2 b) {
+    if (even_slot) {
+        chunk_pairs[at.x].xy[at.y >> 1u] = uvec4(encode(a), encode(b));
+    } else {
+        chunks[at.x].xy[at.y] = encode(a);
+        chunks[at.x].xy[at.y + 1u] = encode(b);
+    }
+}
+
+// Level 0: the children 1, 2, 3 of sample 0.
+void children_of_first(uvec2 origin, uvec2 key) {
+    uvec2 at = slot(origin, 0u);
+    uvec2 parent = chunks[at.x].xy[at.y];
+    if (step.float32_out == 1u) {
+        chunks[at.x].xy[at.y] = encode(parent);  // the last level: the parent is output now
+    }
+    uint coin = 0u;
+    for (uint which = 1u; which <= 3u && which < step.count; ++which) {
+        uvec2 random_words = pj1_random(key, which);
+        if (which == 2u) {
+            coin = random_words.x & 1u;  // pj1_coin(key, 2N + s)
+        }
+        store(origin, which, pj1_child(parent, 0u, which, coin, random_words));
+    }
+}
+
+// Level >= 1 (N = 4^level, even): the children of the parents s and s + 1 (s even), whose
+// children N+s, N+s+1 (and 2N+.., 3N+..) share a Philox block and a 16-byte slot pair.
+void children_of_pair(uvec2 origin, uvec2 key, uint s) {
+    uint n = 1u << (2u * step.level);
+    uvec2 at = slot(origin, s);
+    // The parity of a seed's slots is that of its origin (n and s are even): uniform per seed.
+    bool even_slot = (at.y & 1u) == 0u;
+    uvec2 parent0;
+    uvec2 parent1;
+    if (even_slot) {
+        uvec4 both = chunk_pairs[at.x].xy[at.y >> 1u];
+        parent0 = both.xy;
+        parent1 = both.zw;
+    } else {
+        parent0 = chunks[at.x].xy[at.y];
+        parent1 = chunks[at.x].xy[at.y + 1u];
+    }
+    if (step.float32_out == 1u) {
+        store_pair(at, even_slot, parent0, parent1);  // the last level: the parents are output now
+    }
+    uint coin0 = 0u;
+    uint coin1 = 0u;
+    for (uint which = 1u; which <= 3u; ++which) {
+        uint child = which * n + s;
+        if (child >= step.count) {
+            break;
+        }
+        uvec2 random0;
+        uvec2 random1;
+        random_pair(key, child, random0, random1);
+        if (which == 2u) {
+            coin0 = random0.x & 1u;  // pj1_coin(key, 2N + s)
+            coin1 = random1.x & 1u;  // pj1_coin(key, 2N + s + 1)
+        }
+        uvec2 child0 = pj1_child(parent0, step.level, which, coin0, random0);
+        uvec2 child1 = pj1_child(parent1, step.level, which, coin1, random1);
+        uvec2 to = slot(origin, child);
+        if (child + 1u < step.count) {
+            store_pair(to, even_slot, child0, child1);
+        } else {
+            chunks[to.x].xy[to.y] = encode(child0);
+        }
+    }
+}
+#endif
+
 void main() {
     uint j = gl_GlobalInvocationID.y;
     uint s = (gl_WorkGroupID.z * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x +
              gl_LocalInvocationID.x;
-    if (j >= step.seeds || s >= step.parents) {
+    if (j >= step.seeds || s >= step.width) {
         return;
     }
     uvec2 key = keys[j];
@@ -82,29 +170,10 @@ void main() {
 #if defined(PPJ_KERNEL_LEVEL)
     if (step.first == 1u) {
         store(origin, 0u, pj1_first(key));
-        return;
-    }
-    uint n = 1u << (2u * step.level);
-    uvec2 at = slot(origin, s);
-    uvec2 parent = chunks[at.x].xy[at.y];
-    if (step.float32_out == 1u) {
-        // The last level: nothing reads the parent again, so it becomes output too.
-        chunks[at.x].xy[at.y] = encode(parent);
-    }
-    uint child = n + s;
-    if (child < step.count) {
-        store(origin, child, pj1_child(parent, step.level, 1u, 0u, pj1_random(key, child)));
-    }
-    child += n;
-    if (child < step.count) {
-        uvec2 random_words = pj1_random(key, child);
-        // The coin of the pair (2N+s, 3N+s) is bit 0 of the x word of 2N+s (pj1_coin).
-        uint coin = random_words.x & 1u;
-        store(origin, child, pj1_child(parent, step.level, 2u, coin, random_words));
-        child += n;
-        if (child < step.count) {
-            store(origin, child, pj1_child(parent, step.level, 3u, coin, pj1_random(key, child)));
-        }
+    } else if (step.level == 0u) {
+        children_of_first(origin, key);
+    } else {
+        children_of_pair(origin, key, 2u * s);
     }
 #elif defined(PPJ_KERNEL_INDEX)
     store(origin, s, pj1_sample(key, step.first_index + s));

@@ -198,7 +198,7 @@ constexpr std::uint32_t kWorkgroup = 64;  // local_size_x of ppj_generate.comp
 struct Step {
     std::uint32_t level = 0;
     std::uint32_t first = 0;
-    std::uint32_t parents = 0;
+    std::uint32_t width = 0;  // invocations per seed
     std::uint32_t count = 0;
     std::uint32_t first_index = 0;
     std::uint32_t seeds = 0;
@@ -402,7 +402,7 @@ void Vulkan::open_device() {
         } else if (features.shaderStorageBufferArrayDynamicIndexing != VK_TRUE) {
             c.unusable = "lacks shaderStorageBufferArrayDynamicIndexing";
         } else if (c.properties.limits.maxPerStageDescriptorStorageBuffers < 2 ||
-                   c.properties.limits.maxStorageBufferRange < kWorkgroup * 8) {
+                   c.properties.limits.maxStorageBufferRange < 2 * kWorkgroup * 8) {
             c.unusable = "has too few storage buffer descriptors or too small a maxStorageBufferRange";
         }
         candidates.push_back(std::move(c));
@@ -502,7 +502,7 @@ void Vulkan::open_device() {
     // A chunk: the largest power-of-two sample count that one descriptor can see and one
     // allocation can hold, at most 2^28 (so the shader's 32-bit slot arithmetic cannot wrap).
     const VkDeviceSize chunk_bytes_limit = std::min<VkDeviceSize>(limits_.maxStorageBufferRange, max_allocation_);
-    log2_chunk_ = 6;  // kWorkgroup samples: checked above
+    log2_chunk_ = 7;  // 2 * kWorkgroup samples (a workgroup of parent pairs): checked above
     while (log2_chunk_ < 28 && (VkDeviceSize{8} << (log2_chunk_ + 1)) <= chunk_bytes_limit) {
         ++log2_chunk_;
     }
@@ -976,7 +976,7 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
             bind(pi);
             Step s = step_of(passes[pi]);
             s.first = 1;
-            s.parents = 1;
+            s.width = 1;
             s.float32_out = (float32_in_shader && count == 1) ? 1u : 0u;
             dispatch(cmd, s, 1);
         }
@@ -992,9 +992,11 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
                 // At the last level every parent is visited when float32 is asked (each converts
                 // itself); otherwise only parents whose first child is inside the request.
                 const bool convert = float32_in_shader && last;
-                s.parents = static_cast<std::uint32_t>(convert ? n : std::min(n, count - n));
+                const std::uint64_t parents = convert ? n : std::min(n, count - n);
+                // Level 0: one invocation for sample 0; then one per parent pair (s, s + 1).
+                s.width = static_cast<std::uint32_t>(lv == 0 ? 1 : ceil_div(parents, 2));
                 s.float32_out = convert ? 1u : 0u;
-                dispatch(cmd, s, s.parents);
+                dispatch(cmd, s, s.width);
             }
         }
     } else {
@@ -1002,10 +1004,10 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
         for (std::size_t pi = 0; pi < passes.size(); ++pi) {
             bind(pi);
             Step s = step_of(passes[pi]);
-            s.parents = passes[pi].samples;
+            s.width = passes[pi].samples;
             s.first_index = static_cast<std::uint32_t>(request.offset + passes[pi].sample_begin);
             s.float32_out = float32_in_shader ? 1u : 0u;
-            dispatch(cmd, s, s.parents);
+            dispatch(cmd, s, s.width);
         }
     }
     barrier(VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
