@@ -75,7 +75,7 @@ def test_gil_released_for_every_entry_point() -> None:
         assert ran_at < stamps["end"], name
 
 
-def test_concurrent_calls_equal_serial() -> None:
+def test_concurrent_calls_equal_serial(available_backends) -> None:
     rng = np.random.default_rng(1234)
     jobs = []
     for i in range(64):
@@ -83,7 +83,7 @@ def test_concurrent_calls_equal_serial() -> None:
         seed = int(rng.integers(0, 2**63)) * 2 + (i & 1)
         count = int(rng.integers(0, 70_000))
         offset = int(rng.integers(0, 2**32 - count))
-        backend = ("cpu", "cpu-reference", "auto", "cpu")[i % 4]
+        backend = [*available_backends, "auto"][i % (len(available_backends) + 1)]
         dtype = ("float32", "float64", "uint32")[i % 3]
         if kind == 3:
             jobs.append(("many", count // 8, [seed, seed + 1, 7], offset, dtype, backend))
