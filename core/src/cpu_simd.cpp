@@ -50,6 +50,9 @@ void window_scalar(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, st
 #if PPJ_CPU_X86
 
 #define PPJ_VEC_FN inline __attribute__((always_inline))
+#ifndef PPJ_CPU_STREAM_BYTES
+#define PPJ_CPU_STREAM_BYTES (1u << 22)
+#endif
 
 // ---- AVX2: 8 lanes ------------------------------------------------------------------------
 #pragma GCC push_options
@@ -109,24 +112,35 @@ struct Io;
 
 template <>
 struct Io<DType::uint32> {
+    using Word = std::uint32_t;
     static PPJ_VEC_FN R load(const void* out, std::uint64_t w) { return V::load(static_cast<const std::uint32_t*>(out) + w); }
-    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { V::store(static_cast<std::uint32_t*>(out) + w, u); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
+        auto* p = reinterpret_cast<__m256i*>(static_cast<std::uint32_t*>(out) + w);
+        Stream ? _mm256_stream_si256(p, u) : _mm256_storeu_si256(p, u);
+    }
+    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
 };
 
 template <>
 struct Io<DType::float32> {
+    using Word = float;
     static PPJ_VEC_FN R load(const void* out, std::uint64_t w) {
         const __m256 f = _mm256_loadu_ps(static_cast<const float*>(out) + w);
         return _mm256_slli_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(f, _mm256_set1_ps(0x1p24f))), 8);
     }
-    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) {
+    template <bool Stream>
+    static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
         const __m256 f = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(u, 8)), _mm256_set1_ps(0x1p-24f));
-        _mm256_storeu_ps(static_cast<float*>(out) + w, f);
+        float* p = static_cast<float*>(out) + w;
+        Stream ? _mm256_stream_ps(p, f) : _mm256_storeu_ps(p, f);
     }
+    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
 };
 
 template <>
 struct Io<DType::float64> {
+    using Word = double;
     // 2^52 + u is exact for u < 2^32, and its low 32 bits are u.
     static PPJ_VEC_FN __m256i to_bits(__m256d d) {
         return _mm256_castpd_si256(_mm256_add_pd(_mm256_mul_pd(d, _mm256_set1_pd(0x1p32)), _mm256_set1_pd(0x1p52)));
@@ -143,11 +157,20 @@ struct Io<DType::float64> {
         const __m256 packed = _mm256_shuffle_ps(_mm256_castsi256_ps(a), _mm256_castsi256_ps(b), 0x88);
         return _mm256_permute4x64_epi64(_mm256_castps_si256(packed), 0xD8);
     }
-    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) {
+    template <bool Stream>
+    static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
         double* d = static_cast<double*>(out) + w;
-        _mm256_storeu_pd(d, from_u32(_mm256_castsi256_si128(u)));
-        _mm256_storeu_pd(d + 4, from_u32(_mm256_extracti128_si256(u, 1)));
+        const __m256d lo = from_u32(_mm256_castsi256_si128(u));
+        const __m256d hi = from_u32(_mm256_extracti128_si256(u, 1));
+        if (Stream) {
+            _mm256_stream_pd(d, lo);
+            _mm256_stream_pd(d + 4, hi);
+        } else {
+            _mm256_storeu_pd(d, lo);
+            _mm256_storeu_pd(d + 4, hi);
+        }
     }
+    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
 };
 
 #include "cpu_vector.hpp"
@@ -217,24 +240,35 @@ struct Io;
 
 template <>
 struct Io<DType::uint32> {
+    using Word = std::uint32_t;
     static PPJ_VEC_FN R load(const void* out, std::uint64_t w) { return V::load(static_cast<const std::uint32_t*>(out) + w); }
-    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { V::store(static_cast<std::uint32_t*>(out) + w, u); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
+        std::uint32_t* p = static_cast<std::uint32_t*>(out) + w;
+        Stream ? _mm512_stream_si512(reinterpret_cast<__m512i*>(p), u) : _mm512_storeu_si512(p, u);
+    }
+    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
 };
 
 template <>
 struct Io<DType::float32> {
+    using Word = float;
     static PPJ_VEC_FN R load(const void* out, std::uint64_t w) {
         const __m512 f = _mm512_loadu_ps(static_cast<const float*>(out) + w);
         return _mm512_slli_epi32(_mm512_cvttps_epi32(_mm512_mul_ps(f, _mm512_set1_ps(0x1p24f))), 8);
     }
-    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) {
+    template <bool Stream>
+    static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
         const __m512 f = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_srli_epi32(u, 8)), _mm512_set1_ps(0x1p-24f));
-        _mm512_storeu_ps(static_cast<float*>(out) + w, f);
+        float* p = static_cast<float*>(out) + w;
+        Stream ? _mm512_stream_ps(p, f) : _mm512_storeu_ps(p, f);
     }
+    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
 };
 
 template <>
 struct Io<DType::float64> {
+    using Word = double;
     static PPJ_VEC_FN R load(const void* out, std::uint64_t w) {
         const double* d = static_cast<const double*>(out) + w;
         const __m512d scale = _mm512_set1_pd(0x1p32);
@@ -242,12 +276,21 @@ struct Io<DType::float64> {
         const __m256i b = _mm512_cvttpd_epu32(_mm512_mul_pd(_mm512_loadu_pd(d + 8), scale));
         return _mm512_inserti64x4(_mm512_castsi256_si512(a), b, 1);
     }
-    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) {
+    template <bool Stream>
+    static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
         double* d = static_cast<double*>(out) + w;
         const __m512d scale = _mm512_set1_pd(0x1p-32);
-        _mm512_storeu_pd(d, _mm512_mul_pd(_mm512_cvtepu32_pd(_mm512_castsi512_si256(u)), scale));
-        _mm512_storeu_pd(d + 8, _mm512_mul_pd(_mm512_cvtepu32_pd(_mm512_extracti64x4_epi64(u, 1)), scale));
+        const __m512d lo = _mm512_mul_pd(_mm512_cvtepu32_pd(_mm512_castsi512_si256(u)), scale);
+        const __m512d hi = _mm512_mul_pd(_mm512_cvtepu32_pd(_mm512_extracti64x4_epi64(u, 1)), scale);
+        if (Stream) {
+            _mm512_stream_pd(d, lo);
+            _mm512_stream_pd(d + 8, hi);
+        } else {
+            _mm512_storeu_pd(d, lo);
+            _mm512_storeu_pd(d + 8, hi);
+        }
     }
+    static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
 };
 
 #include "cpu_vector.hpp"

@@ -122,9 +122,11 @@ PPJ_VEC_FN void level_randoms(const Keys& k, R lanes, const std::uint64_t* first
     }
 }
 
-template <DType D>
+// Stream = true: the children go out with non-temporal stores (every store address must be
+// aligned to the vector size).
+template <DType D, bool Stream>
 void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
-                  void* out) {
+                  std::uint64_t phase, void* out) {
     constexpr std::uint64_t G = 2 * V::W;
     const std::uint64_t n = std::uint64_t{1} << (2 * level);
     // Parents whose child of kind t (t * N + s) is inside the request.
@@ -134,6 +136,13 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     }
     end = std::min(end, limit[1]);
     std::uint64_t s = begin;
+    // Vector groups start at parents = phase (mod `rows_per_vector`), so that their stores are
+    // aligned; the parents before that one at a time.
+    constexpr std::uint64_t rows_per_vector = V::W * 4 / (2 * sizeof(typename Io<D>::Word));
+    const std::uint64_t head = std::min(end, s + (phase + rows_per_vector - s % rows_per_vector) % rows_per_vector);
+    for (; s < head; ++s) {
+        scalar::parent_children<D>(key, level, n, s, count, 1, out);
+    }
     if (n >= G && s + G <= end) {
         const Keys k(key);
         const R lanes = level_lane_blocks();
@@ -163,16 +172,18 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
                 kinds = 1;
             }
             for (int b = 0; b < 4; ++b) {
-                Io<D>::store(out, 2 * first[0] + b * V::W, V::or_(V::xor_(cell[b], sub), V::srl(r[0][b], jitter)));
+                Io<D>::template put<Stream>(out, 2 * first[0] + b * V::W,
+                                            V::or_(V::xor_(cell[b], sub), V::srl(r[0][b], jitter)));
             }
             if (kinds >= 2) {
                 for (int b = 0; b < 4; ++b) {
                     const R coin = V::sll(V::and_(V::dup_even(r[1][b]), one), bit);
                     const R flipped = V::xor_(cell[b], coin);
-                    Io<D>::store(out, 2 * first[1] + b * V::W, V::or_(V::xor_(flipped, flip_x), V::srl(r[1][b], jitter)));
+                    Io<D>::template put<Stream>(out, 2 * first[1] + b * V::W,
+                                                V::or_(V::xor_(flipped, flip_x), V::srl(r[1][b], jitter)));
                     if (kinds == 3) {
-                        Io<D>::store(out, 2 * first[2] + b * V::W,
-                                     V::or_(V::xor_(flipped, flip_y), V::srl(r[2][b], jitter)));
+                        Io<D>::template put<Stream>(out, 2 * first[2] + b * V::W,
+                                                    V::or_(V::xor_(flipped, flip_y), V::srl(r[2][b], jitter)));
                     }
                 }
             }
@@ -184,6 +195,34 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     }
     for (; s < end; ++s) {
         scalar::parent_children<D>(key, level, n, s, count, 1, out);
+    }
+    if (Stream) {
+        // Non-temporal stores are weakly ordered: make them visible before the next level (on
+        // any thread) reads these rows as parents.
+        _mm_sfence();
+    }
+}
+
+// Levels whose children take at least this many bytes are written with non-temporal stores:
+// they do not fit in the caches, and most of them are not read again (only the first quarter
+// of the output is read back, as parents of the next level).
+constexpr std::uint64_t kStreamBytes = std::uint64_t{PPJ_CPU_STREAM_BYTES};
+
+template <DType D>
+void children_any(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
+                  void* out) {
+    constexpr std::uint64_t row = 2 * sizeof(typename Io<D>::Word);
+    constexpr std::uint64_t vector_bytes = V::W * 4;
+    const std::uint64_t n = std::uint64_t{1} << (2 * level);
+    const std::uint64_t children = std::min(3 * n, count > n ? count - n : 0);
+    const std::uint64_t misalign = reinterpret_cast<std::uintptr_t>(out) % vector_bytes;
+    // The first aligned row, when there is one with an even parent index (groups start at even parents).
+    const std::uint64_t lead = (vector_bytes - misalign) % vector_bytes;
+    const bool alignable = lead % row == 0 && (lead / row) % 2 == 0 && n * row % vector_bytes == 0;
+    if (children * row >= kStreamBytes && alignable) {
+        children_vec<D, true>(key, level, begin, end, count, lead / row, out);
+    } else {
+        children_vec<D, false>(key, level, begin, end, count, 0, out);
     }
 }
 
@@ -288,11 +327,11 @@ void children_entry(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::ui
                     DType dtype, void* out) {
     switch (dtype) {
         case DType::uint32:
-            return children_vec<DType::uint32>(key, level, begin, end, count, out);
+            return children_any<DType::uint32>(key, level, begin, end, count, out);
         case DType::float32:
-            return children_vec<DType::float32>(key, level, begin, end, count, out);
+            return children_any<DType::float32>(key, level, begin, end, count, out);
         case DType::float64:
-            return children_vec<DType::float64>(key, level, begin, end, count, out);
+            return children_any<DType::float64>(key, level, begin, end, count, out);
     }
 }
 

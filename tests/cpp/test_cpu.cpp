@@ -206,5 +206,30 @@ TEST(CpuKernels, Float32ParentsReadBackKeepEveryLevel) {
     }
 }
 
+TEST(CpuKernels, StreamedLevelsAtEveryBufferAlignment) {
+    // The largest levels go out with non-temporal stores, which need aligned addresses: the
+    // kernel shifts its vector groups to the buffer's alignment or falls back to plain stores.
+    ThreadPool pool(2);
+    const std::uint64_t count = (std::uint64_t{1} << 20) + 4096 + 5;
+    const auto spec = reference(0xdeadbeefcafef00dull, count);
+    const cpu::Kernels& k = cpu::best_kernels();
+    Request request;
+    request.count = count;
+    for (DType dtype : kDtypes) {
+        request.dtype = dtype;
+        const auto want = as_dtype(spec, dtype);
+        const std::size_t bytes = output_bytes(request, 1);
+        std::vector<unsigned char> storage(bytes + 128);
+        const std::uintptr_t base = reinterpret_cast<std::uintptr_t>(storage.data());
+        unsigned char* aligned = storage.data() + (64 - base % 64) % 64;
+        for (std::size_t shift = 0; shift < 64; shift += dtype_size(dtype)) {
+            const std::uint64_t seed = 0xdeadbeefcafef00dull;
+            cpu::generate(k, pool, &seed, 1, request, aligned + shift);
+            EXPECT_EQ(std::memcmp(aligned + shift, want.data(), bytes), 0)
+                << k.name << " " << dtype_name(dtype) << " buffer at 64 * n + " << shift;
+        }
+    }
+}
+
 }  // namespace
 }  // namespace ppj
