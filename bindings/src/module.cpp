@@ -478,6 +478,9 @@ PYBIND11_MODULE(_core, m) {
     m.def("generate_many", &generate_many, kGenerateManyDoc, py::arg("count"), py::arg("seeds"), py::kw_only(),
           py::arg("offset") = 0, py::arg("dtype") = "float32", py::arg("backend") = "auto");
     m.def("backends", &backends, kBackendsDoc);
+    for (const char* name : {"generate", "generate_many", "backends"}) {
+        m.attr(name).attr("__module__") = "ppj";  // the public home of the function
+    }
     m.def("_core_call_seconds", &core_call_seconds,
           "_core_call_seconds(count, seed, offset, dtype, backend, repeats)\n--\n\n"
           "Benchmark helper: the seconds of each of `repeats` calls of the C++ core alone (into one reused buffer).",
