@@ -234,6 +234,7 @@ class Vulkan final : public VulkanBackend {
         open_instance();
         open_device();
         make_pipelines();
+        warm_up();
     }
 
     ~Vulkan() override {
@@ -253,6 +254,7 @@ class Vulkan final : public VulkanBackend {
     void open_instance();
     void open_device();
     void make_pipelines();
+    void warm_up();
     std::unique_ptr<HostBuffer> acquire(VkDeviceSize bytes);
     std::unique_ptr<HostBuffer> import_host(void* pointer, VkDeviceSize bytes);
     void release(std::vector<std::unique_ptr<HostBuffer>>& buffers);
@@ -608,6 +610,23 @@ void Vulkan::make_pipelines() {
     level_pipeline_ = make(ppj_level_spv, sizeof(ppj_level_spv));
     index_pipeline_ = make(ppj_index_spv, sizeof(ppj_index_spv));
     g_setup_times.pipelines_ms = ms_since(start);
+}
+
+// llvmpipe compiles a pipeline's machine code at its first dispatch (~80-250 ms here), so one
+// small request per kernel runs now: the cost belongs to making the backend, not to the
+// caller's first request.
+void Vulkan::warm_up() {
+    const auto start = Clock::now();
+    std::vector<std::uint32_t> xy(2 * 64);
+    const std::uint64_t seed = 0;
+    Request request;
+    request.count = 64;
+    request.dtype = DType::uint32;
+    for (Kernel kernel : {Kernel::level, Kernel::index}) {
+        request.kernel = kernel;
+        generate(&seed, 1, request, xy.data());
+    }
+    g_setup_times.first_dispatch_ms = ms_since(start);
 }
 
 // A mapped host-visible storage buffer of at least `bytes`, from the pool or new.
