@@ -96,7 +96,9 @@ class Sources:
         if name in ("pj-1", "pj-1-f32"):
             dtype = "float64" if name == "pj-1" else "float32"
             out = self.ppj.generate_many(count, np.arange(first, first + seeds, dtype=np.uint64), dtype=dtype)
-            return np.asarray(out, dtype=np.float64)
+            points = np.asarray(out, dtype=np.float64)
+            check_stratified(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype})")
+            return points
         if name == "paper-cpu-pj":
             return core.points(self.binary, "paper-cpu-pj", count, first, seeds)
         if name == "random":
@@ -108,6 +110,32 @@ class Sources:
         if name == "sobol":
             return np.stack([sobol(count, s) for s in ids])
         raise ValueError(f"unknown point source '{name}'")
+
+
+class NotStratifiedError(AssertionError):
+    """pj-1 output that breaks the sequence's defining property: the build under test is wrong."""
+
+
+def check_stratified(points: np.ndarray, what: str) -> None:
+    """Every prefix 4^k of every set holds one sample in each cell of the 2^k grid (pj-1's property).
+
+    The error figures of a broken build would be meaningless, so they are not computed at all."""
+    count = points.shape[1]
+    k = 0
+    while 4 ** (k + 1) <= count:
+        k += 1
+    for level in sorted({k, max(0, k - 1), min(k, 4)}):
+        n = 4**level
+        side = 2**level
+        cells = np.floor(points[:, :n, 0] * side).astype(np.int64) * side + np.floor(points[:, :n, 1] * side).astype(
+            np.int64
+        )
+        for row, c in enumerate(cells):
+            if not np.array_equal(np.sort(c), np.arange(n)):
+                raise NotStratifiedError(
+                    f"{what}: set {row} is not stratified at its prefix 4^{level}; the ppj build under test is "
+                    "broken, so no error figures are computed"
+                )
 
 
 def prefix_estimates(points: np.ndarray, prefixes: np.ndarray) -> np.ndarray:

@@ -123,7 +123,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         from ppj_bench import run_speed
 
         return run_speed.run(args, command.strip())
-    except core.CoreBenchError as error:
+    except (core.CoreBenchError, AssertionError) as error:
         print(f"ppj bench: {error}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
