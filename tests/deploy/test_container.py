@@ -201,6 +201,23 @@ def test_samples_equal_generate(container: Container) -> None:
         assert_same(fmt, dtype, body, expected(1024, seed=7, dtype=dtype))
 
 
+def test_every_backend_in_the_image_equals_the_reference(container: Container) -> None:
+    # Inside the image: each available backend (lavapipe for vulkan) against cpu-reference, and cpu-reference
+    # against ppj here, so a difference is pinned to a backend or to the build.
+    script = (
+        "import json, ppj\n"
+        "ref = ppj.generate(4096, 7, backend='cpu-reference', dtype='uint32')\n"
+        "out = {b['name']: bool((ppj.generate(4096, 7, backend=b['name'], dtype='uint32') == ref).all())\n"
+        "       for b in ppj.backends() if b['available']}\n"
+        "print(json.dumps({'equal': out, 'ref_head': ref[:4].tolist()}))\n"
+    )
+    r = container.exec("python3", "-c", script, check=True)
+    doc = json.loads(r.stdout.strip().splitlines()[-1])
+    assert doc["ref_head"] == expected(4, seed=7, dtype="uint32").tolist(), doc
+    assert all(doc["equal"].values()), doc["equal"]
+    assert "vulkan" in doc["equal"], "the vulkan backend (lavapipe) is not available in the image"
+
+
 def test_bad_request_is_problem_json(container: Container) -> None:
     assert_problem(*get(container.port, "/v1/samples?count=-1"))
 
