@@ -66,8 +66,22 @@ void validate(const Request& request, std::size_t seed_count) {
 
 namespace {
 
-// The request size from which `auto` hands work to a GPU (not to a CPU-type Vulkan device).
-// The seed paper's Table 1 puts its crossover near 65K samples; PPJ_AUTO_GPU_MIN_SAMPLES sets it.
+// The `auto` rule. A request of S = count x seeds samples goes to `vulkan` only when
+//   S >= gpu_min_samples()  and  the Vulkan device is not a CPU-type device;
+// everything else goes to `cpu`.
+// - A CPU-type device (Mesa lavapipe/llvmpipe) runs the shader on the same cores as `cpu`, with
+//   scalarised memory access: at 4^11 samples it takes several times as long as `cpu`, and
+//   it also costs instance, device and pipeline set-up. So it is never chosen.
+// - On a discrete GPU a request has fixed costs that `cpu` does not have (a submit and wait
+//   round trip of tens of microseconds, the read-back of 8 bytes per sample over the bus), while
+//   `cpu` makes about one sample per nanosecond per core with AVX-512 and answers 1024 samples
+//   in about a microsecond without waking a thread. The seed paper's Table 1 puts the crossover
+//   of its GPU method against a sequential CPU loop near 65K samples; against the vectorised,
+//   multi-threaded `cpu` it is higher, so the default is 2^18 = 262,144 samples (about 0.25 ms
+//   of `cpu` on two cores). Small requests thus never wait on a GPU, and the Vulkan device is
+//   not even opened until a request of that size arrives.
+// PPJ_AUTO_GPU_MIN_SAMPLES (a decimal number) sets the crossover where it has been measured
+// on the machine at hand; an unparsable value keeps the default.
 std::uint64_t gpu_min_samples() {
     static const std::uint64_t value = [] {
         const char* text = std::getenv("PPJ_AUTO_GPU_MIN_SAMPLES");

@@ -1,15 +1,50 @@
 #include "thread_pool.hpp"
 
+#include <chrono>
+#include <cstdlib>
 #include <exception>
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 namespace ppj {
+namespace {
+
+// How long a worker keeps looking for the next run before it sleeps, and how long run() spins
+// for the last task before it sleeps. Short: a spinning thread takes a core from others.
+constexpr auto kSpin = std::chrono::microseconds(50);
+
+inline void cpu_relax() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+    _mm_pause();
+#else
+    std::this_thread::yield();
+#endif
+}
+
+unsigned processors() {
+#if defined(__linux__)
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof(set), &set) == 0) {
+        const int n = CPU_COUNT(&set);
+        if (n > 0) {
+            return static_cast<unsigned>(n);
+        }
+    }
+#endif
+    const unsigned n = std::thread::hardware_concurrency();
+    return n == 0 ? 1 : n;
+}
+
+}  // namespace
 
 ThreadPool::ThreadPool(unsigned threads) {
     if (threads == 0) {
-        threads = std::thread::hardware_concurrency();
-    }
-    if (threads == 0) {
-        threads = 1;
+        threads = processors();
     }
     workers_.reserve(threads - 1);
     for (unsigned i = 1; i < threads; ++i) {
@@ -21,6 +56,7 @@ ThreadPool::~ThreadPool() {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         stop_ = true;
+        generation_.fetch_add(1, std::memory_order_release);
     }
     wake_.notify_all();
     for (auto& worker : workers_) {
@@ -28,82 +64,90 @@ ThreadPool::~ThreadPool() {
     }
 }
 
-// Takes tasks until none are left. Called with mutex_ unlocked.
-// `generation` is the run the caller joined: a worker never takes a task of a later run with
-// the function of an earlier one.
-void ThreadPool::drain(const std::function<void(std::size_t)>& task, std::size_t generation) {
+void ThreadPool::drain(std::uint32_t generation, std::size_t tasks, TaskFn fn, void* context) {
+    const std::uint64_t tag = std::uint64_t{generation} << 32;
+    std::uint64_t current = next_.load(std::memory_order_relaxed);
     for (;;) {
-        std::size_t index;
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            if (generation != generation_ || next_ >= tasks_) {
-                return;
-            }
-            index = next_++;
+        if ((current & ~std::uint64_t{0xFFFFFFFF}) != tag || (current & 0xFFFFFFFF) >= tasks) {
+            return;
         }
+        if (!next_.compare_exchange_weak(current, current + 1, std::memory_order_acq_rel,
+                                         std::memory_order_relaxed)) {
+            continue;
+        }
+        const std::size_t index = static_cast<std::size_t>(current & 0xFFFFFFFF);
         try {
-            task(index);
+            fn(context, index);
         } catch (...) {
             std::lock_guard<std::mutex> lock(mutex_);
             if (!error_) {
                 error_ = std::current_exception();
             }
         }
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (++finished_ == tasks_) {
+        if (finished_.fetch_add(1, std::memory_order_acq_rel) + 1 == tasks) {
+            std::lock_guard<std::mutex> lock(mutex_);
             done_.notify_all();
         }
+        current = next_.load(std::memory_order_relaxed);
     }
 }
 
 void ThreadPool::worker_loop() {
-    std::size_t seen = 0;
+    std::uint32_t seen = 0;
     for (;;) {
-        const std::function<void(std::size_t)>* task;
+        // A short spin catches the next level of the same request without a sleep and a wake.
+        const auto until = std::chrono::steady_clock::now() + kSpin;
+        while (generation_.load(std::memory_order_acquire) == seen && std::chrono::steady_clock::now() < until) {
+            cpu_relax();
+        }
+        TaskFn fn;
+        void* context;
+        std::size_t tasks;
         {
             std::unique_lock<std::mutex> lock(mutex_);
-            wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+            wake_.wait(lock, [&] { return stop_ || generation_.load(std::memory_order_relaxed) != seen; });
             if (stop_) {
                 return;
             }
-            seen = generation_;
-            task = task_;
+            seen = generation_.load(std::memory_order_relaxed);
+            fn = fn_;
+            context = context_;
+            tasks = tasks_;
         }
-        if (task != nullptr) {
-            drain(*task, seen);
+        if (fn != nullptr) {
+            drain(seen, tasks, fn, context);
         }
     }
 }
 
-void ThreadPool::run(std::size_t tasks, const std::function<void(std::size_t)>& task) {
-    if (tasks == 0) {
-        return;
-    }
-    if (tasks == 1 || workers_.empty()) {
-        for (std::size_t i = 0; i < tasks; ++i) {
-            task(i);
-        }
-        return;
-    }
+void ThreadPool::run_erased(std::size_t tasks, TaskFn fn, void* context) {
     std::lock_guard<std::mutex> run_lock(run_mutex_);
+    std::uint32_t generation;
     {
         std::lock_guard<std::mutex> lock(mutex_);
-        task_ = &task;
+        fn_ = fn;
+        context_ = context;
         tasks_ = tasks;
-        next_ = 0;
-        finished_ = 0;
         error_ = nullptr;
-        ++generation_;
+        finished_.store(0, std::memory_order_relaxed);
+        generation = generation_.load(std::memory_order_relaxed) + 1;
+        next_.store(std::uint64_t{generation} << 32, std::memory_order_relaxed);
+        generation_.store(generation, std::memory_order_release);
     }
     wake_.notify_all();
-    drain(task, generation_);
+    drain(generation, tasks, fn, context);
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    while (finished_.load(std::memory_order_acquire) != tasks && std::chrono::steady_clock::now() < until) {
+        cpu_relax();
+    }
     std::exception_ptr error;
     {
         std::unique_lock<std::mutex> lock(mutex_);
-        done_.wait(lock, [&] { return finished_ == tasks_; });
+        done_.wait(lock, [&] { return finished_.load(std::memory_order_acquire) == tasks; });
         error = error_;
+        fn_ = nullptr;
+        context_ = nullptr;
         tasks_ = 0;
-        task_ = nullptr;
     }
     if (error) {
         std::rethrow_exception(error);
@@ -111,7 +155,16 @@ void ThreadPool::run(std::size_t tasks, const std::function<void(std::size_t)>& 
 }
 
 ThreadPool& cpu_pool() {
-    static ThreadPool pool;
+    static ThreadPool pool([]() -> unsigned {
+        if (const char* text = std::getenv("PPJ_CPU_THREADS")) {
+            char* end = nullptr;
+            const unsigned long n = std::strtoul(text, &end, 10);
+            if (end != text && *end == '\0' && n >= 1 && n <= 1024) {
+                return static_cast<unsigned>(n);
+            }
+        }
+        return 0;
+    }());
     return pool;
 }
 

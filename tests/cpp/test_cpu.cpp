@@ -4,8 +4,11 @@
 // cut a vector group, thread chunk boundaries, and batches of many tiny requests.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstring>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cpu_kernels.hpp"
@@ -229,6 +232,53 @@ TEST(CpuKernels, StreamedLevelsAtEveryBufferAlignment) {
                 << k.name << " " << dtype_name(dtype) << " buffer at 64 * n + " << shift;
         }
     }
+}
+
+TEST(ThreadPool, EveryTaskRunsOnceInBackToBackRuns) {
+    for (unsigned threads : {1u, 2u, 3u, 8u}) {
+        ThreadPool pool(threads);
+        EXPECT_EQ(pool.size(), threads);
+        for (std::size_t tasks : {0, 1, 2, 7, 64, 1000}) {
+            std::vector<std::atomic<int>> hits(tasks);
+            for (int run = 0; run < 20; ++run) {
+                pool.run(tasks, [&](std::size_t i) { hits[i].fetch_add(1); });
+            }
+            for (std::size_t i = 0; i < tasks; ++i) {
+                ASSERT_EQ(hits[i].load(), 20) << "threads " << threads << " tasks " << tasks << " index " << i;
+            }
+        }
+    }
+}
+
+TEST(ThreadPool, RethrowsTheFirstErrorAndStaysUsable) {
+    ThreadPool pool(3);
+    EXPECT_THROW(pool.run(16,
+                          [](std::size_t i) {
+                              if (i == 5) {
+                                  throw std::runtime_error("task 5");
+                              }
+                          }),
+                 std::runtime_error);
+    std::atomic<int> count{0};
+    pool.run(16, [&](std::size_t) { count.fetch_add(1); });
+    EXPECT_EQ(count.load(), 16);
+}
+
+TEST(ThreadPool, ConcurrentCallersAreSerialised) {
+    ThreadPool pool(2);
+    std::atomic<long> total{0};
+    std::vector<std::thread> callers;
+    for (int c = 0; c < 4; ++c) {
+        callers.emplace_back([&] {
+            for (int run = 0; run < 200; ++run) {
+                pool.run(5, [&](std::size_t i) { total.fetch_add(static_cast<long>(i) + 1); });
+            }
+        });
+    }
+    for (auto& t : callers) {
+        t.join();
+    }
+    EXPECT_EQ(total.load(), 4L * 200 * 15);
 }
 
 }  // namespace
