@@ -114,7 +114,7 @@ class Json {
     Json& str(const std::string& key, const std::string& text) { return add(key, json_string(text)); }
     Json& num(const std::string& key, double value) { return add(key, json_number(value)); }
     Json& integer(const std::string& key, std::uint64_t value) { return add(key, std::to_string(value)); }
-    Json& boolean(const std::string& key, bool value) { return add(key, value ? "true" : "false"); }
+    Json& boolean(const std::string& key, bool value) { return add(key, std::string(value ? "true" : "false")); }
     Json& push(const std::string& raw_value) {
         separate();
         body_ += raw_value;

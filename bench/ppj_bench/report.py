@@ -131,8 +131,14 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
                 fig = one["figures_ms"].get(key)
                 if fig and "median_ms" in fig:
                     body.append([text, ms(fig["median_ms"]), ms(fig["min_ms"])])
-                elif fig and "error" in fig:
-                    body.append([text, "error: " + fig["error"], ""])
+            for key, fig in one["figures_ms"].items():
+                if "error" in fig:
+                    what = {
+                        "raw_": "plain-API child",
+                        "cold_": "backend child, empty cache",
+                        "warm_": "backend child, filled cache",
+                    }.get(key, key)
+                    body.append([what, "error: " + fig["error"], ""])
             out += [
                 f"## One-time costs of the vulkan backend ({one.get('device', '')}; {one.get('repeats')} child "
                 "processes each)",
