@@ -998,7 +998,12 @@ int time_mode(const Options& o) {
     }
     Buffer buffer(static_cast<std::size_t>(max_count) * max_bps);
 
-    std::uint64_t total = o.counts.size() * o.runs + (o.one_time ? 10 : 0);
+#ifdef PPJ_BENCH_RAW_VULKAN
+    const std::uint64_t one_time_steps = 9;  // 3 plain-API, 3 cold and 3 warm child processes
+#else
+    const std::uint64_t one_time_steps = 6;
+#endif
+    std::uint64_t total = o.counts.size() * o.runs + (o.one_time ? one_time_steps : 0);
     std::uint64_t done = 0;
     auto tick = [&]() {
         ++done;
@@ -1084,8 +1089,10 @@ int time_mode(const Options& o) {
     });
     if (o.one_time && want_vulkan) {
         one_time = measure_one_time(3, tick);
-    } else {
-        done += o.one_time ? 10 : 0;
+    }
+    if (o.progress && done != total) {
+        done = total - 1;
+        tick();
     }
 
     print_table("Time to generate, median ms per call (output into a preallocated, touched buffer)", methods, o.counts,

@@ -61,7 +61,7 @@ def run(args: argparse.Namespace, command: str) -> int:
     counts = [4**k for k in range(2, max_level + 1)]
     binary = None if args.no_core else core.find(args.core_bench)
 
-    core_planned = len(counts) * runs + 10 if binary else 0
+    core_planned = len(counts) * runs + 9 if binary else 0  # the core's own count corrects this
     peer_units = 0 if args.no_peers else len(counts) * runs + (runs if ppj is not None else 0)
     progress = Progress(not args.no_progress, core_planned + peer_units)
     result: dict[str, Any] = {
