@@ -108,20 +108,30 @@ void generate(const Kernels& k, ThreadPool& pool, const std::uint64_t* seeds, st
     const std::uint64_t grain = windowed ? kParallelWindowSamples : kParallelSamples;
     const std::uint64_t total = count * seed_count;  // fits: the output fits in memory
     auto* bytes = static_cast<unsigned char*>(out);
-    if (pool.size() == 1 || total < grain) {
-        for (std::size_t j = 0; j < seed_count; ++j) {
+    // Seeds [begin, end) on this thread: groups of seed_lanes seeds in the vector lanes where the
+    // requests are small, the rest one at a time.
+    auto seed_range = [&](std::size_t begin, std::size_t end) {
+        std::size_t j = begin;
+        if (k.seeds != nullptr && count <= k.seeds_max_count) {
+            for (; j + k.seed_lanes <= end; j += k.seed_lanes) {
+                k.seeds(seeds + j, count, request.offset, windowed, request.dtype, bytes + j * seed_bytes);
+            }
+        }
+        for (; j < end; ++j) {
             one_seed(k, pj1::key_of(seeds[j]), request, windowed, bytes + j * seed_bytes);
         }
+    };
+    if (pool.size() == 1 || total < grain) {
+        seed_range(0, seed_count);
         return;
     }
     if (count < grain) {
-        // Many small requests: whole seeds per task.
+        // Many small requests: whole seeds (whole lane groups) per task.
         const std::size_t tasks = task_count(pool, total, grain / 2);
+        const std::uint64_t group = std::max<std::uint64_t>(1, k.seed_lanes);
         pool.run(tasks, [&](std::size_t t) {
-            const std::size_t end = static_cast<std::size_t>(chunk_start(seed_count, tasks, t + 1, 1));
-            for (std::size_t j = static_cast<std::size_t>(chunk_start(seed_count, tasks, t, 1)); j < end; ++j) {
-                one_seed(k, pj1::key_of(seeds[j]), request, windowed, bytes + j * seed_bytes);
-            }
+            seed_range(static_cast<std::size_t>(chunk_start(seed_count, tasks, t, group)),
+                       static_cast<std::size_t>(chunk_start(seed_count, tasks, t + 1, group)));
         });
         return;
     }

@@ -40,6 +40,13 @@ struct Kernels {
     // Samples offset + i for i in [begin, end) into rows i of `out`.
     void (*window)(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
                    void* out);
+    // `seed_lanes` seeds at once (one per vector lane), requests of at most seeds_max_count
+    // samples: rows [offset, offset + count) of seeds[j] into rows j * count .. of `out`, by the
+    // level loop (windowed = false, offset 0) or from the ancestors. Null where not vectorised.
+    void (*seeds)(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t offset, bool windowed, DType dtype,
+                  void* out);
+    std::size_t seed_lanes;
+    std::uint64_t seeds_max_count;
 };
 
 // Whether this build and this processor can run `isa`.

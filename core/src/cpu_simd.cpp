@@ -183,9 +183,10 @@ struct Io<DType::float64> {
 #pragma GCC push_options
 #pragma GCC target("avx512f")
 // GCC 12's avx512fintrin.h starts some intrinsics from _mm512_undefined_*(), which
-// -Wmaybe-uninitialized reports once inlined (GCC bug 105593, fixed in GCC 13).
+// -Wmaybe-uninitialized and -Wuninitialized report once inlined (GCC bug 105593, fixed in GCC 13).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 namespace avx512 {
 namespace {
 
@@ -305,10 +306,12 @@ struct Io<DType::float64> {
 
 namespace {
 
-const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, window_scalar};
+const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, window_scalar, nullptr, 1, 0};
 #if PPJ_CPU_X86
-const Kernels kAvx2 = {Isa::avx2, "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::window_entry};
-const Kernels kAvx512 = {Isa::avx512, "avx512", 2 * avx512::V::W, 64, avx512::children_entry, avx512::window_entry};
+const Kernels kAvx2 = {Isa::avx2,        "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::window_entry,
+                       avx2::seeds_entry, avx2::V::W,       avx2::kSeedLanesMaxCount};
+const Kernels kAvx512 = {Isa::avx512,          "avx512", 2 * avx512::V::W, 64, avx512::children_entry, avx512::window_entry,
+                         avx512::seeds_entry, avx512::V::W,   avx512::kSeedLanesMaxCount};
 #endif
 
 }  // namespace

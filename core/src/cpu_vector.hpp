@@ -17,21 +17,17 @@ struct Keys {
     R k1[10];
     R hi_r1;  // round 1: its word 0 is the key (counter words 1..3 are 0), so its product is too
     R lo_r1;
-    explicit Keys(pj1::uvec2 key) {
-        std::uint32_t a = key.x;
-        std::uint32_t b = key.y;
-        for (int r = 0; r < 10; ++r) {
-            if (r > 0) {
-                a += 0x9E3779B9u;
-                b += 0xBB67AE85u;
-            }
-            k0[r] = V::set1(a);
-            k1[r] = V::set1(b);
+    // A different key in every lane: (key_x, key_y) = (seed mod 2^32, seed div 2^32).
+    Keys(R key_x, R key_y) {
+        k0[0] = key_x;
+        k1[0] = key_y;
+        for (int r = 1; r < 10; ++r) {
+            k0[r] = V::add(k0[r - 1], V::set1(0x9E3779B9u));
+            k1[r] = V::add(k1[r - 1], V::set1(0xBB67AE85u));
         }
-        const std::uint64_t p = std::uint64_t{0xD2511F53u} * key.x;
-        hi_r1 = V::set1(static_cast<std::uint32_t>(p >> 32));
-        lo_r1 = V::set1(static_cast<std::uint32_t>(p));
+        V::mulhilo(key_x, V::set1(0xD2511F53u), hi_r1, lo_r1);
     }
+    explicit Keys(pj1::uvec2 key) : Keys(V::set1(key.x), V::set1(key.y)) {}
 };
 
 // The Philox blocks of counters (ctr[j], 0, 0, 0), j < S, in every lane: words w[j][0..3]
@@ -244,9 +240,9 @@ PPJ_VEC_FN R window_lane_indices() {
     return V::load(offsets);
 }
 
-PPJ_VEC_FN void window_samples(const Keys& k, pj1::uvec2 first, R index, R& x, R& y) {
-    x = V::set1(first.x);
-    y = V::set1(first.y);
+PPJ_VEC_FN void window_samples(const Keys& k, R first_x, R first_y, R index, R& x, R& y) {
+    x = first_x;
+    y = first_y;
     R prefix = V::set1(0u);
     const R zero = V::set1(0u);
     const R one = V::set1(1u);
@@ -308,17 +304,125 @@ void window_vec(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::
     if (i + V::W <= end) {
         const Keys k(key);
         const pj1::uvec2 first = pj1::pj1_first(key);
+        const R first_x = V::set1(first.x);
+        const R first_y = V::set1(first.y);
         const R lanes = window_lane_indices();
         for (; i + V::W <= end; i += V::W) {
             R x;
             R y;
-            window_samples(k, first, V::add(V::set1(static_cast<std::uint32_t>(offset + i)), lanes), x, y);
+            window_samples(k, first_x, first_y, V::add(V::set1(static_cast<std::uint32_t>(offset + i)), lanes), x, y);
             Io<D>::store(out, 2 * i, V::unpacklo(x, y));
             Io<D>::store(out, 2 * i + V::W, V::unpackhi(x, y));
         }
     }
     for (; i < end; ++i) {
         scalar::store_row<D>(out, i, pj1::pj1_sample(key, static_cast<pj1::uint>(offset + i)));
+    }
+}
+
+// ---- many seeds, few samples --------------------------------------------------------------
+//
+// W seeds at once, one per lane (each lane its own key), for requests of at most
+// kSeedLanesMaxCount samples: the level loop of the published listing runs on vectors whose
+// lanes are the seeds, so even the first levels are vectorised. The rows are gathered per seed
+// on the stack and written out in memory order.
+
+constexpr std::uint64_t kSeedLanesMaxCount = 64;
+
+template <DType D>
+void seeds_vec(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t offset, bool windowed, void* out) {
+    if (count == 0 || count > kSeedLanesMaxCount) {
+        return;
+    }
+    alignas(64) std::uint32_t key_words[2][V::W];
+    for (unsigned j = 0; j < V::W; ++j) {
+        key_words[0][j] = static_cast<std::uint32_t>(seeds[j]);
+        key_words[1][j] = static_cast<std::uint32_t>(seeds[j] >> 32);
+    }
+    const Keys k(V::load(key_words[0]), V::load(key_words[1]));
+    R x[kSeedLanesMaxCount];
+    R y[kSeedLanesMaxCount];
+    R first[1][4];
+    const R zero_counter[1] = {V::set1(0u)};
+    philox<1>(k, zero_counter, first);
+    if (windowed) {
+        for (std::uint64_t i = 0; i < count; ++i) {
+            window_samples(k, first[0][0], first[0][1], V::set1(static_cast<std::uint32_t>(offset + i)), x[i], y[i]);
+        }
+    } else {
+        // The random words of samples 0 .. count - 1, four blocks at a time.
+        R rx[kSeedLanesMaxCount];
+        R ry[kSeedLanesMaxCount];
+        const std::uint64_t blocks = (count + 1) / 2;
+        for (std::uint64_t b = 0; b < blocks; b += 4) {
+            R ctr[4];
+            R w[4][4];
+            for (int j = 0; j < 4; ++j) {
+                ctr[j] = V::set1(static_cast<std::uint32_t>(b + static_cast<std::uint64_t>(j)));
+            }
+            philox<4>(k, ctr, w);
+            for (std::uint64_t j = 0; j < 4 && 2 * (b + j) < count; ++j) {
+                rx[2 * (b + j)] = w[j][0];
+                ry[2 * (b + j)] = w[j][1];
+                if (2 * (b + j) + 1 < count) {
+                    rx[2 * (b + j) + 1] = w[j][2];
+                    ry[2 * (b + j) + 1] = w[j][3];
+                }
+            }
+        }
+        x[0] = first[0][0];
+        y[0] = first[0][1];
+        const R one = V::set1(1u);
+        unsigned level = 0;
+        for (std::uint64_t n = 1; n < count; n *= 4, ++level) {
+            const unsigned bit = 31 - level;
+            const R keep = V::set1(~0u << bit);
+            const R sub = V::set1(1u << bit);
+            const unsigned jitter = level + 1;
+            for (std::uint64_t p = 0; p < std::min(n, count - n); ++p) {
+                const R cx = V::and_(x[p], keep);
+                const R cy = V::and_(y[p], keep);
+                x[n + p] = V::or_(V::xor_(cx, sub), V::srl(rx[n + p], jitter));
+                y[n + p] = V::or_(V::xor_(cy, sub), V::srl(ry[n + p], jitter));
+                const std::uint64_t i2 = 2 * n + p;
+                if (i2 >= count) {
+                    continue;
+                }
+                // coin = 1: kind 2 keeps the x half and flips y, kind 3 the other way round.
+                const R coin = V::sll(V::and_(rx[i2], one), bit);
+                x[i2] = V::or_(V::xor3(cx, sub, coin), V::srl(rx[i2], jitter));
+                y[i2] = V::or_(V::xor_(cy, coin), V::srl(ry[i2], jitter));
+                const std::uint64_t i3 = 3 * n + p;
+                if (i3 < count) {
+                    x[i3] = V::or_(V::xor_(cx, coin), V::srl(rx[i3], jitter));
+                    y[i3] = V::or_(V::xor3(cy, sub, coin), V::srl(ry[i3], jitter));
+                }
+            }
+        }
+    }
+    // Lane j of row i is row i of seed j.
+    alignas(64) std::uint32_t xs[kSeedLanesMaxCount][V::W];
+    alignas(64) std::uint32_t ys[kSeedLanesMaxCount][V::W];
+    for (std::uint64_t i = 0; i < count; ++i) {
+        V::store(xs[i], x[i]);
+        V::store(ys[i], y[i]);
+    }
+    for (unsigned j = 0; j < V::W; ++j) {
+        for (std::uint64_t i = 0; i < count; ++i) {
+            scalar::store_row<D>(out, j * count + i, pj1::uvec2(xs[i][j], ys[i][j]));
+        }
+    }
+}
+
+void seeds_entry(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t offset, bool windowed, DType dtype,
+                 void* out) {
+    switch (dtype) {
+        case DType::uint32:
+            return seeds_vec<DType::uint32>(seeds, count, offset, windowed, out);
+        case DType::float32:
+            return seeds_vec<DType::float32>(seeds, count, offset, windowed, out);
+        case DType::float64:
+            return seeds_vec<DType::float64>(seeds, count, offset, windowed, out);
     }
 }
 
