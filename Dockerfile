@@ -37,6 +37,9 @@ RUN --mount=type=secret,id=ca_bundle,required=false \
  && rm -rf /wheels \
  && useradd --system --uid 10001 --user-group --home-dir /home/ppj --create-home --shell /usr/sbin/nologin ppj
 
+# MALLOC_MMAP_THRESHOLD_: glibc maps every buffer over 128 KiB on its own and returns it to the system when freed,
+# instead of raising the threshold and keeping freed sample buffers in its heaps; resident memory then stays near
+# the cache bound (docs/DEPLOY.md, "Limits and hardening", has the figures).
 # Inside a container the service must listen on all interfaces to be reachable through a published port
 # (outside one, `ppj serve` binds 127.0.0.1). PPJ_PORT, PPJ_BACKEND, PPJ_CACHE_BYTES and PPJ_MAX_COUNT
 # can be set with -e as well.
@@ -45,7 +48,8 @@ ENV PATH=/opt/ppj/bin:$PATH \
     HOME=/home/ppj \
     XDG_RUNTIME_DIR=/tmp \
     XDG_CACHE_HOME=/home/ppj/.cache \
-    PYTHONUNBUFFERED=1
+    PYTHONUNBUFFERED=1 \
+    MALLOC_MMAP_THRESHOLD_=131072
 USER ppj
 WORKDIR /home/ppj
 EXPOSE 8000

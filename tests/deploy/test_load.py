@@ -12,6 +12,7 @@ import json
 import multiprocessing
 import os
 import queue
+import re
 import threading
 import time
 from pathlib import Path
@@ -26,6 +27,11 @@ CACHE_BYTES = 64 << 20
 #: Room above "memory before the load + cache bound" for what is not the cache: responses being encoded and sent
 #: (a 524288-sample float64 npy is 8 MiB, its JSON far more), allocator slack and uvicorn's buffers.
 MARGIN_BYTES = 96 << 20
+#: The allocator setting the image runs with (Dockerfile ENV); without it glibc keeps freed response buffers and the
+#: peak was about 110 MiB higher in the same load (docs/DEPLOY.md). PPJ_LOAD_ENV='{...}' adds or overrides variables.
+IMAGE_ENV = {
+    "MALLOC_MMAP_THRESHOLD_": re.search(r"MALLOC_MMAP_THRESHOLD_=(\d+)", (REPO / "Dockerfile").read_text()).group(1)
+}
 
 
 def _status_kib(pid: int, key: str) -> int:
@@ -45,6 +51,7 @@ def test_mixed_load(capsys: pytest.CaptureFixture[str]) -> None:
     env = {
         "PPJ_CACHE_BYTES": str(CACHE_BYTES),
         "PPJ_ACCESS_LOG": "0",
+        **IMAGE_ENV,
         **json.loads(os.environ.get("PPJ_LOAD_ENV", "{}")),
     }
     with running(env=env) as server:
