@@ -38,6 +38,10 @@
 #include <thread>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #ifdef PPJ_BENCH_RAW_VULKAN
 #include <vulkan/vulkan.h>
 
@@ -189,7 +193,7 @@ Timing (default mode):
   --counts A,B,...    explicit counts instead of 4^min..4^max, each 1..67108864
   --dtype D           output dtype of the backends and memset: float32 (default), float64, uint32
   --methods A,B,...   subset of: paper-cpu-pj, cpu-reference, cpu, cpu-index, vulkan-level,
-                      vulkan-index, memset (default: all)
+                      vulkan-index, memset, memset-nt (default: all)
   --seed S            sequence seed, 0..2^64-1 (default 1)
   --target-ms T       repeat calls inside one timed run until it lasts about T ms (default 1)
   --no-e2e            skip the end-to-end (fresh buffer per call) figures
@@ -237,8 +241,8 @@ struct Options {
 };
 
 const std::vector<std::string>& all_methods() {
-    static const std::vector<std::string> names = {"paper-cpu-pj", "cpu-reference", "cpu",   "cpu-index",
-                                                   "vulkan-level", "vulkan-index",  "memset"};
+    static const std::vector<std::string> names = {"paper-cpu-pj", "cpu-reference", "cpu",    "cpu-index",
+                                                   "vulkan-level", "vulkan-index",  "memset", "memset-nt"};
     return names;
 }
 
@@ -277,7 +281,7 @@ Options parse(int argc, char** argv) {
             for (const auto& m : split(value(i), ',')) {
                 if (std::find(all_methods().begin(), all_methods().end(), m) == all_methods().end()) {
                     usage_error("--methods must be a comma list of paper-cpu-pj, cpu-reference, cpu, cpu-index, "
-                                "vulkan-level, vulkan-index, memset; got '" + m + "'");
+                                "vulkan-level, vulkan-index, memset, memset-nt; got '" + m + "'");
                 }
                 o.methods.push_back(m);
             }
@@ -451,6 +455,22 @@ Method backend_method(const std::string& name, const std::string& backend, ppj::
     return m;
 }
 
+#if defined(__SSE2__)
+// Fills `bytes` at `out` with `value`: 16-byte non-temporal stores for the aligned middle.
+void stream_fill(void* out, std::size_t bytes, unsigned char value) {
+    auto* p = static_cast<unsigned char*>(out);
+    const std::size_t head = std::min(bytes, (16 - (reinterpret_cast<std::uintptr_t>(p) & 15)) & 15);
+    std::memset(p, value, head);
+    const __m128i v = _mm_set1_epi8(static_cast<char>(value));
+    std::size_t i = head;
+    for (; i + 16 <= bytes; i += 16) {
+        _mm_stream_si128(reinterpret_cast<__m128i*>(p + i), v);
+    }
+    std::memset(p + i, value, bytes - i);
+    _mm_sfence();
+}
+#endif
+
 std::vector<Method> make_methods(const Options& o) {
     std::vector<Method> methods;
     for (const auto& name : o.methods) {
@@ -486,6 +506,21 @@ std::vector<Method> make_methods(const Options& o) {
             m.run = [bytes = m.bytes_per_sample](void* out, std::uint64_t count, std::uint64_t seed) {
                 std::memset(out, static_cast<int>(seed & 0x7f), static_cast<std::size_t>(count) * bytes);
             };
+            methods.push_back(m);
+        } else if (name == "memset-nt") {
+            Method m;
+            m.name = name;
+            m.what = "the same bytes written with non-temporal (streaming) stores, one thread: the floor for a "
+                     "writer that bypasses the cache";
+            m.bytes_per_sample = 2 * ppj::dtype_size(o.dtype);
+#if defined(__SSE2__)
+            m.run = [bytes = m.bytes_per_sample](void* out, std::uint64_t count, std::uint64_t seed) {
+                stream_fill(out, static_cast<std::size_t>(count) * bytes, static_cast<unsigned char>(seed & 0x7f));
+            };
+#else
+            m.available = false;
+            m.reason = "no SSE2 streaming stores on this target";
+#endif
             methods.push_back(m);
         }
     }

@@ -15,6 +15,7 @@ CORE_STYLE = {
     "vulkan-level": ("tab:green", "^"),
     "vulkan-index": ("tab:olive", "v"),
     "memset": ("black", "x"),
+    "memset-nt": ("dimgray", "+"),
 }
 PEER_STYLE = {
     "sobol-f64": ("tab:purple", "P"),

@@ -7,7 +7,16 @@ from typing import Any
 from ppj_bench import paper
 from ppj_bench.speed import PEERS
 
-CORE_ORDER = ["paper-cpu-pj", "cpu-reference", "cpu", "cpu-index", "vulkan-level", "vulkan-index", "memset"]
+CORE_ORDER = [
+    "paper-cpu-pj",
+    "cpu-reference",
+    "cpu",
+    "cpu-index",
+    "vulkan-level",
+    "vulkan-index",
+    "memset",
+    "memset-nt",
+]
 PEER_ORDER = list(PEERS)
 
 

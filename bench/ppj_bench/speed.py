@@ -98,7 +98,10 @@ def ratios(core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict
     """The comparisons quoted in the README, at 4^11 samples (float32 where there is a choice)."""
     n = 4**11
     core_rows = core.get("results", []) if core else []
-    c = {m: _median(core_rows, m, n) for m in ("paper-cpu-pj", "cpu", "memset", "vulkan-level", "vulkan-index")}
+    c = {
+        m: _median(core_rows, m, n)
+        for m in ("paper-cpu-pj", "cpu", "memset", "memset-nt", "vulkan-level", "vulkan-index")
+    }
     p = {m: _median(peers, m, n) for m in ("sobol-f64", "numpy-f32", "ppj-auto-f32", "ppj-cpu-f32")}
     out: list[dict[str, Any]] = []
 
@@ -122,6 +125,12 @@ def ratios(core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict
         c["cpu"],
     )
     add("cpu/memset", "cpu backend time in units of a memset of the same bytes (core, 4^11)", c["cpu"], c["memset"])
+    add(
+        "cpu/memset-nt",
+        "cpu backend time in units of non-temporal stores of the same bytes (core, 4^11)",
+        c["cpu"],
+        c["memset-nt"],
+    )
     add(
         "paper_cpu_pj/vulkan-level",
         "vulkan level kernel speed-up over the published loop (core, 4^11)",
