@@ -240,57 +240,80 @@ PPJ_VEC_FN R window_lane_indices() {
     return V::load(offsets);
 }
 
-PPJ_VEC_FN void window_samples(const Keys& k, R first_x, R first_y, R index, R& x, R& y) {
-    x = first_x;
-    y = first_y;
-    R prefix = V::set1(0u);
+// G independent vectors of indices at once (their Philox blocks interleave).
+template <int G>
+PPJ_VEC_FN void window_samples(const Keys& k, R first_x, R first_y, const R* index, R* x, R* y) {
+    R prefix[G];
+    for (int g = 0; g < G; ++g) {
+        x[g] = first_x;
+        y[g] = first_y;
+        prefix[g] = V::set1(0u);
+    }
     const R zero = V::set1(0u);
     const R one = V::set1(1u);
     const R two = V::set1(2u);
     const R three = V::set1(3u);
     for (unsigned level = 0; level < 16; ++level) {
-        const R digits = V::srl(index, 2 * level);
-        if (V::all_zero(digits)) {
+        R which[G];
+        M step[G];
+        M is3[G];
+        bool more = false;
+        bool any_step = false;
+        bool sibling = false;
+        for (int g = 0; g < G; ++g) {
+            const R digits = V::srl(index[g], 2 * level);
+            more = more || !V::all_zero(digits);
+            which[g] = V::and_(digits, three);
+            step[g] = V::nonzero(which[g]);
+            any_step = any_step || V::any(step[g]);
+            is3[g] = V::mand(V::eq(which[g], three), step[g]);
+            sibling = sibling || V::any(is3[g]);
+        }
+        if (!more) {
             break;
         }
-        const R which = V::and_(digits, three);
-        const M step = V::nonzero(which);
-        if (!V::any(step)) {
+        if (!any_step) {
             continue;
         }
-        prefix = V::add(prefix, V::sll(which, 2 * level));
-        R w[2][4];
-        const R ctr[2] = {V::srl(prefix, 1), V::srl(V::sub(prefix, V::set1(1u << (2 * level))), 1)};
-        const M is3 = V::mand(V::eq(which, three), step);
-        const bool sibling = V::any(is3);
+        const R n = V::set1(1u << (2 * level));
+        // Blocks 0..G-1: the samples' own random words; G..2G-1: the siblings' (the coin of a `3`
+        // is the x word of its sibling 2N + s = prefix - N).
+        R ctr[2 * G];
+        R w[2 * G][4];
+        for (int g = 0; g < G; ++g) {
+            prefix[g] = V::add(prefix[g], V::sll(which[g], 2 * level));
+            ctr[g] = V::srl(prefix[g], 1);
+            ctr[G + g] = V::srl(V::sub(prefix[g], n), 1);
+        }
         if (sibling) {
-            philox<2>(k, ctr, w);
+            philox<2 * G>(k, ctr, w);
         } else {
-            philox<1>(k, ctr, w);
+            philox<G>(k, ctr, w);
         }
-        const M odd = V::nonzero(V::and_(prefix, one));
-        const R rx = V::select(odd, w[0][2], w[0][0]);
-        const R ry = V::select(odd, w[0][3], w[0][1]);
-        R coin_word = rx;
-        if (sibling) {
-            // The coin of a `3` is the x word of its sibling 2N + s = prefix - N.
-            const M sibling_odd = V::nonzero(V::and_(V::sub(prefix, V::set1(1u << (2 * level))), one));
-            coin_word = V::select(is3, V::select(sibling_odd, w[1][2], w[1][0]), rx);
-        }
-        const M coin = V::nonzero(V::and_(coin_word, one));
-        const M is1 = V::eq(which, one);
-        const M is2 = V::eq(which, two);
-        // Which halves flip: kind 1 both; kind 2 x when coin = 0, y when coin = 1; kind 3 the
-        // other way round.
-        const M flip_x = V::mor(is1, V::mor(V::mand(is2, V::mnot(coin)), V::mand(is3, coin)));
-        const M flip_y = V::mor(is1, V::mor(V::mand(is2, coin), V::mand(is3, V::mnot(coin))));
         const unsigned bit = 31 - level;
         const R keep = V::set1(~0u << bit);
         const R sub = V::set1(1u << bit);
-        const R nx = V::or_(V::xor_(V::and_(x, keep), V::select(flip_x, sub, zero)), V::srl(rx, level + 1));
-        const R ny = V::or_(V::xor_(V::and_(y, keep), V::select(flip_y, sub, zero)), V::srl(ry, level + 1));
-        x = V::select(step, nx, x);
-        y = V::select(step, ny, y);
+        for (int g = 0; g < G; ++g) {
+            const M odd = V::nonzero(V::and_(prefix[g], one));
+            const R rx = V::select(odd, w[g][2], w[g][0]);
+            const R ry = V::select(odd, w[g][3], w[g][1]);
+            R coin_word = rx;
+            if (sibling) {
+                const M sibling_odd = V::nonzero(V::and_(V::sub(prefix[g], n), one));
+                coin_word = V::select(is3[g], V::select(sibling_odd, w[G + g][2], w[G + g][0]), rx);
+            }
+            const M coin = V::nonzero(V::and_(coin_word, one));
+            const M is1 = V::eq(which[g], one);
+            const M is2 = V::eq(which[g], two);
+            // Which halves flip: kind 1 both; kind 2 x when coin = 0, y when coin = 1; kind 3 the
+            // other way round.
+            const M flip_x = V::mor(is1, V::mor(V::mand(is2, V::mnot(coin)), V::mand(is3[g], coin)));
+            const M flip_y = V::mor(is1, V::mor(V::mand(is2, coin), V::mand(is3[g], V::mnot(coin))));
+            const R nx = V::or_(V::xor_(V::and_(x[g], keep), V::select(flip_x, sub, zero)), V::srl(rx, level + 1));
+            const R ny = V::or_(V::xor_(V::and_(y[g], keep), V::select(flip_y, sub, zero)), V::srl(ry, level + 1));
+            x[g] = V::select(step[g], nx, x[g]);
+            y[g] = V::select(step[g], ny, y[g]);
+        }
     }
 }
 
@@ -307,12 +330,24 @@ void window_vec(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::
         const R first_x = V::set1(first.x);
         const R first_y = V::set1(first.y);
         const R lanes = window_lane_indices();
+        for (; i + 2 * V::W <= end; i += 2 * V::W) {
+            R x[2];
+            R y[2];
+            const R index[2] = {V::add(V::set1(static_cast<std::uint32_t>(offset + i)), lanes),
+                                V::add(V::set1(static_cast<std::uint32_t>(offset + i + V::W)), lanes)};
+            window_samples<2>(k, first_x, first_y, index, x, y);
+            for (int g = 0; g < 2; ++g) {
+                Io<D>::store(out, 2 * (i + g * V::W), V::unpacklo(x[g], y[g]));
+                Io<D>::store(out, 2 * (i + g * V::W) + V::W, V::unpackhi(x[g], y[g]));
+            }
+        }
         for (; i + V::W <= end; i += V::W) {
-            R x;
-            R y;
-            window_samples(k, first_x, first_y, V::add(V::set1(static_cast<std::uint32_t>(offset + i)), lanes), x, y);
-            Io<D>::store(out, 2 * i, V::unpacklo(x, y));
-            Io<D>::store(out, 2 * i + V::W, V::unpackhi(x, y));
+            R x[1];
+            R y[1];
+            const R index[1] = {V::add(V::set1(static_cast<std::uint32_t>(offset + i)), lanes)};
+            window_samples<1>(k, first_x, first_y, index, x, y);
+            Io<D>::store(out, 2 * i, V::unpacklo(x[0], y[0]));
+            Io<D>::store(out, 2 * i + V::W, V::unpackhi(x[0], y[0]));
         }
     }
     for (; i < end; ++i) {
@@ -346,8 +381,15 @@ void seeds_vec(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t of
     const R zero_counter[1] = {V::set1(0u)};
     philox<1>(k, zero_counter, first);
     if (windowed) {
-        for (std::uint64_t i = 0; i < count; ++i) {
-            window_samples(k, first[0][0], first[0][1], V::set1(static_cast<std::uint32_t>(offset + i)), x[i], y[i]);
+        std::uint64_t i = 0;
+        for (; i + 2 <= count; i += 2) {
+            const R index[2] = {V::set1(static_cast<std::uint32_t>(offset + i)),
+                                V::set1(static_cast<std::uint32_t>(offset + i + 1))};
+            window_samples<2>(k, first[0][0], first[0][1], index, x + i, y + i);
+        }
+        if (i < count) {
+            const R index[1] = {V::set1(static_cast<std::uint32_t>(offset + i))};
+            window_samples<1>(k, first[0][0], first[0][1], index, x + i, y + i);
         }
     } else {
         // The random words of samples 0 .. count - 1, four blocks at a time.
