@@ -57,12 +57,13 @@ class Tier:
         return (self.prefix / "logs" / "ppj-access.log").read_text().splitlines()
 
     def replica_lookups(self) -> int:
-        """Sample requests the replicas have answered from their own caches or by generating (hits + misses)."""
+        """Sample requests that reached the replicas: answered from their caches, by joining a generation already
+        under way, or by generating (hits + coalesced + misses)."""
         total = 0
         for r in self.replicas:
             if r.proc is not None and r.proc.poll() is None:
                 cache = r.info()["cache"]
-                total += cache["hits"] + cache["misses"]
+                total += cache["hits"] + cache["coalesced"] + cache["misses"]
         return total
 
 
