@@ -1,4 +1,3 @@
-# syntax=docker/dockerfile:1
 # ppj service image: the package is built into a wheel in a build stage and installed into a slim runtime
 # stage that carries Mesa lavapipe (a Vulkan CPU driver) and the Vulkan loader, so the vulkan backend runs
 # with or without a GPU. On a machine with an NVIDIA GPU, see docs/DEPLOY.md (NVIDIA Container Toolkit).
