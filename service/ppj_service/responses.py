@@ -37,11 +37,35 @@ class BodyResponse:
             await send({"type": "http.response.body", "body": b"" if scope.get("method") == "HEAD" else self.body})
             return
         it: Iterator[Any] = iter(self.blocks)
-        if self.encode_in_thread:
-            loop = asyncio.get_running_loop()
-            while (block := await loop.run_in_executor(None, next, it, _END)) is not _END:
-                await send({"type": "http.response.body", "body": block, "more_body": True})
-        else:
-            for block in it:
-                await send({"type": "http.response.body", "body": block, "more_body": True})
-        await send({"type": "http.response.body", "body": b""})
+        gone = asyncio.Event()
+        watcher = asyncio.ensure_future(_watch_disconnect(receive, gone))
+        try:
+            if self.encode_in_thread:
+                loop = asyncio.get_running_loop()
+                while not gone.is_set() and (block := await loop.run_in_executor(None, next, it, _END)) is not _END:
+                    await send({"type": "http.response.body", "body": block, "more_body": True})
+            else:
+                for block in it:
+                    if gone.is_set():
+                        break
+                    await send({"type": "http.response.body", "body": block, "more_body": True})
+        finally:
+            watcher.cancel()
+        if not gone.is_set():
+            await send({"type": "http.response.body", "body": b""})
+
+
+async def _watch_disconnect(receive: Any, gone: asyncio.Event) -> None:
+    """Set `gone` when the client goes away, so that a long body stops being encoded and sent."""
+    bodies = 0
+    while True:
+        message = await receive()
+        if message["type"] == "http.disconnect":
+            gone.set()
+            return
+        if message["type"] == "http.request" and not message.get("more_body", False):
+            # The empty request body, which the route did not read. After it, ASGI's receive() blocks until the
+            # client leaves; one that keeps answering would make this loop spin, so stop watching instead.
+            bodies += 1
+            if bodies > 1:
+                return

@@ -176,3 +176,17 @@ def test_python_m_ppj_service_runs_the_same_server():
     assert run.returncode == 0
     for flag in ("--host", "--port", "--backend", "--cache-bytes", "--max-count"):
         assert flag in run.stdout
+
+
+def test_a_client_that_leaves_mid_body_does_not_hurt_the_server(server):
+    import socket
+
+    for fmt in ("json", "bin"):
+        with socket.create_connection(("127.0.0.1", server.port), timeout=30) as s:
+            s.sendall(
+                f"GET /v1/samples?count={TEST_MAX_COUNT}&seed=55&format={fmt} HTTP/1.1\r\nHost: x\r\n\r\n".encode()
+            )
+            assert s.recv(4096).startswith(b"HTTP/1.1 200")
+    status, _, body = server.get("/v1/samples?count=16&seed=7")
+    assert status == 200 and np.array_equal(decode("json", "float32", body), ppj.generate(16, 7))
+    assert server.get("/healthz")[0] == 200

@@ -34,9 +34,16 @@ async def _drive(app, query: str) -> tuple[int, int]:
         "server": ("127.0.0.1", 80),
     }
     status, total = 0, 0
+    requested = False
+    never = asyncio.Event()
 
-    async def receive():
-        return {"type": "http.request", "body": b"", "more_body": False}
+    async def receive():  # as a server does: the (empty) body once, then wait until the client leaves
+        nonlocal requested
+        if not requested:
+            requested = True
+            return {"type": "http.request", "body": b"", "more_body": False}
+        await never.wait()
+        return {"type": "http.disconnect"}
 
     async def send(message):
         nonlocal status, total
