@@ -238,9 +238,12 @@ TEST_F(Vulkan, LargeBatchesEqualOneCallPerSeed) {
     }
 }
 
-// Page-aligned output: lavapipe imports it (VK_EXT_external_memory_host) and the shader writes
-// the caller's rows in place, chunk boundaries and batches included.
-TEST_F(Vulkan, DirectWritesIntoAlignedCallerMemoryEqualCpu) {
+// lavapipe imports the caller's memory (VK_EXT_external_memory_host) and the shader writes the
+// rows in place: page-aligned rows, and (a CPU-type device) rows inside the pages around them,
+// as a malloc'd buffer has them; the bytes beside the rows stay untouched. Rows at an offset the
+// device cannot bind (8 bytes past a 16-byte boundary) go through pooled buffers instead.
+TEST_F(Vulkan, DirectWritesIntoCallerMemoryEqualCpu) {
+    (void)backend("vulkan");  // made (and warmed up) before the counter is read
     struct Freer {
         void operator()(void* p) const { std::free(p); }
     };
@@ -249,7 +252,7 @@ TEST_F(Vulkan, DirectWritesIntoAlignedCallerMemoryEqualCpu) {
         std::uint64_t count;
         std::uint64_t offset;
     };
-    for (const Shape shape : {Shape{1, 1u << 22, 0}, Shape{1, (1u << 24) + 512, 0}, Shape{3, 4096, 0},
+    for (const Shape shape : {Shape{1, 1u << 22, 0}, Shape{1, (1u << 24) + 513, 0}, Shape{3, 4097, 0},
                               Shape{2, 1u << 20, 12345}}) {
         std::vector<std::uint64_t> seeds(shape.seeds);
         for (std::size_t j = 0; j < seeds.size(); ++j) {
@@ -257,22 +260,38 @@ TEST_F(Vulkan, DirectWritesIntoAlignedCallerMemoryEqualCpu) {
         }
         for (DType dtype : {DType::uint32, DType::float32}) {
             for (Kernel kernel : {Kernel::level, Kernel::index}) {
+                if (kernel == Kernel::index && shape.count > (1u << 22)) {
+                    continue;  // the chunk-crossing shape on the level kernel only: keeps the test short
+                }
                 Request request;
                 request.count = shape.count;
                 request.offset = shape.offset;
                 request.dtype = dtype;
                 request.kernel = kernel;
                 const std::size_t bytes = output_bytes(request, seeds.size());
-                std::unique_ptr<void, Freer> out(std::aligned_alloc(4096, bytes));
-                ASSERT_NE(out.get(), nullptr);
-                std::memset(out.get(), 0xAB, bytes);
-                const std::size_t before = vulkan_direct_writes();
-                generate_into("vulkan", seeds.data(), seeds.size(), request, out.get(), bytes);
-                EXPECT_EQ(vulkan_direct_writes(), before + 1) << "lavapipe offers VK_EXT_external_memory_host";
                 std::vector<unsigned char> want(bytes);
                 generate_into("cpu", seeds.data(), seeds.size(), request, want.data(), bytes);
-                EXPECT_EQ(std::memcmp(out.get(), want.data(), bytes), 0)
-                    << dtype_name(dtype) << " " << kernel_name(kernel) << " " << shape.seeds << " x " << shape.count;
+                for (std::size_t shift : {0, 16, 8}) {
+                    std::unique_ptr<unsigned char, Freer> page(static_cast<unsigned char*>(std::aligned_alloc(4096, bytes + 8192)));
+                    ASSERT_NE(page.get(), nullptr);
+                    std::memset(page.get(), 0xAB, bytes + 8192);
+                    unsigned char* out = page.get() + shift;
+                    const std::size_t before = vulkan_direct_writes();
+                    generate_into("vulkan", seeds.data(), seeds.size(), request, out, bytes);
+                    const bool direct = vulkan_direct_writes() == before + 1;
+                    EXPECT_EQ(direct, shift != 8) << "shift " << shift << " " << shape.seeds << " x " << shape.count << " " << dtype_name(dtype) << " " << kernel_name(kernel);
+                    EXPECT_EQ(std::memcmp(out, want.data(), bytes), 0)
+                        << dtype_name(dtype) << " " << kernel_name(kernel) << " " << shape.seeds << " x " << shape.count
+                        << " shift " << shift;
+                    std::size_t touched = 0;
+                    for (std::size_t i = 0; i < shift; ++i) {
+                        touched += page.get()[i] != 0xAB;
+                    }
+                    for (std::size_t i = shift + bytes; i < bytes + 8192; ++i) {
+                        touched += page.get()[i] != 0xAB;
+                    }
+                    EXPECT_EQ(touched, 0u) << "bytes beside the rows were written, shift " << shift;
+                }
             }
         }
     }

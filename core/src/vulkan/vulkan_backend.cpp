@@ -159,6 +159,7 @@ struct HostBuffer {
     void* mapped = nullptr;
     VkDeviceSize capacity = 0;
     bool imported = false;  // the caller's memory (VK_EXT_external_memory_host): not pooled
+    VkDeviceSize offset = 0;  // where the rows begin in the buffer (imported page windows)
 };
 
 const char* device_type_name(VkPhysicalDeviceType type) {
@@ -257,6 +258,8 @@ class Vulkan final : public VulkanBackend {
     void warm_up();
     std::unique_ptr<HostBuffer> acquire(VkDeviceSize bytes);
     std::unique_ptr<HostBuffer> import_host(void* pointer, VkDeviceSize bytes);
+    std::unique_ptr<HostBuffer> import_rows(void* rows, VkDeviceSize bytes);
+    bool importable(std::uintptr_t address, VkDeviceSize bytes) const;
     void release(std::vector<std::unique_ptr<HostBuffer>>& buffers);
     std::vector<Pass> plan(std::size_t seed_count, const Request& request) const;
     void dispatch(VkCommandBuffer cmd, const Step& step, std::uint64_t invocations) const;
@@ -744,6 +747,40 @@ std::unique_ptr<HostBuffer> Vulkan::import_host(void* pointer, VkDeviceSize byte
     return buffer;
 }
 
+// Whether the rows [address, address + bytes) of the caller can be imported: exactly aligned
+// to minImportedHostPointerAlignment, or, on a CPU-type device, inside the whole pages around
+// them. A CPU device's shader stores are plain stores of exactly the bytes addressed, so the
+// bytes of those pages outside the rows are never written; a GPU might write back whole cache
+// lines, so there only exactly aligned rows are imported.
+bool Vulkan::importable(std::uintptr_t address, VkDeviceSize bytes) const {
+    const VkDeviceSize a = import_alignment_;
+    if (a == 0) {
+        return false;
+    }
+    if (address % a == 0 && bytes % a == 0) {
+        return true;
+    }
+    const std::uintptr_t base = address / a * a;
+    const VkDeviceSize size = round_up(address + bytes, a) - base;
+    return is_cpu_device() && (address - base) % std::max<VkDeviceSize>(limits_.minStorageBufferOffsetAlignment, 1) == 0 &&
+           size <= max_allocation_;
+}
+
+// A buffer over the caller's rows [rows, rows + bytes), which importable() accepted; null when
+// the driver declines it.
+std::unique_ptr<HostBuffer> Vulkan::import_rows(void* rows, VkDeviceSize bytes) {
+    const VkDeviceSize a = import_alignment_;
+    const auto address = reinterpret_cast<std::uintptr_t>(rows);
+    const std::uintptr_t base = address / a * a;
+    const VkDeviceSize size = round_up(address + bytes, a) - base;
+    std::unique_ptr<HostBuffer> buffer = import_host(reinterpret_cast<void*>(base), size);
+    if (buffer) {
+        buffer->offset = address - base;
+        buffer->mapped = rows;
+    }
+    return buffer;
+}
+
 // Returns buffers to the pool, keeping at most kPoolBytes of idle memory.
 void Vulkan::release(std::vector<std::unique_ptr<HostBuffer>>& buffers) {
     constexpr VkDeviceSize kPoolBytes = VkDeviceSize{256} << 20;
@@ -871,19 +908,18 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
         }
     }
     // Chunks: the caller's own memory where the driver can import it (8-byte rows, i.e. uint32
-    // and float32, with every chunk aligned as the driver asks), else pooled mapped buffers.
+    // and float32; see importable()), else pooled mapped buffers.
     bool direct = import_alignment_ != 0 && request.dtype != DType::float64;
     for (const Pass& p : passes) {
         for (const ChunkPlan& c : p.chunks) {
-            const auto address = reinterpret_cast<std::uintptr_t>(out) + c.out_row * 8;
-            direct = direct && address % import_alignment_ == 0 && (c.rows * 8) % import_alignment_ == 0;
+            direct = direct && importable(reinterpret_cast<std::uintptr_t>(out) + c.out_row * 8, c.rows * 8);
         }
     }
     std::vector<std::vector<HostBuffer*>> pass_chunks(passes.size());
     if (direct) {
         for (std::size_t pi = 0; pi < passes.size() && direct; ++pi) {
             for (const ChunkPlan& c : passes[pi].chunks) {
-                buffers.push_back(import_host(static_cast<unsigned char*>(out) + c.out_row * 8, c.rows * 8));
+                buffers.push_back(import_rows(static_cast<unsigned char*>(out) + c.out_row * 8, c.rows * 8));
                 if (!buffers.back()) {
                     direct = false;
                     break;
@@ -931,7 +967,8 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
         for (std::uint32_t c = 0; c < chunk_slots_; ++c) {
             // Slots past the pass's chunks repeat its first one; the shader never indexes them.
             const std::size_t used = c < p.chunks.size() ? c : 0;
-            chunk_infos[c] = {pass_chunks[pi][used]->buffer.get(), 0, p.chunks[used].rows * 8};
+            chunk_infos[c] = {pass_chunks[pi][used]->buffer.get(), pass_chunks[pi][used]->offset,
+                              p.chunks[used].rows * 8};
         }
         VkWriteDescriptorSet writes[2]{};
         writes[0].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
