@@ -222,11 +222,11 @@ class SampleCache:
         # A held segment that already covers this one (a longer job finished first) makes it redundant.
         if any(s.covers(seg.start, seg.end) for s in held.values()):
             return
-        for s in [s for s in held.values() if seg.covers(s.start, s.end)]:
-            self._remove(s)  # replaced by a longer one: not an eviction
-        if seg.nbytes > self.capacity:
+        if seg.nbytes > self.capacity:  # served, not kept; what is held stays
             self.stats.uncached += 1
             return
+        for s in [s for s in held.values() if seg.covers(s.start, s.end)]:
+            self._remove(s)  # replaced by a longer one: not an eviction
         while self.bytes + seg.nbytes > self.capacity:
             _, oldest = next(iter(self._lru.items()))
             self._remove(oldest)

@@ -110,6 +110,17 @@ def test_a_segment_larger_than_the_cache_is_served_not_kept():
         assert f["bytes"] == 0 and f["entries"] == 0 and f["uncached"] == 1
 
 
+def test_an_extension_too_large_to_keep_leaves_the_held_prefix():
+    with app_client(cache_bytes=16_000) as client:  # 14,000 bytes for samples: 1750 float32 samples
+        client.get("/v1/samples?count=1000&seed=4&format=bin")
+        r = client.get("/v1/samples?count=5000&seed=4&format=bin")
+        assert np.array_equal(decode("bin", "float32", r.content), ppj.generate(5000, 4))
+        assert client.app.state.service.cache.segments() == [(4, "float32", 0, 1000)]
+        f = figures(client)
+        client.get("/v1/samples?count=1000&seed=4&format=bin")
+        assert figures(client)["hits"] == f["hits"] + 1
+
+
 def test_cache_of_zero_bytes_still_serves():
     with app_client(cache_bytes=0) as client:
         for _ in range(2):
