@@ -34,6 +34,8 @@ OFFERS: list[tuple[str, list[str]]] = [
 ]
 ACCEPTABLE = ", ".join(m[0] for _, m in OFFERS)
 
+#: Binary bodies up to this many bytes are sent as one bytes message, larger ones as views of the cached array.
+SMALL_BINARY = 1 << 16
 #: Text bodies up to this many samples are encoded on the event loop in one piece (well under a millisecond).
 TEXT_ON_LOOP = 4096
 #: Up to this many, in one piece in a worker thread (sent with Content-Length); beyond, streamed in blocks.
@@ -146,9 +148,11 @@ async def samples(request: Request) -> BodyResponse:
         if head:  # the length follows from the parameters: nothing to generate
             return BodyResponse(200, headers)
         array = await svc.samples(q)
-        blocks = list(encoders.binary_chunks(array)) if len(array) else []
+        blocks: list[bytes | memoryview] = list(encoders.binary_chunks(array)) if len(array) else []
         if fmt == "npy":
             blocks.insert(0, encoders.npy_header(q.dtype, q.count))
+        if length <= SMALL_BINARY:  # one message; copying a few KiB costs less than streaming them
+            return BodyResponse(200, headers, b"".join(blocks))
         return BodyResponse(200, headers, blocks=blocks)
 
     small = q.count <= TEXT_ONE_PIECE
