@@ -225,3 +225,35 @@ def test_a_repeated_json_request_is_sent_from_the_body_cache(client):
     assert after["body_hits"] == before["body_hits"] + 1
     assert after["hits"] == before["hits"] and after["misses"] == before["misses"]
     assert np.array_equal(decode("json", "float32", again.content), ppj.generate(1024, 41))
+
+
+def test_cached_requests_are_answered_while_a_generation_runs():
+    """Generation runs off the event loop: while one request's samples are being made (held here until released),
+    other requests are answered."""
+    release = threading.Event()
+    started = threading.Event()
+
+    def gated(count, seed, offset, dtype, out):
+        if seed == 666:
+            started.set()
+            release.wait(60)
+        return ppj.generate(count, seed, offset=offset, dtype=dtype, out=out)
+
+    with app_client(generate=gated) as client:
+        client.get("/v1/samples?count=64&seed=1&format=bin")
+        result = {}
+        slow = threading.Thread(target=lambda: result.update(r=client.get("/v1/samples?count=100000&seed=666")))
+        slow.start()
+        try:
+            assert started.wait(30)
+            for _ in range(5):
+                r = client.get("/v1/samples?count=64&seed=1&format=bin")
+                assert r.status_code == 200
+                assert client.get("/healthz").status_code == 200
+            assert figures(client)["in_flight"] == 1  # the slow one is still being made
+            assert slow.is_alive()
+        finally:
+            release.set()
+            slow.join(60)
+        assert result["r"].status_code == 200
+        assert np.array_equal(decode("json", "float32", result["r"].content), ppj.generate(100000, 666))
