@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
+from collections.abc import Iterator
 from typing import TYPE_CHECKING
 from urllib.parse import parse_qsl
 
@@ -165,14 +166,14 @@ async def samples(request: Request) -> BodyResponse:
         def one_piece() -> bytes:
             return encoders.json_body(array, q.seed, q.offset, q.dtype, svc.algorithm)
 
-        def blocks():
+        def text_blocks() -> Iterator[bytes]:
             return encoders.json_blocks(array, q.seed, q.offset, q.dtype, svc.algorithm)
     else:
 
         def one_piece() -> bytes:
             return encoders.csv_body(array)
 
-        def blocks():
+        def text_blocks() -> Iterator[bytes]:
             return encoders.csv_blocks(array)
 
     if q.count <= TEXT_ON_LOOP:
@@ -181,10 +182,10 @@ async def samples(request: Request) -> BodyResponse:
         body = await asyncio.get_running_loop().run_in_executor(None, one_piece)
     else:
         if head:  # the length of a streamed text body is only known by encoding it (block by block, in a thread)
-            length = await asyncio.get_running_loop().run_in_executor(None, lambda: sum(map(len, blocks())))
+            length = await asyncio.get_running_loop().run_in_executor(None, lambda: sum(map(len, text_blocks())))
             headers.append((b"content-length", str(length).encode()))
             return BodyResponse(200, headers)
-        return BodyResponse(200, headers, blocks=blocks(), encode_in_thread=True)
+        return BodyResponse(200, headers, blocks=text_blocks(), encode_in_thread=True)
     svc.bodies.put(etag, body)
     headers.append((b"content-length", str(len(body)).encode()))
     return BodyResponse(200, headers, b"" if head else body)
