@@ -189,7 +189,8 @@ def load_python(url: str, duration: float, connections: int) -> dict[str, Any]:
 
 
 def misses(base: str, count: int, runs: int, backend: str, seed0: int) -> dict[str, Any]:
-    """Sequential requests for new seeds (each a miss), the same again (hits), and the core alone."""
+    """Requests for new seeds (each a miss), interleaved with the core making the same count in this process into
+    fresh memory (its arrays are kept, as the server's cache keeps them); then the same requests again (hits)."""
     import ppj
 
     host, port = base.removeprefix("http://").split(":")
@@ -204,16 +205,16 @@ def misses(base: str, count: int, runs: int, backend: str, seed0: int) -> dict[s
         assert r.status == 200 and len(body) == count * 8, (r.status, len(body))
         return elapsed
 
+    ppj.generate(count, 0, backend=backend)  # warm-up
     seeds = [seed0 + i for i in range(runs)]
-    miss = [get(s) for s in seeds]
+    miss, core, kept = [], [], []
+    for s in seeds:
+        miss.append(get(s))
+        t0 = time.perf_counter()
+        kept.append(ppj.generate(count, s + (1 << 40), backend=backend))
+        core.append((time.perf_counter() - t0) * 1e3)
     hit = [get(s) for s in seeds]
     conn.close()
-    ppj.generate(count, 0, backend=backend)  # warm-up
-    core = []
-    for s in seeds:
-        t0 = time.perf_counter()
-        ppj.generate(count, s, backend=backend)
-        core.append((time.perf_counter() - t0) * 1e3)
     return {
         "count": count,
         "runs": runs,
