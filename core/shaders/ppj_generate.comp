@@ -11,13 +11,13 @@
 // Index kernel: one invocation per sample of the window, each made from its ancestors by
 // pj1_sample() (O(log4 i)), so any window [offset, offset + count) is one dispatch.
 //
-// Memory: a sample is one uvec2 (8 bytes), loaded and stored whole (two as one uvec4). A pass of seeds is spread
-// over up to PPJ_CHUNKS (a specialization constant) storage buffers ("chunks") of at most
-// 2^log2_chunk samples each, so requests past the device's maxStorageBufferRange work: either
-// `seeds_per_chunk` whole seeds share a chunk (count <= chunk size), or one seed spans
-// `chunks_per_seed` chunks. The host keeps every workgroup (64 samples or sample pairs of one
-// seed, aligned) inside one chunk, so the chunk index is dynamically uniform
-// (shaderStorageBufferArrayDynamicIndexing suffices).
+// Memory: a sample is one uvec2 (8 bytes), loaded and stored whole (two as one uvec4). A pass
+// of seeds is spread over up to PPJ_CHUNKS (a specialization constant) storage buffers
+// ("chunks") of at most 2^log2_chunk samples each, so requests past the device's
+// maxStorageBufferRange work: either `seeds_per_chunk` whole seeds share a chunk (count <= chunk
+// size), or one seed spans `chunks_per_seed` chunks. The host keeps every workgroup (64
+// samples or sample pairs of one seed, aligned) inside one chunk, so the chunk index is
+// dynamically uniform (shaderStorageBufferArrayDynamicIndexing suffices).
 // Grid: x (with z for more than 65535 workgroups) runs over the samples of a seed, y over the
 // seeds of the pass.
 #version 450

@@ -11,11 +11,14 @@
 // lets one shader bind) does the same.
 //
 // Output: the shader writes 8-byte samples (raw uint32 pairs, or float32 pairs converted in
-// the shader at the last step) into host-visible buffers ("chunks") whose layout mirrors the
-// caller's rows, so one memcpy (or, for float64, one conversion) per chunk moves them into
-// `out`. Chunk buffers are pooled: their memory stays mapped and touched between calls.
-// Measured on lavapipe (2 vCPU): converting float32 in the shader costs nothing extra, while a
-// host pass over 32 MiB costs ~4 ms; float64 doubles the row size, so it is converted on the host.
+// the shader at the last step) into storage buffers ("chunks") whose layout mirrors the
+// caller's rows. Where the driver offers VK_EXT_external_memory_host (lavapipe does) and the
+// dtype has 8-byte rows, the chunks ARE the caller's `out`, imported: no copy at all. Otherwise
+// they are pooled host-visible (cached where possible) buffers, mapped and touched once, and
+// one memcpy (or, for float64, one conversion) per chunk moves them into `out`.
+// Measured on lavapipe (2 vCPU, 4^11 samples, process CPU time): float32 converted in the
+// shader costs ~1.5 ms over uint32, while the pooled path's extra pass costs ~5 ms; float64
+// rows are twice as long, so float64 is converted on the host from the raw words.
 #include <algorithm>
 #include <atomic>
 #include <cctype>
