@@ -33,28 +33,6 @@ constexpr std::uint64_t kParallelWindowSamples = kParallelSamples / 8;
 // Chunks per thread: the machine is shared, so a few chunks each let a free core take over.
 constexpr std::size_t kChunksPerThread = 4;
 
-// The samples below the first level that the level kernel vectorises, with the index kernel;
-// returns the first N of the level loop.
-std::uint64_t first_samples(const Kernels& k, uvec2 key, std::uint64_t count, DType dtype, void* out) {
-    k.window(key, 0, 0, std::min(count, k.first_level_samples), dtype, out);
-    return k.first_level_samples;
-}
-
-// Samples [offset, offset + count) of one seed on this thread.
-void one_seed(const Kernels& k, uvec2 key, const Request& request, bool windowed, void* out) {
-    if (request.count == 0) {
-        return;
-    }
-    if (windowed) {
-        k.window(key, request.offset, 0, request.count, request.dtype, out);
-        return;
-    }
-    std::uint64_t n = first_samples(k, key, request.count, request.dtype, out);
-    for (unsigned level = pj1::level_of(n); n < request.count; n *= 4, ++level) {
-        k.children(key, level, 0, n, request.count, request.dtype, out);
-    }
-}
-
 // [0, total) in `tasks` chunks whose starts are multiples of `grain`.
 std::uint64_t chunk_start(std::uint64_t total, std::size_t tasks, std::size_t t, std::uint64_t grain) {
     if (t >= tasks) {
@@ -69,32 +47,98 @@ std::size_t task_count(const ThreadPool& pool, std::uint64_t work, std::uint64_t
     return static_cast<std::size_t>(std::min<std::uint64_t>(by_size, pool.size() * kChunksPerThread));
 }
 
-// One large request of one seed, split over the pool.
-void one_seed_parallel(const Kernels& k, ThreadPool& pool, uvec2 key, const Request& request, bool windowed,
-                       void* out) {
-    const std::uint64_t count = request.count;
-    if (windowed) {
-        const std::size_t tasks = task_count(pool, count, kParallelWindowSamples / 2);
-        pool.run(tasks, [&](std::size_t t) {
-            k.window(key, request.offset, chunk_start(count, tasks, t, 64), chunk_start(count, tasks, t + 1, 64),
-                     request.dtype, out);
-        });
+// f(begin, end) over [begin, end): on this thread when there is no pool or the range is below
+// `parallel_from`, else in chunks (starts at multiples of `grain` from begin) over the pool.
+template <typename F>
+void split(ThreadPool* pool, std::uint64_t begin, std::uint64_t end, std::uint64_t parallel_from, std::uint64_t grain,
+           const F& f) {
+    const std::uint64_t total = end - begin;
+    if (pool == nullptr || total < parallel_from) {
+        f(begin, end);
         return;
     }
-    std::uint64_t n = first_samples(k, key, count, request.dtype, out);
+    const std::size_t tasks = task_count(*pool, total, parallel_from / 2);
+    pool->run(tasks, [&](std::size_t t) {
+        f(begin + chunk_start(total, tasks, t, grain), begin + chunk_start(total, tasks, t + 1, grain));
+    });
+}
+
+// The prefix [0, count) of one seed: the first samples from their ancestors, then the level
+// loop (each level split over the pool when there is one and the level is large).
+void prefix(const Kernels& k, ThreadPool* pool, uvec2 key, const Request& request, void* out) {
+    const std::uint64_t count = request.count;
+    k.window(key, 0, 0, std::min(count, k.first_level_samples), request.dtype, out);
+    std::uint64_t n = k.first_level_samples;
+    const std::uint64_t grain = std::max<std::uint64_t>(64, k.parent_group);
     for (unsigned level = pj1::level_of(n); n < count; n *= 4, ++level) {
         const std::uint64_t parents = std::min(n, count - n);
-        const std::uint64_t children = std::min(3 * n, count - n);
-        if (children < kParallelSamples) {
-            k.children(key, level, 0, parents, count, request.dtype, out);
-            continue;
-        }
-        const std::size_t tasks = task_count(pool, children, kParallelSamples / 2);
-        const std::uint64_t grain = std::max<std::uint64_t>(64, k.parent_group);
-        pool.run(tasks, [&](std::size_t t) {
-            k.children(key, level, chunk_start(parents, tasks, t, grain), chunk_start(parents, tasks, t + 1, grain),
-                       count, request.dtype, out);
+        // Split by parents; each parent has up to three children.
+        split(pool, 0, parents, kParallelSamples / 3, grain, [&](std::uint64_t begin, std::uint64_t end) {
+            k.children(key, level, begin, end, count, request.dtype, out);
         });
+    }
+}
+
+// The window [offset, offset + count), offset > 0, level by level as in the prefix: a child
+// whose parent is in the window is made from it (the level kernel), one whose parent lies
+// before the window from its ancestors (the index kernel). A window that starts far beyond its
+// length is therefore almost all index kernel, one that starts near 0 almost all level kernel.
+void window_levels(const Kernels& k, ThreadPool* pool, uvec2 key, const Request& request, void* out) {
+    const std::uint64_t origin = request.offset;
+    const std::uint64_t end = request.offset + request.count;
+    for (unsigned level = 0; level < 16; ++level) {
+        const std::uint64_t n = std::uint64_t{1} << (2 * level);
+        if (n >= end) {
+            break;  // this level's children are at n and beyond
+        }
+        if (4 * n <= origin) {
+            continue;  // all of them before the window
+        }
+        for (unsigned kind = 1; kind <= 3; ++kind) {
+            const std::uint64_t base = kind * n;
+            // Parents s whose child base + s is in the window.
+            const std::uint64_t lo = origin > base ? std::min(n, origin - base) : 0;
+            const std::uint64_t hi = end > base ? std::min(n, end - base) : 0;
+            if (lo >= hi) {
+                continue;
+            }
+            const std::uint64_t mid = std::min(std::max(origin, lo), hi);
+            if (lo < mid) {
+                split(pool, base + lo - origin, base + mid - origin, kParallelWindowSamples, 64,
+                      [&](std::uint64_t b, std::uint64_t e) { k.window(key, origin, b, e, request.dtype, out); });
+            }
+            if (mid < hi) {
+                split(pool, mid, hi, kParallelSamples, 64, [&](std::uint64_t b, std::uint64_t e) {
+                    k.children_window(key, level, kind, b, e, origin, request.dtype, out);
+                });
+            }
+        }
+    }
+}
+
+enum class Path { prefix, window_levels, window_index };
+
+Path path_of(const Request& request) {
+    if (request.kernel == Kernel::index) {
+        return Path::window_index;
+    }
+    return request.offset == 0 ? Path::prefix : Path::window_levels;
+}
+
+// One seed, on this thread (pool = nullptr) or split over the pool.
+void one_seed(const Kernels& k, ThreadPool* pool, uvec2 key, const Request& request, void* out) {
+    if (request.count == 0) {
+        return;
+    }
+    switch (path_of(request)) {
+        case Path::prefix:
+            return prefix(k, pool, key, request, out);
+        case Path::window_levels:
+            return window_levels(k, pool, key, request, out);
+        case Path::window_index:
+            return split(pool, 0, request.count, kParallelWindowSamples, 64, [&](std::uint64_t b, std::uint64_t e) {
+                k.window(key, request.offset, b, e, request.dtype, out);
+            });
     }
 }
 
@@ -102,7 +146,7 @@ void one_seed_parallel(const Kernels& k, ThreadPool& pool, uvec2 key, const Requ
 
 void generate(const Kernels& k, ThreadPool& pool, const std::uint64_t* seeds, std::size_t seed_count,
               const Request& request, void* out) {
-    const bool windowed = request.offset != 0 || request.kernel == Kernel::index;
+    const bool windowed = path_of(request) != Path::prefix;
     const std::uint64_t count = request.count;
     const std::size_t seed_bytes = static_cast<std::size_t>(count) * 2 * dtype_size(request.dtype);
     const std::uint64_t grain = windowed ? kParallelWindowSamples : kParallelSamples;
@@ -118,7 +162,7 @@ void generate(const Kernels& k, ThreadPool& pool, const std::uint64_t* seeds, st
             }
         }
         for (; j < end; ++j) {
-            one_seed(k, pj1::key_of(seeds[j]), request, windowed, bytes + j * seed_bytes);
+            one_seed(k, nullptr, pj1::key_of(seeds[j]), request, bytes + j * seed_bytes);
         }
     };
     if (pool.size() == 1 || total < grain) {
@@ -136,7 +180,7 @@ void generate(const Kernels& k, ThreadPool& pool, const std::uint64_t* seeds, st
         return;
     }
     for (std::size_t j = 0; j < seed_count; ++j) {
-        one_seed_parallel(k, pool, pj1::key_of(seeds[j]), request, windowed, bytes + j * seed_bytes);
+        one_seed(k, &pool, pj1::key_of(seeds[j]), request, bytes + j * seed_bytes);
     }
 }
 

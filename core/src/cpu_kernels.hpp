@@ -37,6 +37,10 @@ struct Kernels {
     // already be in `out`.
     void (*children)(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
                      DType dtype, void* out);
+    // Children of kind `kind` (1..3) at `level` of parents [begin, end) in a window: row r of
+    // `out` holds sample origin + r, and the parents are already there (origin <= begin).
+    void (*children_window)(pj1::uvec2 key, unsigned level, unsigned kind, std::uint64_t begin, std::uint64_t end,
+                            std::uint64_t origin, DType dtype, void* out);
     // Samples offset + i for i in [begin, end) into rows i of `out`.
     void (*window)(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
                    void* out);
@@ -62,6 +66,8 @@ const Kernels& best_kernels() noexcept;
 // The portable scalar loops (also the tails of the vector kernels).
 void children_scalar(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
                      DType dtype, void* out);
+void children_window_scalar(pj1::uvec2 key, unsigned level, unsigned kind, std::uint64_t begin, std::uint64_t end,
+                            std::uint64_t origin, DType dtype, void* out);
 void window_scalar(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
                    void* out);
 

@@ -65,6 +65,27 @@ inline void parent_children(uvec2 key, uint level, std::uint64_t n, std::uint64_
     }
 }
 
+// The child of kind `kind` of parent s at `level`, in a window whose row r holds sample
+// origin + r (the parent is in the window: origin <= s).
+template <DType D>
+inline void window_child(uvec2 key, uint level, std::uint64_t n, std::uint64_t s, uint kind, std::uint64_t origin,
+                         void* out) noexcept {
+    const std::uint64_t row = s - origin;
+    const uvec2 parent(load_word<D>(out, 2 * row), load_word<D>(out, 2 * row + 1));
+    const uint coin = kind >= 2 ? (pj1::pj1_random(key, uint(2 * n + s)).x & 1u) : 0u;
+    const std::uint64_t i = kind * n + s;
+    store_row<D>(out, i - origin, pj1::pj1_child(parent, level, kind, coin, pj1::pj1_random(key, uint(i))));
+}
+
+template <DType D>
+inline void window_children(uvec2 key, uint level, uint kind, std::uint64_t begin, std::uint64_t end,
+                            std::uint64_t origin, void* out) noexcept {
+    const std::uint64_t n = std::uint64_t{1} << (2 * level);
+    for (std::uint64_t s = begin; s < end; ++s) {
+        window_child<D>(key, level, n, s, kind, origin, out);
+    }
+}
+
 template <DType D>
 inline void children(uvec2 key, uint level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
                      void* out) noexcept {

@@ -35,6 +35,18 @@ void children_scalar(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::u
     }
 }
 
+void children_window_scalar(pj1::uvec2 key, unsigned level, unsigned kind, std::uint64_t begin, std::uint64_t end,
+                            std::uint64_t origin, DType dtype, void* out) {
+    switch (dtype) {
+        case DType::uint32:
+            return scalar::window_children<DType::uint32>(key, level, kind, begin, end, origin, out);
+        case DType::float32:
+            return scalar::window_children<DType::float32>(key, level, kind, begin, end, origin, out);
+        case DType::float64:
+            return scalar::window_children<DType::float64>(key, level, kind, begin, end, origin, out);
+    }
+}
+
 void window_scalar(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
                    void* out) {
     switch (dtype) {
@@ -306,11 +318,11 @@ struct Io<DType::float64> {
 
 namespace {
 
-const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, window_scalar, nullptr, 1, 0};
+const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, children_window_scalar, window_scalar, nullptr, 1, 0};
 #if PPJ_CPU_X86
-const Kernels kAvx2 = {Isa::avx2,        "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::window_entry,
+const Kernels kAvx2 = {Isa::avx2,        "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::children_window_entry, avx2::window_entry,
                        avx2::seeds_entry, avx2::V::W,       avx2::kSeedLanesMaxCount};
-const Kernels kAvx512 = {Isa::avx512,          "avx512", 2 * avx512::V::W, 64, avx512::children_entry, avx512::window_entry,
+const Kernels kAvx512 = {Isa::avx512,          "avx512", 2 * avx512::V::W, 64, avx512::children_entry, avx512::children_window_entry, avx512::window_entry,
                          avx512::seeds_entry, avx512::V::W,   avx512::kSeedLanesMaxCount};
 #endif
 

@@ -222,6 +222,71 @@ void children_any(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     }
 }
 
+// ---- level kernel for windows ---------------------------------------------------------------
+//
+// Children of one kind at `level` for parents [begin, end), in a window whose row r holds
+// sample origin + r; every parent must be in the window (origin <= s). Kind by kind, so that
+// each kind's range of parents can start anywhere; kind 3 makes kind 2's block again for its
+// coin.
+template <DType D>
+void children_kind_vec(pj1::uvec2 key, unsigned level, unsigned kind, std::uint64_t begin, std::uint64_t end,
+                       std::uint64_t origin, void* out) {
+    constexpr std::uint64_t G = 2 * V::W;
+    const std::uint64_t n = std::uint64_t{1} << (2 * level);
+    std::uint64_t s = begin;
+    if (s < end && s % 2 != 0) {
+        scalar::window_child<D>(key, level, n, s++, kind, origin, out);
+    }
+    if (n >= G && s + G <= end) {
+        const Keys k(key);
+        const R lanes = level_lane_blocks();
+        const unsigned bit = 31 - level;
+        const R keep = V::set1(~0u << bit);
+        const R sub = V::set1(1u << bit);
+        const R one = V::set1(1u);
+        const R flip = kind == 2 ? V::unpacklo(sub, V::set1(0u)) : V::unpacklo(V::set1(0u), sub);
+        const unsigned jitter = level + 1;
+        for (; s + G <= end; s += G) {
+            R cell[4];
+            for (int b = 0; b < 4; ++b) {
+                cell[b] = V::and_(Io<D>::load(out, 2 * (s - origin) + b * V::W), keep);
+            }
+            const std::uint64_t first = kind * n + s;
+            R r[2][4];
+            if (kind == 1) {
+                level_randoms<1>(k, lanes, &first, r);
+                for (int b = 0; b < 4; ++b) {
+                    Io<D>::store(out, 2 * (first - origin) + b * V::W,
+                                 V::or_(V::xor_(cell[b], sub), V::srl(r[0][b], jitter)));
+                }
+                continue;
+            }
+            const std::uint64_t firsts[2] = {first, 2 * n + s};
+            level_randoms<2>(k, lanes, firsts, r);
+            for (int b = 0; b < 4; ++b) {
+                const R coin = V::sll(V::and_(V::dup_even(r[1][b]), one), bit);
+                Io<D>::store(out, 2 * (first - origin) + b * V::W,
+                             V::or_(V::xor3(cell[b], coin, flip), V::srl(r[0][b], jitter)));
+            }
+        }
+    }
+    for (; s < end; ++s) {
+        scalar::window_child<D>(key, level, n, s, kind, origin, out);
+    }
+}
+
+void children_window_entry(pj1::uvec2 key, unsigned level, unsigned kind, std::uint64_t begin, std::uint64_t end,
+                           std::uint64_t origin, DType dtype, void* out) {
+    switch (dtype) {
+        case DType::uint32:
+            return children_kind_vec<DType::uint32>(key, level, kind, begin, end, origin, out);
+        case DType::float32:
+            return children_kind_vec<DType::float32>(key, level, kind, begin, end, origin, out);
+        case DType::float64:
+            return children_kind_vec<DType::float64>(key, level, kind, begin, end, origin, out);
+    }
+}
+
 // ---- index kernel -------------------------------------------------------------------------
 //
 // W consecutive indices, one per lane, each walked from sample 0 through its nonzero base-4

@@ -114,13 +114,43 @@ TEST(CpuKernels, WindowsAtEveryAlignment) {
     const auto spec = reference(99, 200);
     for (cpu::Isa isa : isas()) {
         const cpu::Kernels& k = cpu::kernels(isa);
-        for (std::uint64_t offset = 0; offset < 40; ++offset) {
-            for (std::uint64_t count = 1; count <= 70; ++count) {
-                const std::vector<std::uint32_t> want(spec.begin() + 2 * offset, spec.begin() + 2 * (offset + count));
-                const DType dtype = kDtypes[(offset + count) % 3];
-                ASSERT_EQ(run(k, pool, {99}, count, offset, dtype, Kernel::index), as_dtype(want, dtype))
-                    << k.name << " offset " << offset << " count " << count << " " << dtype_name(dtype);
+        for (Kernel kernel : {Kernel::index, Kernel::automatic}) {
+            for (std::uint64_t offset = 0; offset < 40; ++offset) {
+                for (std::uint64_t count = 1; count <= 70; ++count) {
+                    const std::vector<std::uint32_t> want(spec.begin() + 2 * offset,
+                                                          spec.begin() + 2 * (offset + count));
+                    const DType dtype = kDtypes[(offset + count) % 3];
+                    ASSERT_EQ(run(k, pool, {99}, count, offset, dtype, kernel), as_dtype(want, dtype))
+                        << k.name << " " << kernel_name(kernel) << " offset " << offset << " count " << count << " "
+                        << dtype_name(dtype);
+                }
             }
+        }
+    }
+}
+
+TEST(CpuKernels, LargeWindowsWithParentsInsideAndBeforeThem) {
+    // A window made level by level: children of parents inside it by the level kernel, of
+    // parents before it by the index kernel. Offsets inside and across level boundaries.
+    ThreadPool one(1);
+    ThreadPool three(3);
+    const std::uint64_t total = (std::uint64_t{1} << 20) + 5000;
+    const auto spec = reference(kMaxSeed, total);
+    const std::pair<std::uint64_t, std::uint64_t> windows[] = {
+        {1, total - 1},       {3, 70000},           {1000, 300000},       {4095, 5000},
+        {(1u << 16) - 1, 2},  {(1u << 16) + 1, 400000}, {(1u << 18) - 33, (1u << 19) + 77}, {777777, total - 777777}};
+    for (cpu::Isa isa : isas()) {
+        const cpu::Kernels& k = cpu::kernels(isa);
+        for (auto [offset, count] : windows) {
+            const std::vector<std::uint32_t> want(spec.begin() + 2 * offset, spec.begin() + 2 * (offset + count));
+            for (ThreadPool* pool : {&one, &three}) {
+                const DType dtype = pool == &one ? DType::float32 : DType::uint32;
+                EXPECT_EQ(run(k, *pool, {kMaxSeed}, count, offset, dtype, Kernel::level), as_dtype(want, dtype))
+                    << k.name << " offset " << offset << " count " << count << " threads " << pool->size();
+            }
+            const DType dtype = DType::float64;
+            EXPECT_EQ(run(k, three, {kMaxSeed}, count, offset, dtype, Kernel::level), as_dtype(want, dtype))
+                << k.name << " offset " << offset << " count " << count << " float64";
         }
     }
 }
@@ -136,8 +166,11 @@ TEST(CpuKernels, WindowsDeepInTheIndexSpace) {
             for (std::uint64_t count : {1ull, 7ull, 16ull, 33ull, 70ull}) {
                 const auto want = reference(kMaxSeed, count, offset);
                 for (DType dtype : kDtypes) {
-                    EXPECT_EQ(run(k, pool, {kMaxSeed}, count, offset, dtype), as_dtype(want, dtype))
-                        << k.name << " offset " << offset << " count " << count << " " << dtype_name(dtype);
+                    for (Kernel kernel : {Kernel::index, Kernel::level}) {
+                        EXPECT_EQ(run(k, pool, {kMaxSeed}, count, offset, dtype, kernel), as_dtype(want, dtype))
+                            << k.name << " " << kernel_name(kernel) << " offset " << offset << " count " << count
+                            << " " << dtype_name(dtype);
+                    }
                 }
             }
         }
