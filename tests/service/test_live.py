@@ -190,3 +190,10 @@ def test_a_client_that_leaves_mid_body_does_not_hurt_the_server(server):
     status, _, body = server.get("/v1/samples?count=16&seed=7")
     assert status == 200 and np.array_equal(decode("json", "float32", body), ppj.generate(16, 7))
     assert server.get("/healthz")[0] == 200
+
+
+def test_sigterm_stops_the_server_cleanly():
+    with live_server() as s:
+        assert s.get("/v1/samples?count=1000&seed=3&format=bin")[0] == 200
+        s.process.terminate()
+        assert s.process.wait(timeout=30) == 0
