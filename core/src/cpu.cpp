@@ -1,14 +1,17 @@
 // cpu.cpp - backend "cpu": the same sequence, vectorised, on every core.
 //
-// Prefixes are made level by level with the vector level kernel (cpu_vector.hpp); windows that
-// do not start at 0 (and Kernel::index) with the vector index kernel. Both write the output
-// dtype directly and use the arithmetic of pj1.glsl, so the result equals cpu-reference bit for
-// bit. Work is split over one process-wide pool (thread_pool.hpp):
+// Three paths, all with the vector kernels of cpu_vector.hpp writing the output dtype directly
+// and with the arithmetic of pj1.glsl, so the result equals cpu-reference bit for bit:
+//   - a prefix (offset 0): the first few samples from their ancestors, then the level loop;
+//   - a window (offset > 0): the level loop restricted to the window, each child made from its
+//     parent where the parent is in the window and from its ancestors where it lies before;
+//   - Kernel::index: every sample from its ancestors.
+// Work is split over one process-wide pool (thread_pool.hpp):
 //   - a request smaller than kParallelSamples runs on the calling thread: no pool, no lock, no
 //     allocation;
-//   - a batch of many small requests is split across seeds;
-//   - a large request is split within each level (the parents of a level in chunks) or, for a
-//     window, across rows.
+//   - a batch of many small requests is split across seeds (one seed per vector lane where the
+//     requests are at most 64 samples);
+//   - a large request is split within each level (the parents of a level in chunks).
 #include <algorithm>
 #include <cstdint>
 #include <fstream>

@@ -1,11 +1,13 @@
 // cpu_kernels.hpp - the inner loops of backend "cpu", one table per instruction set.
 //
-// Two kernels, both writing straight into the caller's buffer in the output dtype (no second
+// The kernels write straight into the caller's buffer in the output dtype (no second
 // conversion pass):
-//   children: the level step of the published loop for a range of parents, vectorised over
-//             Philox blocks (one block per two consecutive samples);
-//   window:   samples [offset + begin, offset + end) each from its ancestors (pj1_sample),
-//             vectorised over consecutive indices.
+//   children:        the level step of the published loop for a range of parents, vectorised
+//                    over Philox blocks (one block per two consecutive samples);
+//   children_window: the same for one kind of child inside a window;
+//   window:          samples [offset + begin, offset + end) each from its ancestors
+//                    (pj1_sample), vectorised over consecutive indices;
+//   seeds:           small requests of many seeds, one seed per vector lane.
 // The level kernel reads its parents back from the output: a float32 coordinate keeps the top 24
 // bits and a float64 all 32, and a child at level k <= 15 needs only its parent's top k + 1
 // bits, so every dtype gives the bits of the uint32 loop.
@@ -27,14 +29,13 @@ enum class Isa { scalar, avx2, avx512 };
 struct Kernels {
     Isa isa;
     const char* name;  // "scalar", "avx2", "avx512"
-    // Parents per vector group of the level kernel: thread chunks start at multiples of it.
+    // Parents per vector group of the level kernel (thread chunks start at multiples of it).
     std::uint64_t parent_group;
     // The first power of 4 with at least parent_group parents: the samples below it are made by
     // the index kernel (as a window at offset 0), the levels from it on by the level kernel.
     std::uint64_t first_level_samples;
     // Children at `level` (N = 4^level) of parents [begin, end), those with index < count,
-    // into `out` (rows of dtype). begin must be a multiple of parent_group; parents [0, N) must
-    // already be in `out`.
+    // into `out` (rows of dtype). Parents [0, N) must already be in `out`.
     void (*children)(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
                      DType dtype, void* out);
     // Children of kind `kind` (1..3) at `level` of parents [begin, end) in a window: row r of

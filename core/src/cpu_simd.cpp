@@ -125,7 +125,9 @@ struct Io;
 template <>
 struct Io<DType::uint32> {
     using Word = std::uint32_t;
-    static PPJ_VEC_FN R load(const void* out, std::uint64_t w) { return V::load(static_cast<const std::uint32_t*>(out) + w); }
+    static PPJ_VEC_FN R load(const void* out, std::uint64_t w) {
+        return V::load(static_cast<const std::uint32_t*>(out) + w);
+    }
     template <bool Stream>
     static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
         auto* p = reinterpret_cast<__m256i*>(static_cast<std::uint32_t*>(out) + w);
@@ -254,7 +256,9 @@ struct Io;
 template <>
 struct Io<DType::uint32> {
     using Word = std::uint32_t;
-    static PPJ_VEC_FN R load(const void* out, std::uint64_t w) { return V::load(static_cast<const std::uint32_t*>(out) + w); }
+    static PPJ_VEC_FN R load(const void* out, std::uint64_t w) {
+        return V::load(static_cast<const std::uint32_t*>(out) + w);
+    }
     template <bool Stream>
     static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
         std::uint32_t* p = static_cast<std::uint32_t*>(out) + w;
@@ -318,12 +322,15 @@ struct Io<DType::float64> {
 
 namespace {
 
-const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, children_window_scalar, window_scalar, nullptr, 1, 0};
+// Fields in the order of struct Kernels (cpu_kernels.hpp).
+const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, children_window_scalar, window_scalar,
+                         nullptr, 1, 0};
 #if PPJ_CPU_X86
-const Kernels kAvx2 = {Isa::avx2,        "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::children_window_entry, avx2::window_entry,
-                       avx2::seeds_entry, avx2::V::W,       avx2::kSeedLanesMaxCount};
-const Kernels kAvx512 = {Isa::avx512,          "avx512", 2 * avx512::V::W, 64, avx512::children_entry, avx512::children_window_entry, avx512::window_entry,
-                         avx512::seeds_entry, avx512::V::W,   avx512::kSeedLanesMaxCount};
+const Kernels kAvx2 = {Isa::avx2, "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::children_window_entry,
+                       avx2::window_entry, avx2::seeds_entry, avx2::V::W, avx2::kSeedLanesMaxCount};
+const Kernels kAvx512 = {Isa::avx512, "avx512", 2 * avx512::V::W, 64, avx512::children_entry,
+                         avx512::children_window_entry, avx512::window_entry, avx512::seeds_entry, avx512::V::W,
+                         avx512::kSeedLanesMaxCount};
 #endif
 
 }  // namespace
