@@ -127,7 +127,7 @@ class Server:
 
     def __init__(
         self,
-        env: dict[str, str] | None = None,
+        env: dict[str, str | None] | None = None,
         args: list[str] | None = None,
         port: int | None = None,
         command: list[str] | None = None,
@@ -137,7 +137,11 @@ class Server:
         self.command = command
         self.env = dict(os.environ)
         self.env.setdefault("XDG_RUNTIME_DIR", "/tmp")
-        self.env.update(env or {})
+        for name, value in (env or {}).items():  # None: leave the variable out
+            if value is None:
+                self.env.pop(name, None)
+            else:
+                self.env[name] = value
         self.log = tempfile.NamedTemporaryFile(prefix="ppj-serve-", suffix=".log", delete=False)  # noqa: SIM115
         self.proc: subprocess.Popen[bytes] | None = None
 
@@ -205,7 +209,7 @@ class Server:
 
 
 @contextlib.contextmanager
-def running(env: dict[str, str] | None = None, args: list[str] | None = None) -> Iterator[Server]:
+def running(env: dict[str, str | None] | None = None, args: list[str] | None = None) -> Iterator[Server]:
     server = Server(env=env, args=args)
     try:
         server.start()

@@ -28,7 +28,8 @@ CACHE_BYTES = 64 << 20
 #: (a 524288-sample float64 npy is 8 MiB, its JSON far more), allocator slack and uvicorn's buffers.
 MARGIN_BYTES = 96 << 20
 #: The allocator setting the image runs with (Dockerfile ENV); without it glibc keeps freed response buffers and the
-#: peak was about 110 MiB higher in the same load (docs/DEPLOY.md). PPJ_LOAD_ENV='{...}' adds or overrides variables.
+#: peak was about 110 MiB higher in the same load (docs/DEPLOY.md). PPJ_LOAD_ENV='{"NAME": "value" or null}' sets or
+#: leaves out variables.
 IMAGE_ENV = {
     "MALLOC_MMAP_THRESHOLD_": re.search(r"MALLOC_MMAP_THRESHOLD_=(\d+)", (REPO / "Dockerfile").read_text()).group(1)
 }
@@ -48,12 +49,10 @@ def _percentile(values: list[float], q: float) -> float:
 
 @pytest.mark.slow
 def test_mixed_load(capsys: pytest.CaptureFixture[str]) -> None:
-    env = {
-        "PPJ_CACHE_BYTES": str(CACHE_BYTES),
-        "PPJ_ACCESS_LOG": "0",
-        **IMAGE_ENV,
-        **json.loads(os.environ.get("PPJ_LOAD_ENV", "{}")),
-    }
+    env: dict[str, str | None] = {"PPJ_CACHE_BYTES": str(CACHE_BYTES), "PPJ_ACCESS_LOG": "0", **IMAGE_ENV}
+    for name, value in json.loads(os.environ.get("PPJ_LOAD_ENV", "{}")).items():
+        # null leaves the variable out (e.g. glibc's default allocator behaviour)
+        env[name] = None if value is None else str(value)
     with running(env=env) as server:
         # Warm up every path once (imports, encoders, the generator's threads) before taking the baseline.
         for fmt in ("json", "npy", "bin", "csv"):
