@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include <vulkan/vulkan.h>
+
 #include "backends.hpp"
 #include "test_util.hpp"
 #include "validation.hpp"
@@ -150,6 +152,50 @@ TEST_F(Vulkan, RunsOnLavapipeWithTheValidationLayer) {
     const VulkanSetupTimes t = vulkan_setup_times();
     EXPECT_GT(t.instance_ms, 0.0);
     EXPECT_GT(t.pipelines_ms, 0.0);
+}
+
+// The backend's device is the best-ranked of those the loader lists (discrete > integrated >
+// virtual > CPU), found here with the plain Vulkan API.
+TEST_F(Vulkan, ChoosesTheBestRankedDevice) {
+    VkApplicationInfo app{};
+    app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
+    app.apiVersion = VK_API_VERSION_1_1;
+    VkInstanceCreateInfo info{};
+    info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
+    info.pApplicationInfo = &app;
+    VkInstance instance = VK_NULL_HANDLE;
+    ASSERT_EQ(vkCreateInstance(&info, nullptr, &instance), VK_SUCCESS);
+    std::uint32_t n = 0;
+    vkEnumeratePhysicalDevices(instance, &n, nullptr);
+    std::vector<VkPhysicalDevice> devices(n);
+    vkEnumeratePhysicalDevices(instance, &n, devices.data());
+    auto rank = [](VkPhysicalDeviceType type) {
+        switch (type) {
+            case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+                return 4;
+            case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+                return 3;
+            case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+                return 2;
+            case VK_PHYSICAL_DEVICE_TYPE_CPU:
+                return 1;
+            default:
+                return 0;
+        }
+    };
+    std::string best;
+    int best_rank = -1;
+    for (VkPhysicalDevice d : devices) {
+        VkPhysicalDeviceProperties properties{};
+        vkGetPhysicalDeviceProperties(d, &properties);
+        if (rank(properties.deviceType) > best_rank) {
+            best_rank = rank(properties.deviceType);
+            best = properties.deviceName;
+        }
+    }
+    vkDestroyInstance(instance, nullptr);
+    ASSERT_GE(n, 1u);
+    EXPECT_EQ(backend("vulkan").device(), best);
 }
 
 TEST_F(Vulkan, VariedWorkloadLeavesNoValidationMessages) {
