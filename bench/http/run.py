@@ -189,8 +189,16 @@ def load_python(url: str, duration: float, connections: int) -> dict[str, Any]:
 
 
 def misses(base: str, count: int, runs: int, backend: str, seed0: int) -> dict[str, Any]:
-    """Requests for new seeds (each a miss), interleaved with the core making the same count in this process into
-    fresh memory (its arrays are kept, as the server's cache keeps them); then the same requests again (hits)."""
+    """Requests for new seeds (each a miss), interleaved with the core making the same count in this process, then
+    the same requests again (hits).
+
+    The core is timed twice: into fresh memory (a new anonymous mapping each time, so its pages fault in while it
+    writes, as they do for a new cache entry in the server) and into memory already written once (its floor).
+    """
+    import mmap
+
+    import numpy as np
+
     import ppj
 
     host, port = base.removeprefix("http://").split(":")
@@ -205,14 +213,22 @@ def misses(base: str, count: int, runs: int, backend: str, seed0: int) -> dict[s
         assert r.status == 200 and len(body) == count * 8, (r.status, len(body))
         return elapsed
 
-    ppj.generate(count, 0, backend=backend)  # warm-up
+    def core(seed: int, out: np.ndarray) -> float:
+        t0 = time.perf_counter()
+        ppj.generate(count, seed, backend=backend, out=out)
+        return (time.perf_counter() - t0) * 1e3
+
+    warm_out = np.zeros((count, 2), dtype=np.float32)
+    core(0, warm_out)  # warm-up
     seeds = [seed0 + i for i in range(runs)]
-    miss, core, kept = [], [], []
+    miss, fresh, warm = [], [], []
     for s in seeds:
         miss.append(get(s))
-        t0 = time.perf_counter()
-        kept.append(ppj.generate(count, s + (1 << 40), backend=backend))
-        core.append((time.perf_counter() - t0) * 1e3)
+        with mmap.mmap(-1, count * 8) as buf:
+            out = np.frombuffer(buf, dtype=np.float32).reshape(count, 2)
+            fresh.append(core(s + (1 << 40), out))
+            del out
+        warm.append(core(s + (1 << 41), warm_out))
     hit = [get(s) for s in seeds]
     conn.close()
     return {
@@ -220,8 +236,9 @@ def misses(base: str, count: int, runs: int, backend: str, seed0: int) -> dict[s
         "runs": runs,
         "miss_ms": statistics.median(miss),
         "hit_ms": statistics.median(hit),
-        "core_ms": statistics.median(core),
-        "miss_minus_core_ms": statistics.median(miss) - statistics.median(core),
+        "core_fresh_ms": statistics.median(fresh),
+        "core_warm_ms": statistics.median(warm),
+        "miss_minus_hit_ms": statistics.median(miss) - statistics.median(hit),
     }
 
 
@@ -321,12 +338,20 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"{r['name']:34} {r['requests_per_s']:10.0f} {r['p50_ms']:9.2f} {r['p99_ms']:9.2f} {mbs} {r['non_2xx']:7d}"
         )
-    print(f"\n{'miss (new seed, bin), median of':34} {'miss ms':>9} {'hit ms':>9} {'core ms':>9} {'miss-core':>10}")
+    print(
+        f"\n{'miss (new seed, bin), median of':34} {'miss ms':>9} {'hit ms':>9} {'miss-hit':>9} "
+        f"{'core fresh':>11} {'core warm':>10}"
+    )
     for m in miss_rows:
-        label_m = f"count={m['count']} ({m['runs']} seeds)"
+        name = f"count={m['count']} ({m['runs']} seeds)"
         print(
-            f"{label_m:34} {m['miss_ms']:9.2f} {m['hit_ms']:9.2f} {m['core_ms']:9.2f} {m['miss_minus_core_ms']:10.2f}"
+            f"{name:34} {m['miss_ms']:9.2f} {m['hit_ms']:9.2f} {m['miss_minus_hit_ms']:9.2f} "
+            f"{m['core_fresh_ms']:11.2f} {m['core_warm_ms']:10.2f}"
         )
+    print(
+        "(core fresh: into new memory, whose pages fault in as for a new cache entry; core warm: into memory "
+        "written before)"
+    )
 
     result = {
         "benchmark": "bench/http (ppj serve load)",
