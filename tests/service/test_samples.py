@@ -199,3 +199,15 @@ def test_max_count_is_served(client):
 def test_json_is_valid_for_a_standard_parser(client):
     r = client.get("/v1/samples?count=1000&dtype=float64&seed=1")
     assert json.loads(r.content)["count"] == 1000
+
+
+@pytest.mark.parametrize("backend", [b["name"] for b in ppj.backends() if b["available"]])
+def test_every_available_backend_serves_the_same_bytes(backend):
+    from .conftest import app_client
+
+    with app_client(backend=backend) as client:
+        assert client.get("/v1/info").json()["backend"]["name"] == backend
+        r = client.get("/v1/samples?count=5000&seed=12&offset=99&dtype=uint32&format=bin")
+        assert r.status_code == 200
+        want = ppj.generate(5000, 12, offset=99, dtype="uint32", backend="cpu-reference")
+        assert np.array_equal(decode("bin", "uint32", r.content), want)
