@@ -18,6 +18,10 @@
 
 #include "ppj/ppj.hpp"
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace py = pybind11;
 
 namespace {
@@ -166,8 +170,14 @@ struct Buffer {
     py::capsule owner;
 };
 
+// Buffers of 4 MiB and more are aligned to 2 MiB and asked to be backed by transparent huge
+// pages: their first touch then faults once per 2 MiB instead of once per 4 KiB, which otherwise
+// costs more than making the samples (4^11 float32 on 2 cores: about 23 ms -> 9 ms).
 Buffer allocate(std::size_t bytes) {
-    const std::size_t alignment = bytes >= (std::size_t{1} << 16) ? 4096 : 64;
+    constexpr std::size_t kHugePage = std::size_t{2} << 20;
+    const std::size_t alignment = bytes >= 2 * kHugePage           ? kHugePage
+                                  : bytes >= (std::size_t{1} << 16) ? 4096
+                                                                    : 64;
     std::size_t size = bytes == 0 ? alignment : bytes;
     if (size > std::numeric_limits<std::size_t>::max() - alignment) {
         throw std::bad_alloc();
@@ -178,6 +188,11 @@ Buffer allocate(std::size_t bytes) {
         PyErr_Format(PyExc_MemoryError, "cannot allocate %zu bytes for the samples", size);
         throw py::error_already_set();
     }
+#if defined(MADV_HUGEPAGE)
+    if (alignment == kHugePage) {
+        (void)madvise(data, size, MADV_HUGEPAGE);  // advice only: without it, 4 KiB pages
+    }
+#endif
     return {data, py::capsule(data, "ppj.samples", [](void* p) { std::free(p); })};
 }
 
