@@ -14,7 +14,9 @@
 #include "cpu_kernels.hpp"
 #include "cpu_scalar.hpp"
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// The vector kernels use GCC's `#pragma GCC target` regions; other compilers get the scalar
+// kernels only.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define PPJ_CPU_X86 1
 #include <immintrin.h>
 #else
