@@ -10,8 +10,8 @@
 // eq, nonzero, select, mand, mor, mnot, any, all_zero. Io<D> loads and stores W words of the
 // output in dtype D.
 
-// Philox4x32-10 over W lanes, the key the same in every lane. Precomputes the round keys and
-// the first two rounds' products that depend on the key alone.
+// The Philox4x32-10 keys of W lanes (one seed in every lane, or one seed per lane): the round
+// keys, and round 1's product of word 0, which is the key itself (counter words 1..3 are 0).
 struct Keys {
     R k0[10];
     R k1[10];
