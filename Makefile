@@ -40,7 +40,7 @@ $(VENV)/.ppj-installed: $(CORE_SOURCES) $(PY_SOURCES) | deps
 
 venv: $(VENV)/.ppj-installed
 
-test: test-cpp test-python test-container
+test: lint test-cpp test-python test-container
 
 test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j 1
@@ -56,6 +56,14 @@ test-container: venv deps-deploy
 # Only the deployment and reliability tests (nginx cache tier, load, bad input, faults, security).
 test-deploy: venv deps-deploy
 	$(VPY) -m pytest tests/deploy
+
+# ruff (lint and format check) over every Python file; `make format` rewrites them.
+lint: venv
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+format: venv
+	$(VENV)/bin/ruff format .
 
 serve: venv
 	$(VENV)/bin/ppj serve

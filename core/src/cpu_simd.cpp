@@ -10,9 +10,11 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "cpu_kernels.hpp"
 #include "cpu_scalar.hpp"
+#include "environment.hpp"
 
 // The vector kernels use GCC's `#pragma GCC target` regions; other compilers get the scalar
 // kernels only.
@@ -375,12 +377,24 @@ const Kernels& best_kernels() noexcept {
         } else if (supported(Isa::avx2)) {
             isa = Isa::avx2;
         }
-        if (const char* want = std::getenv("PPJ_CPU_ISA")) {
+        const char* want = std::getenv("PPJ_CPU_ISA");
+        if (want != nullptr && *want != '\0') {
+            // Only a set this processor has and no wider than the best one: a way to compare.
+            bool found = false;
+            std::string allowed;
             for (Isa narrower : {Isa::scalar, Isa::avx2, Isa::avx512}) {
-                if (std::strcmp(want, kernels(narrower).name) == 0 && supported(narrower) &&
-                    static_cast<int>(narrower) <= static_cast<int>(isa)) {
-                    isa = narrower;
+                if (!supported(narrower) || static_cast<int>(narrower) > static_cast<int>(isa)) {
+                    continue;
                 }
+                allowed += allowed.empty() ? kernels(narrower).name : std::string(", ") + kernels(narrower).name;
+                if (std::strcmp(want, kernels(narrower).name) == 0) {
+                    isa = narrower;
+                    found = true;
+                    break;
+                }
+            }
+            if (!found) {
+                warn_setting("PPJ_CPU_ISA", want, allowed);
             }
         }
         return kernels(isa);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "backends.hpp"
+#include "environment.hpp"
 
 namespace ppj {
 
@@ -81,19 +82,10 @@ namespace {
 //   of `cpu` on two cores). Small requests thus never wait on a GPU, and the Vulkan device is
 //   not even opened until a request of that size arrives.
 // PPJ_AUTO_GPU_MIN_SAMPLES (a decimal number) sets the crossover where it has been measured
-// on the machine at hand; an unparsable value keeps the default.
+// on the machine at hand; an unusable value is reported on stderr and the default kept.
 std::uint64_t gpu_min_samples() {
-    static const std::uint64_t value = [] {
-        const char* text = std::getenv("PPJ_AUTO_GPU_MIN_SAMPLES");
-        if (text != nullptr && *text != '\0') {
-            char* end = nullptr;
-            const unsigned long long v = std::strtoull(text, &end, 10);
-            if (end != nullptr && *end == '\0') {
-                return static_cast<std::uint64_t>(v);
-            }
-        }
-        return std::uint64_t{1} << 18;
-    }();
+    static const std::uint64_t value =
+        env_number("PPJ_AUTO_GPU_MIN_SAMPLES", 0, kIndexSpace).value_or(std::uint64_t{1} << 18);
     return value;
 }
 

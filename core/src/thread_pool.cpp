@@ -1,5 +1,7 @@
 #include "thread_pool.hpp"
 
+#include "environment.hpp"
+
 #include <chrono>
 #include <cstdlib>
 #include <exception>
@@ -156,14 +158,7 @@ void ThreadPool::run_erased(std::size_t tasks, TaskFn fn, void* context) {
 
 ThreadPool& cpu_pool() {
     static ThreadPool pool([]() -> unsigned {
-        if (const char* text = std::getenv("PPJ_CPU_THREADS")) {
-            char* end = nullptr;
-            const unsigned long n = std::strtoul(text, &end, 10);
-            if (end != text && *end == '\0' && n >= 1 && n <= 1024) {
-                return static_cast<unsigned>(n);
-            }
-        }
-        return 0;
+        return static_cast<unsigned>(env_number("PPJ_CPU_THREADS", 1, 1024).value_or(0));
     }());
     return pool;
 }

@@ -85,3 +85,23 @@ def test_import_does_not_import_heavy_modules(clean_env) -> None:
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[]"
+
+
+def test_unusable_tuning_settings_warn_and_keep_defaults(clean_env) -> None:
+    """PPJ_CPU_THREADS / PPJ_CPU_ISA / PPJ_AUTO_GPU_MIN_SAMPLES that cannot be used: a warning, same bits."""
+    env = {**clean_env, "PPJ_CPU_THREADS": "abc", "PPJ_CPU_ISA": "sse9", "PPJ_AUTO_GPU_MIN_SAMPLES": "-5"}
+    result = run_python(
+        """
+        import numpy as np
+        import ppj
+        a = ppj.generate(1 << 20, 9, dtype="uint32", backend="auto")
+        b = ppj.generate(1 << 20, 9, dtype="uint32", backend="cpu-reference")
+        assert np.array_equal(a, b)
+        print("ok")
+        """,
+        env,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "ok"
+    for name in ("PPJ_CPU_THREADS=abc", "PPJ_CPU_ISA=sse9", "PPJ_AUTO_GPU_MIN_SAMPLES=-5"):
+        assert f"ppj: ignoring {name} (allowed: " in result.stderr, result.stderr
