@@ -14,6 +14,7 @@ from starlette.exceptions import HTTPException
 
 from . import openapi, problems
 from .cache import BodyCache, Generator, SampleCache
+from .limits import RateLimit
 from .problems import Problem
 from .settings import INDEX_SPACE, Settings
 
@@ -127,6 +128,9 @@ def create_app(settings: Settings | None = None, *, generate: Generator | None =
 
     settings = settings or Settings()
     service = Service(settings, generate)
+    middleware = [Middleware(_CountResponses, counts=service.responses)]
+    if settings.rate_limit:  # inside the counter, so 429s are counted too
+        middleware.append(Middleware(RateLimit, rate=settings.rate_limit, burst=settings.burst))
 
     @contextlib.asynccontextmanager
     async def lifespan(app: Starlette) -> AsyncIterator[None]:
@@ -135,7 +139,7 @@ def create_app(settings: Settings | None = None, *, generate: Generator | None =
 
     app = Starlette(
         routes=routes(),
-        middleware=[Middleware(_CountResponses, counts=service.responses)],
+        middleware=middleware,
         exception_handlers={
             Problem: problems.handle_problem,
             HTTPException: problems.handle_http_exception,

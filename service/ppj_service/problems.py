@@ -33,6 +33,21 @@ PROBLEM_TYPES: dict[str, tuple[str, str]] = {
         "Generation failed or the configured backend cannot run on this machine. Nothing was cached; "
         "the request may be retried.",
     ),
+    "rate-limited": (
+        "Too many requests",
+        "The client (by address) sent more requests than PPJ_RATE_LIMIT a second allows beyond its burst "
+        "(PPJ_RATE_BURST). `limit` and `burst` give them; Retry-After says when a request will be served again.",
+    ),
+    "overloaded": (
+        "Too many connections",
+        "The server is serving PPJ_MAX_CONNECTIONS connections already; this one is closed after the answer. "
+        "Retry after the Retry-After seconds.",
+    ),
+    "request-timeout": (
+        "Request not received in time",
+        "The client did not send a whole request within PPJ_REQUEST_TIMEOUT seconds of connecting or of the "
+        "request's first byte; the server closed the connection.",
+    ),
 }
 
 

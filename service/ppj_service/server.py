@@ -51,6 +51,7 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
     import uvicorn
 
     from .app import create_app
+    from .limits import protocol_class
 
     app = create_app(settings)
     config = uvicorn.Config(
@@ -62,6 +63,11 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
         server_header=False,
         proxy_headers=False,
         lifespan="on",
+        http=protocol_class(settings.request_timeout),
+        # uvicorn answers 503 once `connections >= limit_concurrency`, counting the asking one: +1 serves exactly
+        # max_connections at once.
+        limit_concurrency=settings.max_connections + 1,
+        timeout_keep_alive=settings.keep_alive_timeout,
     )
     server = _server_class()(config)
     server.run()

@@ -20,6 +20,14 @@ DEFAULT_PORT = 8000
 DEFAULT_BACKEND = "auto"
 DEFAULT_CACHE_BYTES = 512 * 1024 * 1024
 DEFAULT_MAX_COUNT = 16_777_216
+#: Off: behind the cache tier every request comes from the proxy's address; deploy/nginx.conf limits per client.
+DEFAULT_RATE_LIMIT = 0
+MAX_RATE = 1_000_000
+DEFAULT_MAX_CONNECTIONS = 1000
+MAX_CONNECTIONS = 1_000_000
+DEFAULT_KEEP_ALIVE_TIMEOUT = 5
+DEFAULT_REQUEST_TIMEOUT = 15
+MAX_TIMEOUT = 3600
 LOG_LEVELS = ("critical", "error", "warning", "info", "debug")
 
 _BYTE_UNITS = {"": 1, "b": 1, "k": 1 << 10, "kib": 1 << 10, "m": 1 << 20, "mib": 1 << 20, "g": 1 << 30, "gib": 1 << 30}
@@ -41,6 +49,16 @@ class Settings:
     max_count: int = DEFAULT_MAX_COUNT
     log_level: str = "info"
     access_log: bool = True
+    #: Requests per second per client address (token bucket); 0: no limit.
+    rate_limit: int = DEFAULT_RATE_LIMIT
+    #: Requests a client may send at once before the rate applies; 0: twice the rate.
+    rate_burst: int = 0
+    #: Connections served at once; a request on a connection beyond them is answered 503.
+    max_connections: int = DEFAULT_MAX_CONNECTIONS
+    #: Seconds an idle keep-alive connection stays open.
+    keep_alive_timeout: int = DEFAULT_KEEP_ALIVE_TIMEOUT
+    #: Seconds a client has to send a whole request (head and body), from its first byte or from connecting.
+    request_timeout: int = DEFAULT_REQUEST_TIMEOUT
 
     def __post_init__(self) -> None:
         if not self.host or any(c.isspace() for c in self.host):
@@ -52,6 +70,16 @@ class Settings:
         _check_range("max_count", self.max_count, 1, INDEX_SPACE)
         if self.log_level not in LOG_LEVELS:
             raise SettingsError(f"log_level {self.log_level!r}: must be one of {', '.join(LOG_LEVELS)}")
+        _check_range("rate_limit", self.rate_limit, 0, MAX_RATE)
+        _check_range("rate_burst", self.rate_burst, 0, MAX_RATE)
+        _check_range("max_connections", self.max_connections, 1, MAX_CONNECTIONS)
+        _check_range("keep_alive_timeout", self.keep_alive_timeout, 1, MAX_TIMEOUT)
+        _check_range("request_timeout", self.request_timeout, 1, MAX_TIMEOUT)
+
+    @property
+    def burst(self) -> int:
+        """The token bucket's size: rate_burst, or twice the rate when that is 0."""
+        return self.rate_burst or 2 * self.rate_limit
 
 
 def _check_range(name: str, value: object, low: int, high: int) -> None:
@@ -111,6 +139,30 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="log one line per request (env PPJ_ACCESS_LOG=1|0, default on)",
     )
+    p.add_argument(
+        "--rate-limit",
+        help=f"requests per second per client address, 0..{MAX_RATE}; 0 is no limit"
+        f" (env PPJ_RATE_LIMIT, default {DEFAULT_RATE_LIMIT})",
+    )
+    p.add_argument(
+        "--rate-burst",
+        help=f"requests a client may send at once, 0..{MAX_RATE}; 0 is twice the rate (env PPJ_RATE_BURST, default 0)",
+    )
+    p.add_argument(
+        "--max-connections",
+        help=f"connections served at once, 1..{MAX_CONNECTIONS}; requests beyond get 503"
+        f" (env PPJ_MAX_CONNECTIONS, default {DEFAULT_MAX_CONNECTIONS})",
+    )
+    p.add_argument(
+        "--keep-alive-timeout",
+        help=f"seconds an idle connection stays open, 1..{MAX_TIMEOUT}"
+        f" (env PPJ_KEEP_ALIVE_TIMEOUT, default {DEFAULT_KEEP_ALIVE_TIMEOUT})",
+    )
+    p.add_argument(
+        "--request-timeout",
+        help=f"seconds a client has to send a whole request, 1..{MAX_TIMEOUT}"
+        f" (env PPJ_REQUEST_TIMEOUT, default {DEFAULT_REQUEST_TIMEOUT})",
+    )
     return p
 
 
@@ -160,6 +212,16 @@ def load_settings(argv: Sequence[str] | None = None, env: Mapping[str, str] | No
         if flag not in ("1", "0", "true", "false", "yes", "no", "on", "off"):
             raise SettingsError(f"PPJ_ACCESS_LOG={env['PPJ_ACCESS_LOG']!r}: allowed: 1 or 0")
         values["access_log"] = flag in ("1", "true", "yes", "on")
+    for name, low, high in (
+        ("rate_limit", 0, MAX_RATE),
+        ("rate_burst", 0, MAX_RATE),
+        ("max_connections", 1, MAX_CONNECTIONS),
+        ("keep_alive_timeout", 1, MAX_TIMEOUT),
+        ("request_timeout", 1, MAX_TIMEOUT),
+    ):
+        text, src = pick(getattr(args, name), "PPJ_" + name.upper())
+        if text is not None:
+            values[name] = parse_int(text, src, low, high)
     return Settings(**values)  # type: ignore[arg-type]
 
 

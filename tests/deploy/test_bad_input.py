@@ -187,9 +187,8 @@ def test_stalled_clients_do_not_block_others(server: Server) -> None:
             stalled.append(s)
         for _ in range(5):
             served_normally(server)
-        # uvicorn has no timeout for a request head that never completes, so the bare service holds such
-        # connections until the client goes; deploy/nginx.conf (client_header_timeout) closes them at the edge,
-        # which test_cache_tier.py checks.
+        # The service closes such connections after PPJ_REQUEST_TIMEOUT (tests/service/test_hardening.py);
+        # deploy/nginx.conf (client_header_timeout) closes them at the edge, which test_cache_tier.py checks.
     finally:
         for s in stalled:
             with contextlib.suppress(OSError):
