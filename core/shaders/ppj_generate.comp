@@ -6,8 +6,12 @@
 // `count`) of every parent s it is given. At level 0 one invocation makes the three children
 // of sample 0; from level 1 on one invocation takes the two parents s, s+1 (s even): their
 // children at N+s and N+s+1 draw their random words from one Philox block (pj1_random), so
-// each block is computed once, and the pairs are loaded and stored as 16 bytes. The host
-// records every level in one command buffer with a compute->compute barrier between levels.
+// each block is computed once, and the pairs are loaded and stored as 16 bytes. From level 1 on
+// the host pairs the levels (the last two together): with two_levels, one invocation also
+// makes the children at level + 1 of its parents' children, held in registers, so the samples
+// of the level between are stored once and never loaded back (llvmpipe runs every load and
+// store one lane at a time: memory operations, not arithmetic, bound it). The host records
+// every step in one command buffer with a compute->compute barrier between steps.
 // Index kernel: one invocation per sample of the window, each made from its ancestors by
 // pj1_sample() (O(log4 i)), so any window [offset, offset + count) is one dispatch.
 //
@@ -47,6 +51,7 @@ layout(push_constant) uniform Step {
     uint chunks_per_seed;  // >= 1 (1 when seeds_per_chunk > 1)
     uint log2_chunk;       // a chunk holds 2^log2_chunk samples
     uint float32_out;      // 1: store float32 bits (u >> 8) * 2^-24 instead of raw words
+    uint two_levels;       // level kernel: 1 = this level and the next in one dispatch
 } step;
 
 // Where the samples of the pass's seed j begin: (first chunk, first slot in it). One division
@@ -112,26 +117,14 @@ void children_of_first(uvec2 origin, uvec2 key) {
     }
 }
 
-// Level >= 1 (N = 4^level, even): the children of the parents s and s + 1 (s even), whose
-// children N+s, N+s+1 (and 2N+.., 3N+..) share a Philox block and a 16-byte slot pair.
-void children_of_pair(uvec2 origin, uvec2 key, uint s) {
-    uint n = 1u << (2u * step.level);
-    uvec2 at = slot(origin, s);
+// The children N+s, N+s+1 (and 2N+.., 3N+..) at `level` >= 1 (N = 4^level, even) of the
+// parents s and s + 1 (s even, given): they share a Philox block and a 16-byte slot pair.
+// Children at or past `count` are not made; those made are stored and returned in kid0/kid1.
+void children_of(uvec2 origin, uvec2 key, uint level, uint s, uvec2 parent0, uvec2 parent1,
+                 out uvec2 kid0[3], out uvec2 kid1[3]) {
+    uint n = 1u << (2u * level);
     // The parity of a seed's slots is that of its origin (n and s are even): uniform per seed.
-    bool even_slot = (at.y & 1u) == 0u;
-    uvec2 parent0;
-    uvec2 parent1;
-    if (even_slot) {
-        uvec4 both = chunk_pairs[at.x].xy[at.y >> 1u];
-        parent0 = both.xy;
-        parent1 = both.zw;
-    } else {
-        parent0 = chunks[at.x].xy[at.y];
-        parent1 = chunks[at.x].xy[at.y + 1u];
-    }
-    if (step.float32_out == 1u) {
-        store_pair(at, even_slot, parent0, parent1);  // the last level: the parents are output now
-    }
+    bool even_slot = (slot(origin, s).y & 1u) == 0u;
     uint coin0 = 0u;
     uint coin1 = 0u;
     for (uint which = 1u; which <= 3u; ++which) {
@@ -146,13 +139,49 @@ void children_of_pair(uvec2 origin, uvec2 key, uint s) {
             coin0 = random0.x & 1u;  // pj1_coin(key, 2N + s)
             coin1 = random1.x & 1u;  // pj1_coin(key, 2N + s + 1)
         }
-        uvec2 child0 = pj1_child(parent0, step.level, which, coin0, random0);
-        uvec2 child1 = pj1_child(parent1, step.level, which, coin1, random1);
+        uvec2 child0 = pj1_child(parent0, level, which, coin0, random0);
+        uvec2 child1 = pj1_child(parent1, level, which, coin1, random1);
+        kid0[which - 1u] = child0;
+        kid1[which - 1u] = child1;
         uvec2 to = slot(origin, child);
         if (child + 1u < step.count) {
             store_pair(to, even_slot, child0, child1);
         } else {
             chunks[to.x].xy[to.y] = encode(child0);
+        }
+    }
+}
+
+// Level >= 1: the parents s and s + 1 (s even) are loaded and their children made; with
+// two_levels, also the children at level + 1 of the four pairs s, N+s, 2N+s, 3N+s (all below
+// 4N), from registers: the pairs N+s.. are never stored raw and loaded back.
+void children_of_pair(uvec2 origin, uvec2 key, uint s) {
+    uvec2 at = slot(origin, s);
+    bool even_slot = (at.y & 1u) == 0u;
+    uvec2 parent0;
+    uvec2 parent1;
+    if (even_slot) {
+        uvec4 both = chunk_pairs[at.x].xy[at.y >> 1u];
+        parent0 = both.xy;
+        parent1 = both.zw;
+    } else {
+        parent0 = chunks[at.x].xy[at.y];
+        parent1 = chunks[at.x].xy[at.y + 1u];
+    }
+    if (step.float32_out == 1u) {
+        store_pair(at, even_slot, parent0, parent1);  // the last level: the parents are output now
+    }
+    uvec2 kid0[3];
+    uvec2 kid1[3];
+    children_of(origin, key, step.level, s, parent0, parent1, kid0, kid1);
+    if (step.two_levels == 1u) {
+        uint n = 1u << (2u * step.level);
+        uvec2 grandkid0[3];
+        uvec2 grandkid1[3];
+        children_of(origin, key, step.level + 1u, s, parent0, parent1, grandkid0, grandkid1);
+        for (uint which = 1u; which <= 3u; ++which) {
+            children_of(origin, key, step.level + 1u, which * n + s, kid0[which - 1u], kid1[which - 1u],
+                        grandkid0, grandkid1);
         }
     }
 }

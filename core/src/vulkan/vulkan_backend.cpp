@@ -210,6 +210,7 @@ struct Step {
     std::uint32_t chunks_per_seed = 1;
     std::uint32_t log2_chunk = 0;
     std::uint32_t float32_out = 0;
+    std::uint32_t two_levels = 0;
 };
 
 // A piece of the output: `rows` samples (8 bytes each on the device) that go to rows
@@ -1039,24 +1040,39 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
             s.float32_out = (float32_in_shader && count == 1) ? 1u : 0u;
             dispatch(cmd, s, 1);
         }
-        // One step per level N -> 4N, every pass in it, a barrier before the next level.
-        std::uint32_t lv = 0;
-        for (std::uint64_t n = 1; n < count; n *= 4, ++lv) {
+        // One step per level N -> 4N, or per two levels (N -> 16N, see two_levels below), every
+        // pass in it, a barrier before the next step.
+        std::uint32_t levels = 0;  // levels with children below count: N = 4^0 .. 4^(levels - 1)
+        for (std::uint64_t n = 1; n < count; n *= 4) {
+            ++levels;
+        }
+        std::uint64_t n = 1;
+        for (std::uint32_t lv = 0; lv < levels;) {
             barrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-            const bool last = n * 4 >= count;
+            // Levels from 1 on go two at a time (the last two together), one dispatch each:
+            // the children of a parent pair stay in registers as parents of the next level
+            // (4^11 float32 on lavapipe, 2 vCPU: min 17.8 -> 13.8 ms).
+            const bool two = lv >= 1 && (levels - lv) % 2 == 0;
+            const std::uint32_t step_levels = two ? 2 : 1;
+            const bool last = lv + step_levels == levels;
             for (std::size_t pi = 0; pi < passes.size(); ++pi) {
                 bind(pi);
                 Step s = step_of(passes[pi]);
                 s.level = lv;
+                s.two_levels = two ? 1u : 0u;
                 // At the last level every parent is visited when float32 is asked (each converts
-                // itself); otherwise only parents whose first child is inside the request.
+                // itself); otherwise only parents whose first child is inside the request. A
+                // two-level step visits every parent of its first level (all its children are
+                // below count: the next level has children).
                 const bool convert = float32_in_shader && last;
-                const std::uint64_t parents = convert ? n : std::min(n, count - n);
+                const std::uint64_t parents = (convert || two) ? n : std::min(n, count - n);
                 // Level 0: one invocation for sample 0; then one per parent pair (s, s + 1).
                 s.width = static_cast<std::uint32_t>(lv == 0 ? 1 : ceil_div(parents, 2));
                 s.float32_out = convert ? 1u : 0u;
                 dispatch(cmd, s, s.width);
             }
+            lv += step_levels;
+            n *= two ? 16 : 4;
         }
     } else {
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, index_pipeline_.get());
