@@ -316,9 +316,8 @@ def test_hardening_defaults() -> None:
     )
     assert load_settings(["--rate-limit", "20"], {}).burst == 40
     assert load_settings([], {"PPJ_RATE_LIMIT": "20", "PPJ_RATE_BURST": "7"}).burst == 7
-    s = load_settings(
-        ["--max-connections", "64", "--request-timeout", "3"], {"PPJ_KEEP_ALIVE_TIMEOUT": "9", "PPJ_MAX_CONNECTIONS": "5"}
-    )
+    env = {"PPJ_KEEP_ALIVE_TIMEOUT": "9", "PPJ_MAX_CONNECTIONS": "5"}
+    s = load_settings(["--max-connections", "64", "--request-timeout", "3"], env)
     assert (s.max_connections, s.request_timeout, s.keep_alive_timeout) == (64, 3, 9)
 
 
