@@ -97,8 +97,12 @@ def document(service: Service) -> dict[str, Any]:
     errors = {
         "400": _problem_response("A parameter is missing, malformed, out of range, repeated or unknown."),
         "406": _problem_response("`format` absent and the Accept header matches no format."),
-        "503": _problem_response("No backend could generate the samples."),
+        "503": _problem_response("No backend could generate the samples, or too many connections."),
     }
+    if service.settings.rate_limit:
+        errors["429"] = _problem_response(
+            f"More than {service.settings.rate_limit} requests a second from this client; see Retry-After."
+        )
     samples_get = {
         "operationId": "getSamples",
         "summary": "A window of a pj-1 sample sequence",

@@ -1,6 +1,7 @@
 """Security basics of a real `ppj serve` process: where it listens, that request input never reaches the file system or
-a shell, and that response size is bounded by PPJ_MAX_COUNT. (The request rate is bounded at the cache tier:
-test_cache_tier.py; the container user's rights: test_container.py.)"""
+a shell, and that response size is bounded by PPJ_MAX_COUNT. (The request rate at the cache tier: test_cache_tier.py;
+the service's own rate, connection and request-time bounds: tests/service/test_hardening.py; the container user's
+rights: test_container.py.)"""
 
 from __future__ import annotations
 

@@ -111,6 +111,13 @@ def test_rate_limited_answer_through_the_app() -> None:
 def test_no_rate_limit_by_default() -> None:
     with app_client() as client:
         assert all(client.get("/v1/info").status_code == 200 for _ in range(200))
+        assert "429" not in client.get("/openapi.json").json()["paths"]["/v1/samples"]["get"]["responses"]
+
+
+def test_rate_limit_is_documented_when_set() -> None:
+    with app_client(rate_limit=100) as client:
+        responses = client.get("/openapi.json").json()["paths"]["/v1/samples"]["get"]["responses"]
+        assert "100 requests a second" in responses["429"]["description"]
 
 
 def test_burst_over_the_limit_gets_429_then_serves_again() -> None:
