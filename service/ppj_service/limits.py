@@ -155,6 +155,13 @@ def protocol_class(request_timeout: float) -> type[asyncio.Protocol]:
             self._disarm()
             super().on_message_complete()
 
+        def on_response_complete(self) -> None:
+            super().on_response_complete()
+            if self._in_message and not self.transport.is_closing():
+                # A pipelined request still incomplete: its period starts now that the connection is its own.
+                self._disarm()
+                self._request_timer = self.loop.call_later(request_timeout, self._timed_out)
+
         def handle_websocket_upgrade(self) -> None:
             self._disarm()
             super().handle_websocket_upgrade()
@@ -172,8 +179,13 @@ def protocol_class(request_timeout: float) -> type[asyncio.Protocol]:
             transport = self.transport
             if transport.is_closing():
                 return
+            cycle = self.cycle
+            if cycle is not None and cycle.response_started and not cycle.response_complete:
+                # A pipelined request incomplete while a response is being sent: the response is not cut.
+                self._request_timer = self.loop.call_later(request_timeout, self._timed_out)
+                return
             # A 408 only for a request head under way, and only where no response is being sent on the connection.
-            if self._in_head and (self.cycle is None or self.cycle.response_complete):
+            if self._in_head and (cycle is None or cycle.response_complete):
                 transport.write(_timeout_response(self.server_state.default_headers, request_timeout))
             self.logger.info("Closed a connection whose request was not complete within %g s.", request_timeout)
             transport.close()

@@ -251,7 +251,9 @@ def test_slow_reader_of_a_large_body_is_not_cut_off(timed) -> None:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 64 << 10)
         s.settimeout(60)
         s.connect(("127.0.0.1", timed.port))  # type: ignore[attr-defined]
-        s.sendall(f"GET /v1/samples?count={count}&seed=4&format=bin HTTP/1.1\r\nHost: x\r\n\r\n".encode())
+        # With the head of a second request pipelined behind it, incomplete until the response has been read.
+        request = f"GET /v1/samples?count={count}&seed=4&format=bin HTTP/1.1\r\nHost: x\r\n\r\n"
+        s.sendall(request.encode() + b"GET /healthz HTTP/1.1\r\nHo")
         status, headers, rest = _response_head(s)
         assert status == 200
         length = int(headers["content-length"])
@@ -267,9 +269,10 @@ def test_slow_reader_of_a_large_body_is_not_cut_off(timed) -> None:
             if any(before < p <= len(body) for p in pauses):
                 time.sleep(REQUEST_TIMEOUT + 1)
         assert np.array_equal(np.frombuffer(bytes(body), "<f4").reshape(-1, 2), ppj.generate(count, 4))
-        # The connection is still usable for another request.
-        s.sendall(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n")
-        assert _response_head(s)[0] == 200
+        # The pipelined request, completed now, is served on the same connection.
+        s.sendall(b"st: x\r\n\r\n")
+        status, headers, rest = _response_head(s)
+        assert status == 200 and json.loads(_read_body(s, headers, rest))["status"] == "ok"
 
 
 # ---- connection bound ------------------------------------------------------------------------------------------
