@@ -1,26 +1,29 @@
 // ppj_generate.comp - the Vulkan kernels of pj-1: compiled twice, with PPJ_KERNEL_LEVEL or
 // PPJ_KERNEL_INDEX defined (core/src/vulkan/CMakeLists.txt).
 //
-// Level kernel (the parallel PJ of the seed paper): `first` writes sample 0 of every seed; then
-// one dispatch per level N = 4^level, which makes the children N+s, 2N+s, 3N+s (those below
-// `count`) of every parent s it is given. At level 0 one invocation makes the three children
-// of sample 0; from level 1 on one invocation takes the two parents s, s+1 (s even): their
-// children at N+s and N+s+1 draw their random words from one Philox block (pj1_random), so
-// each block is computed once, and the pairs are loaded and stored as 16 bytes. From level 1 on
-// the host pairs the levels (the last two together): with two_levels, one invocation also
-// makes the children at level + 1 of its parents' children, held in registers, so the samples
-// of the level between are stored once and never loaded back (llvmpipe runs every load and
-// store one lane at a time: memory operations, not arithmetic, bound it). The host records
-// every step in one command buffer with a compute->compute barrier between steps.
+// Level kernel (the parallel PJ of the seed paper): the host writes samples 0..3 (level 0) with
+// the index kernel; then one dispatch per level N = 4^level >= 4, which makes the children
+// N+s, 2N+s, 3N+s (those below `count`) of every parent s it is given. One invocation takes
+// the two parents s, s+1 (s even): their children at N+s and N+s+1 draw their random words
+// from one Philox block (pj1_random), so each block is computed once. The host pairs the
+// levels (the last two together): with two_levels, one invocation also makes the children at
+// level + 1 of its parents' children, held in registers, so the samples of the level between
+// are stored once and never loaded back. The host records every step in one command buffer
+// with a compute->compute barrier between steps.
+// llvmpipe (lavapipe) runs every load and store one lane and one 32-bit word at a time, and
+// both sides of every branch (masked): memory operations and branches, not arithmetic, bound
+// it, so the level kernel has one path and no branch around its stores but the bound checks.
 // Index kernel: one invocation per sample of the window, each made from its ancestors by
 // pj1_sample() (O(log4 i)), so any window [offset, offset + count) is one dispatch.
 //
-// Memory: a sample is one uvec2 (8 bytes), loaded and stored whole (two as one uvec4). A pass
+// Memory: a sample is one uvec2 (8 bytes), loaded and stored whole. (Two as one uvec4 where
+// aligned cost a branch on the slot's parity, slower on llvmpipe; one uint64_t per sample,
+// with shaderInt64, was slower too.) A pass
 // of seeds is spread over up to PPJ_CHUNKS (a specialization constant) storage buffers
 // ("chunks") of at most 2^log2_chunk samples each, so requests past the device's
 // maxStorageBufferRange work: either `seeds_per_chunk` whole seeds share a chunk (count <= chunk
 // size), or one seed spans `chunks_per_seed` chunks. The host keeps every workgroup (64
-// samples or sample pairs of one seed, aligned) inside one chunk, so the chunk index is
+// samples or sample pairs of one seed, aligned; specialization constant 1) inside one chunk, so the chunk index is
 // dynamically uniform (shaderStorageBufferArrayDynamicIndexing suffices).
 // Grid: x (with z for more than 65535 workgroups) runs over the samples of a seed, y over the
 // seeds of the pass.
@@ -30,7 +33,7 @@
 #define PPJ_FN
 #include "pj1.glsl"
 
-layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
+layout(local_size_x_id = 1, local_size_y = 1, local_size_z = 1) in;
 
 // Descriptors in the chunk array: set by the host from the device's limits.
 layout(constant_id = 0) const uint PPJ_CHUNKS = 1u;
@@ -42,8 +45,7 @@ layout(std430, set = 0, binding = 1) buffer Chunk { uvec2 xy[]; } chunks[PPJ_CHU
 
 layout(push_constant) uniform Step {
     uint level;            // level kernel: this level (N = 4^level)
-    uint first;            // level kernel: 1 = write sample 0 of every seed (no level)
-    uint width;            // invocations per seed (x): 1 (first, level 0), parent pairs, or samples
+    uint width;            // invocations per seed (x): parent pairs or samples
     uint count;            // level kernel: samples per seed; children at or past it are not made
     uint first_index;      // index kernel: sequence index of the pass's sample 0
     uint seeds;            // seeds in the pass (rows of the grid)
@@ -79,9 +81,6 @@ void store(uvec2 origin, uint i, uvec2 u) {
 }
 
 #if defined(PPJ_KERNEL_LEVEL)
-// The same chunks seen 16 bytes at a time: the samples 2k and 2k+1 of a chunk as one uvec4.
-layout(std430, set = 0, binding = 1) buffer ChunkPairs { uvec4 xy[]; } chunk_pairs[PPJ_CHUNKS];
-
 // pj1_random(key, i) and pj1_random(key, i + 1) for an even i: the two halves of the one Philox
 // block that pj1_random draws for both (block i/2: words 0,1 for i, words 2,3 for i + 1).
 void random_pair(uvec2 key, uint even_index, out uvec2 first, out uvec2 second) {
@@ -90,41 +89,12 @@ void random_pair(uvec2 key, uint even_index, out uvec2 first, out uvec2 second) 
     second = block.zw;
 }
 
-// Stores samples i (at `at`) and i + 1 of one chunk: one 16-byte store when the slot is even.
-void store_pair(uvec2 at, bool even_slot, uvec2 a, uvec2 b) {
-    if (even_slot) {
-        chunk_pairs[at.x].xy[at.y >> 1u] = uvec4(encode(a), encode(b));
-    } else {
-        chunks[at.x].xy[at.y] = encode(a);
-        chunks[at.x].xy[at.y + 1u] = encode(b);
-    }
-}
-
-// Level 0: the children 1, 2, 3 of sample 0.
-void children_of_first(uvec2 origin, uvec2 key) {
-    uvec2 at = slot(origin, 0u);
-    uvec2 parent = chunks[at.x].xy[at.y];
-    if (step.float32_out == 1u) {
-        chunks[at.x].xy[at.y] = encode(parent);  // the last level: the parent is output now
-    }
-    uint coin = 0u;
-    for (uint which = 1u; which <= 3u && which < step.count; ++which) {
-        uvec2 random_words = pj1_random(key, which);
-        if (which == 2u) {
-            coin = random_words.x & 1u;  // pj1_coin(key, 2N + s)
-        }
-        store(origin, which, pj1_child(parent, 0u, which, coin, random_words));
-    }
-}
-
 // The children N+s, N+s+1 (and 2N+.., 3N+..) at `level` >= 1 (N = 4^level, even) of the
 // parents s and s + 1 (s even, given): they share a Philox block and a 16-byte slot pair.
 // Children at or past `count` are not made; those made are stored and returned in kid0/kid1.
 void children_of(uvec2 origin, uvec2 key, uint level, uint s, uvec2 parent0, uvec2 parent1,
                  out uvec2 kid0[3], out uvec2 kid1[3]) {
     uint n = 1u << (2u * level);
-    // The parity of a seed's slots is that of its origin (n and s are even): uniform per seed.
-    bool even_slot = (slot(origin, s).y & 1u) == 0u;
     uint coin0 = 0u;
     uint coin1 = 0u;
     for (uint which = 1u; which <= 3u; ++which) {
@@ -144,10 +114,9 @@ void children_of(uvec2 origin, uvec2 key, uint level, uint s, uvec2 parent0, uve
         kid0[which - 1u] = child0;
         kid1[which - 1u] = child1;
         uvec2 to = slot(origin, child);
+        chunks[to.x].xy[to.y] = encode(child0);
         if (child + 1u < step.count) {
-            store_pair(to, even_slot, child0, child1);
-        } else {
-            chunks[to.x].xy[to.y] = encode(child0);
+            chunks[to.x].xy[to.y + 1u] = encode(child1);
         }
     }
 }
@@ -157,19 +126,11 @@ void children_of(uvec2 origin, uvec2 key, uint level, uint s, uvec2 parent0, uve
 // 4N), from registers: the pairs N+s.. are never stored raw and loaded back.
 void children_of_pair(uvec2 origin, uvec2 key, uint s) {
     uvec2 at = slot(origin, s);
-    bool even_slot = (at.y & 1u) == 0u;
-    uvec2 parent0;
-    uvec2 parent1;
-    if (even_slot) {
-        uvec4 both = chunk_pairs[at.x].xy[at.y >> 1u];
-        parent0 = both.xy;
-        parent1 = both.zw;
-    } else {
-        parent0 = chunks[at.x].xy[at.y];
-        parent1 = chunks[at.x].xy[at.y + 1u];
-    }
-    if (step.float32_out == 1u) {
-        store_pair(at, even_slot, parent0, parent1);  // the last level: the parents are output now
+    uvec2 parent0 = chunks[at.x].xy[at.y];
+    uvec2 parent1 = chunks[at.x].xy[at.y + 1u];
+    if (step.float32_out == 1u) {  // the last level: the parents are output now
+        chunks[at.x].xy[at.y] = encode(parent0);
+        chunks[at.x].xy[at.y + 1u] = encode(parent1);
     }
     uvec2 kid0[3];
     uvec2 kid1[3];
@@ -197,13 +158,7 @@ void main() {
     uvec2 key = keys[j];
     uvec2 origin = seed_origin(j);
 #if defined(PPJ_KERNEL_LEVEL)
-    if (step.first == 1u) {
-        store(origin, 0u, pj1_first(key));
-    } else if (step.level == 0u) {
-        children_of_first(origin, key);
-    } else {
-        children_of_pair(origin, key, 2u * s);
-    }
+    children_of_pair(origin, key, 2u * s);
 #elif defined(PPJ_KERNEL_INDEX)
     store(origin, s, pj1_sample(key, step.first_index + s));
 #else

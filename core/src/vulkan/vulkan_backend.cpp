@@ -2,8 +2,9 @@
 //
 // Made once per process (make_vulkan_backend): instance, device, one queue, both pipelines.
 // Each generate() call records ONE command buffer and submits it once:
-//   level kernel (offset 0): sample 0 of every seed, then one dispatch per level with a
-//     compute->compute barrier between levels (the seed paper's PPJ);
+//   level kernel (offset 0): samples 0..3 of every seed (by the index kernel), then one
+//     dispatch per level, or per two levels, with a compute->compute barrier between them
+//     (the seed paper's PPJ);
 //   index kernel (any window): one dispatch, every sample from its ancestors.
 // kernel = level with offset > 0 runs the index kernel: the level method would have to make the
 // whole prefix [0, offset + count) first (up to 2^32 samples), and both kernels give the same
@@ -196,12 +197,11 @@ int device_rank(VkPhysicalDeviceType type) {
     }
 }
 
-constexpr std::uint32_t kWorkgroup = 64;  // local_size_x of ppj_generate.comp
+constexpr std::uint32_t kWorkgroup = 64;  // local_size_x of ppj_generate.comp (specialization constant 1)
 
 // Push constants of ppj_generate.comp (struct Step), in order.
 struct Step {
     std::uint32_t level = 0;
-    std::uint32_t first = 0;
     std::uint32_t width = 0;  // invocations per seed
     std::uint32_t count = 0;
     std::uint32_t first_index = 0;
@@ -594,12 +594,13 @@ void Vulkan::make_pipelines() {
         vk::check(vkCreateShaderModule(device, &module_info, nullptr, &module), "vkCreateShaderModule");
         const vk::ShaderModule owned(device, module);
 
-        VkSpecializationMapEntry entry{0, 0, sizeof(std::uint32_t)};
+        const VkSpecializationMapEntry entries[2] = {{0, 0, sizeof(std::uint32_t)}, {1, 4, sizeof(std::uint32_t)}};
+        const std::uint32_t constants[2] = {chunk_slots_, kWorkgroup};
         VkSpecializationInfo specialization{};
-        specialization.mapEntryCount = 1;
-        specialization.pMapEntries = &entry;
-        specialization.dataSize = sizeof(std::uint32_t);
-        specialization.pData = &chunk_slots_;
+        specialization.mapEntryCount = 2;
+        specialization.pMapEntries = entries;
+        specialization.dataSize = sizeof(constants);
+        specialization.pData = constants;
 
         VkComputePipelineCreateInfo info{};
         info.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;
@@ -1028,31 +1029,39 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout_.get(), 0, 1, &sets[pi], 0, nullptr);
     };
 
-    if (level) {
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, level_pipeline_.get());
-        const std::uint64_t count = request.count;
-        // The initial step: sample 0 of every seed.
+    // The index kernel for the samples [offset, offset + min(limit, samples)) of every pass.
+    auto index_step = [&](std::uint64_t offset, std::uint64_t limit, bool to_float32) {
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, index_pipeline_.get());
         for (std::size_t pi = 0; pi < passes.size(); ++pi) {
             bind(pi);
             Step s = step_of(passes[pi]);
-            s.first = 1;
-            s.width = 1;
-            s.float32_out = (float32_in_shader && count == 1) ? 1u : 0u;
-            dispatch(cmd, s, 1);
+            s.width = static_cast<std::uint32_t>(std::min<std::uint64_t>(limit, passes[pi].samples));
+            s.first_index = static_cast<std::uint32_t>(offset + passes[pi].sample_begin);
+            s.float32_out = to_float32 ? 1u : 0u;
+            dispatch(cmd, s, s.width);
         }
+    };
+
+    if (level) {
+        const std::uint64_t count = request.count;
+        // Samples 0..3 (level 0) by the index kernel: the level kernel starts at level 1, where
+        // every invocation has a parent pair, so its shader has no other path (llvmpipe runs
+        // both sides of every branch, masked).
+        index_step(0, std::min<std::uint64_t>(count, 4), float32_in_shader && count <= 4);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, level_pipeline_.get());
         // One step per level N -> 4N, or per two levels (N -> 16N, see two_levels below), every
         // pass in it, a barrier before the next step.
         std::uint32_t levels = 0;  // levels with children below count: N = 4^0 .. 4^(levels - 1)
         for (std::uint64_t n = 1; n < count; n *= 4) {
             ++levels;
         }
-        std::uint64_t n = 1;
-        for (std::uint32_t lv = 0; lv < levels;) {
+        std::uint64_t n = 4;
+        for (std::uint32_t lv = 1; lv < levels;) {
             barrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
             // Levels from 1 on go two at a time (the last two together), one dispatch each:
             // the children of a parent pair stay in registers as parents of the next level
             // (4^11 float32 on lavapipe, 2 vCPU: min 17.8 -> 13.8 ms).
-            const bool two = lv >= 1 && (levels - lv) % 2 == 0;
+            const bool two = (levels - lv) % 2 == 0;
             const std::uint32_t step_levels = two ? 2 : 1;
             const bool last = lv + step_levels == levels;
             for (std::size_t pi = 0; pi < passes.size(); ++pi) {
@@ -1066,8 +1075,8 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
                 // below count: the next level has children).
                 const bool convert = float32_in_shader && last;
                 const std::uint64_t parents = (convert || two) ? n : std::min(n, count - n);
-                // Level 0: one invocation for sample 0; then one per parent pair (s, s + 1).
-                s.width = static_cast<std::uint32_t>(lv == 0 ? 1 : ceil_div(parents, 2));
+                // One invocation per parent pair (s, s + 1).
+                s.width = static_cast<std::uint32_t>(ceil_div(parents, 2));
                 s.float32_out = convert ? 1u : 0u;
                 dispatch(cmd, s, s.width);
             }
@@ -1075,15 +1084,7 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
             n *= two ? 16 : 4;
         }
     } else {
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, index_pipeline_.get());
-        for (std::size_t pi = 0; pi < passes.size(); ++pi) {
-            bind(pi);
-            Step s = step_of(passes[pi]);
-            s.width = passes[pi].samples;
-            s.first_index = static_cast<std::uint32_t>(request.offset + passes[pi].sample_begin);
-            s.float32_out = float32_in_shader ? 1u : 0u;
-            dispatch(cmd, s, s.width);
-        }
+        index_step(request.offset, UINT64_MAX, float32_in_shader);
     }
     barrier(VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     vk::check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
