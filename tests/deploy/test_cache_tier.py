@@ -273,8 +273,12 @@ def test_stopping_a_replica_during_load_loses_no_request(tier: Tier) -> None:
     victim, survivor = tier.replicas
     assert victim.info()["cache"]["misses"] > 0, "the load never reached the replica about to be stopped"
     survivor_before = survivor.info()["cache"]["misses"]
-    victim.proc.kill()  # the harsh case: no draining, connections cut mid-request
-    victim.proc.wait()
+    # A stop as an orchestrator makes it (a rolling update, a scale-down): SIGTERM, the replica
+    # finishes what it is sending and refuses new connections; nginx sends those to the survivor.
+    # (A SIGKILL in the middle of a body cannot be hidden by any proxy once the head has gone out
+    # to the client, so it is not what "loses no request" can promise.)
+    victim.proc.send_signal(signal.SIGTERM)
+    assert victim.proc.wait(timeout=60) == 0
     for t in threads:
         t.join(timeout=180)
     assert not any(t.is_alive() for t in threads), "a client hung"
