@@ -89,36 +89,41 @@ void random_pair(uvec2 key, uint even_index, out uvec2 first, out uvec2 second) 
     second = block.zw;
 }
 
-// The children N+s, N+s+1 (and 2N+.., 3N+..) at `level` >= 1 (N = 4^level, even) of the
-// parents s and s + 1 (s even, given): they share a Philox block and a 16-byte slot pair.
-// Children at or past `count` are not made; those made are stored and returned in kid0/kid1.
-void children_of(uvec2 origin, uvec2 key, uint level, uint s, uvec2 parent0, uvec2 parent1,
-                 out uvec2 kid0[3], out uvec2 kid1[3]) {
-    uint n = 1u << (2u * level);
-    uint coin0 = 0u;
-    uint coin1 = 0u;
-    for (uint which = 1u; which <= 3u; ++which) {
-        uint child = which * n + s;
-        if (child >= step.count) {
-            break;
-        }
-        uvec2 random0;
-        uvec2 random1;
-        random_pair(key, child, random0, random1);
-        if (which == 2u) {
-            coin0 = random0.x & 1u;  // pj1_coin(key, 2N + s)
-            coin1 = random1.x & 1u;  // pj1_coin(key, 2N + s + 1)
-        }
-        uvec2 child0 = pj1_child(parent0, level, which, coin0, random0);
-        uvec2 child1 = pj1_child(parent1, level, which, coin1, random1);
-        kid0[which - 1u] = child0;
-        kid1[which - 1u] = child1;
+// Child `which` (1..3) at `level` >= 1 (N = 4^level, even) of the parents s and s + 1 (s
+// even): the children which*N + s and which*N + s + 1 share a Philox block. Both are made
+// and returned; those below `count` are stored. `coin0`/`coin1` carry the pair's coins from
+// which = 2 to which = 3.
+void child_pair(uvec2 origin, uvec2 key, uint level, uint s, uint which, uvec2 parent0, uvec2 parent1,
+                inout uint coin0, inout uint coin1, out uvec2 child0, out uvec2 child1) {
+    uint child = which * (1u << (2u * level)) + s;
+    uvec2 random0;
+    uvec2 random1;
+    random_pair(key, child, random0, random1);
+    if (which == 2u) {
+        coin0 = random0.x & 1u;  // pj1_coin(key, 2N + s)
+        coin1 = random1.x & 1u;  // pj1_coin(key, 2N + s + 1)
+    }
+    child0 = pj1_child(parent0, level, which, coin0, random0);
+    child1 = pj1_child(parent1, level, which, coin1, random1);
+    if (child < step.count) {
         uvec2 to = slot(origin, child);
         chunks[to.x].xy[to.y] = encode(child0);
         if (child + 1u < step.count) {
             chunks[to.x].xy[to.y + 1u] = encode(child1);
         }
     }
+}
+
+// The children N+s.., 2N+s.., 3N+s.. of the parents s and s + 1 (a: which = 1, b: 2, c: 3).
+// Written out, with no loop or array: llvmpipe keeps an array it cannot resolve to registers
+// in memory, one lane at a time.
+void children_of(uvec2 origin, uvec2 key, uint level, uint s, uvec2 parent0, uvec2 parent1, out uvec2 a0,
+                 out uvec2 a1, out uvec2 b0, out uvec2 b1, out uvec2 c0, out uvec2 c1) {
+    uint coin0 = 0u;
+    uint coin1 = 0u;
+    child_pair(origin, key, level, s, 1u, parent0, parent1, coin0, coin1, a0, a1);
+    child_pair(origin, key, level, s, 2u, parent0, parent1, coin0, coin1, b0, b1);
+    child_pair(origin, key, level, s, 3u, parent0, parent1, coin0, coin1, c0, c1);
 }
 
 // Level >= 1: the parents s and s + 1 (s even) are loaded and their children made; with
@@ -132,18 +137,16 @@ void children_of_pair(uvec2 origin, uvec2 key, uint s) {
         chunks[at.x].xy[at.y] = encode(parent0);
         chunks[at.x].xy[at.y + 1u] = encode(parent1);
     }
-    uvec2 kid0[3];
-    uvec2 kid1[3];
-    children_of(origin, key, step.level, s, parent0, parent1, kid0, kid1);
+    uint level = step.level;
+    uvec2 a0, a1, b0, b1, c0, c1;
+    children_of(origin, key, level, s, parent0, parent1, a0, a1, b0, b1, c0, c1);
     if (step.two_levels == 1u) {
-        uint n = 1u << (2u * step.level);
-        uvec2 grandkid0[3];
-        uvec2 grandkid1[3];
-        children_of(origin, key, step.level + 1u, s, parent0, parent1, grandkid0, grandkid1);
-        for (uint which = 1u; which <= 3u; ++which) {
-            children_of(origin, key, step.level + 1u, which * n + s, kid0[which - 1u], kid1[which - 1u],
-                        grandkid0, grandkid1);
-        }
+        uint n = 1u << (2u * level);
+        uvec2 u0, u1, u2, u3, u4, u5;  // the grandchildren: stored, not needed here
+        children_of(origin, key, level + 1u, s, parent0, parent1, u0, u1, u2, u3, u4, u5);
+        children_of(origin, key, level + 1u, n + s, a0, a1, u0, u1, u2, u3, u4, u5);
+        children_of(origin, key, level + 1u, 2u * n + s, b0, b1, u0, u1, u2, u3, u4, u5);
+        children_of(origin, key, level + 1u, 3u * n + s, c0, c1, u0, u1, u2, u3, u4, u5);
     }
 }
 #endif
