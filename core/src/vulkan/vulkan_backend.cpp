@@ -1060,7 +1060,8 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
             barrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
             // Levels from 1 on go two at a time (the last two together), one dispatch each:
             // the children of a parent pair stay in registers as parents of the next level
-            // (4^11 float32 on lavapipe, 2 vCPU: min 17.8 -> 13.8 ms).
+            // (4^11 float32 on lavapipe, 2 vCPU: min 17.8 -> 13.8 ms). Three levels per
+            // dispatch (64 samples per invocation held at once) measured slower on llvmpipe.
             const bool two = (levels - lv) % 2 == 0;
             const std::uint32_t step_levels = two ? 2 : 1;
             const bool last = lv + step_levels == levels;
