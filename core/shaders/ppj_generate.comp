@@ -11,20 +11,23 @@
 // are stored once and never loaded back. The host records every step in one command buffer
 // with a compute->compute barrier between steps.
 // llvmpipe (lavapipe) runs every load and store one lane and one 32-bit word at a time, and
-// both sides of every branch (masked): memory operations and branches, not arithmetic, bound
-// it, so the level kernel has one path and no branch around its stores but the bound checks.
+// both sides of every branch (masked): memory operations and branches bound it more than
+// arithmetic (Philox is about a third of the time, measured). So the level kernel has one
+// path, its only branches are the bound checks, the last level's float32 re-store of the
+// parents and the second level of a step, and the children are written out per `which`
+// (a loop filling arrays measured slower on llvmpipe).
 // Index kernel: one invocation per sample of the window, each made from its ancestors by
 // pj1_sample() (O(log4 i)), so any window [offset, offset + count) is one dispatch.
 //
 // Memory: a sample is one uvec2 (8 bytes), loaded and stored whole. (Two as one uvec4 where
 // aligned cost a branch on the slot's parity, slower on llvmpipe; one uint64_t per sample,
-// with shaderInt64, was slower too.) A pass
-// of seeds is spread over up to PPJ_CHUNKS (a specialization constant) storage buffers
-// ("chunks") of at most 2^log2_chunk samples each, so requests past the device's
-// maxStorageBufferRange work: either `seeds_per_chunk` whole seeds share a chunk (count <= chunk
-// size), or one seed spans `chunks_per_seed` chunks. The host keeps every workgroup (64
-// samples or sample pairs of one seed, aligned; specialization constant 1) inside one chunk, so the chunk index is
-// dynamically uniform (shaderStorageBufferArrayDynamicIndexing suffices).
+// with shaderInt64, was slower too.) A pass of seeds is spread over up to PPJ_CHUNKS (a
+// specialization constant) storage buffers ("chunks") of at most 2^log2_chunk samples each,
+// so requests past the device's maxStorageBufferRange work: either `seeds_per_chunk` whole
+// seeds share a chunk (count <= chunk size), or one seed spans `chunks_per_seed` chunks. The
+// host keeps every workgroup (64 samples or sample pairs of one seed, aligned; the size is
+// specialization constant 1) inside one chunk, so the chunk index is dynamically uniform
+// (shaderStorageBufferArrayDynamicIndexing suffices).
 // Grid: x (with z for more than 65535 workgroups) runs over the samples of a seed, y over the
 // seeds of the pass.
 #version 450
@@ -115,8 +118,8 @@ void child_pair(uvec2 origin, uvec2 key, uint level, uint s, uint which, uvec2 p
 }
 
 // The children N+s.., 2N+s.., 3N+s.. of the parents s and s + 1 (a: which = 1, b: 2, c: 3).
-// Written out, with no loop or array: llvmpipe keeps an array it cannot resolve to registers
-// in memory, one lane at a time.
+// Written out, with no loop or array: the loop filling arrays measured about 10% slower on
+// llvmpipe.
 void children_of(uvec2 origin, uvec2 key, uint level, uint s, uvec2 parent0, uvec2 parent1, out uvec2 a0,
                  out uvec2 a1, out uvec2 b0, out uvec2 b1, out uvec2 c0, out uvec2 c1) {
     uint coin0 = 0u;
