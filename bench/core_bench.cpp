@@ -828,8 +828,9 @@ int child_backend() {
                     create_ms, first[0], first[1], second[0], second[1], b.device().c_str());
 #ifdef PPJ_BENCH_RAW_VULKAN
         const ppj::VulkanSetupTimes t = ppj::vulkan_setup_times();
-        std::printf("backend_instance_ms %.4f\nbackend_device_ms %.4f\nbackend_pipelines_ms %.4f\n", t.instance_ms,
-                    t.device_ms, t.pipelines_ms);
+        std::printf("backend_instance_ms %.4f\nbackend_device_ms %.4f\nbackend_pipelines_ms %.4f\n"
+                    "backend_first_dispatch_ms %.4f\n",
+                    t.instance_ms, t.device_ms, t.pipelines_ms, t.first_dispatch_ms);
 #endif
     } catch (const std::exception& e) {
         std::string what = e.what();
@@ -954,8 +955,10 @@ OneTime measure_one_time(int repeats, const std::function<void()>& tick) {
     line("  of which instance (backend's own timer)", "cold_backend_instance_ms");
     line("  of which device", "cold_backend_device_ms");
     line("  of which shader modules + both pipelines, cold", "cold_backend_pipelines_ms");
+    line("  of which first dispatch of each kernel (warm-up), cold", "cold_backend_first_dispatch_ms");
     line("vulkan backend creation, warm shader cache", "warm_create_ms");
     line("  of which shader modules + both pipelines, warm", "warm_backend_pipelines_ms");
+    line("  of which first dispatch of each kernel (warm-up), warm", "warm_backend_first_dispatch_ms");
     line("first level-kernel call (1024 samples), cold", "cold_first_level_ms");
     line("first index-kernel call (1024 samples), cold", "cold_first_index_ms");
     line("second level-kernel call (1024 samples)", "cold_second_level_ms");

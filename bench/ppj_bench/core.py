@@ -75,6 +75,21 @@ def find(explicit: str | None = None) -> Path:
     )
 
 
+def describe(binary: Path) -> str:
+    """Where the binary is, without this machine's directories: 'ppj package: bin/ppj_core_bench',
+    a path inside the source tree, or the bare name."""
+    parts = binary.resolve().parts
+    if "site-packages" in parts or "dist-packages" in parts:
+        return "ppj package: bin/" + binary.name
+    root = _repo_root()
+    if root is not None:
+        try:
+            return str(binary.resolve().relative_to(root.resolve()))
+        except ValueError:
+            pass
+    return binary.name
+
+
 def _environment() -> dict[str, str]:
     env = dict(os.environ)
     env.setdefault("XDG_RUNTIME_DIR", tempfile.gettempdir())  # quiets the Vulkan loader in headless runs
@@ -106,7 +121,8 @@ def run_timing(
                 errors.append(line.rstrip())
                 if log is not None:
                     log(line.rstrip())
-        printed = process.stdout.read()
+        # The table without the "wrote FILE" line (a temporary file of this run).
+        printed = "".join(line for line in process.stdout if not line.startswith("wrote "))
         code = process.wait()
         if code != 0:
             raise CoreBenchError(f"{' '.join(command)} exited with {code}: {' '.join(errors[-5:])}")

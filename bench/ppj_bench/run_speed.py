@@ -69,11 +69,11 @@ def run(args: argparse.Namespace, command: str) -> int:
         "label": label,
         "command": command,
         "machine": info,
-        "core_bench": str(binary) if binary else None,
+        "core_bench": core.describe(binary) if binary else None,
     }
     try:
         if binary:
-            progress.write(f"ppj bench: core benchmark {binary}")
+            progress.write(f"ppj bench: core benchmark: {binary}")
             progress.phase("core benchmark")
             core_args = ["--dtype", args.dtype, "--runs", str(runs), "--max-level", str(max_level)]
             if args.quick:
