@@ -1,0 +1,60 @@
+"""`ppj bench` end to end, small: the speed run and the accuracy run as real subprocesses.
+
+Nothing here looks at a time: the checks are that every method ran, that the core benchmark
+verified each pj-1 method bit for bit against cpu-reference, and that the accuracy study sees
+what the sequence guarantees (zero stratification failures) and what the naive float loop breaks.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+PPJ = [sys.executable, "-m", "ppj"]
+
+
+def run_bench(args: list[str], clean_env: dict[str, str]) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [*PPJ, "bench", "--no-progress", "--no-plots", "--machine", "smoke", *args],
+        env=clean_env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_speed_run_measures_every_method(tmp_path: Path, clean_env) -> None:
+    result = run_bench(["--max-level", "3", "--runs", "1", "--out-dir", str(tmp_path)], clean_env)
+    assert result.returncode == 0, result.stderr[-2000:]
+    report = json.loads((tmp_path / "smoke.json").read_text())
+    core = report["core"]
+    assert core["verified_equal_to_cpu_reference"] is True
+    methods = {m["name"]: m for m in core["methods"]}
+    for name in ("paper-cpu-pj", "cpu-reference", "cpu", "cpu-index", "vulkan-level", "vulkan-index", "memset"):
+        assert methods[name]["available"], (name, methods[name].get("reason"))
+    timed = {(r["method"], r["count"]) for r in core["results"]}
+    for name in methods:
+        assert {(name, 16), (name, 64)} <= timed, name
+    peers = {p["method"] for p in report["peers"]}
+    assert {"sobol-f64", "numpy-f32", "numpy-f64", "ppj-auto-f32"} <= peers
+    assert "paper-cpu-pj" in (tmp_path / "smoke.md").read_text()
+
+
+def test_accuracy_run_sees_exact_pj1_and_a_broken_float_loop(tmp_path: Path, clean_env) -> None:
+    result = run_bench(["--accuracy", "--quick", "--seeds", "8", "--out-dir", str(tmp_path)], clean_env)
+    assert result.returncode == 0, result.stderr[-2000:]
+    report = json.loads((tmp_path / "smoke-accuracy.json").read_text())
+    subjects = {s["name"]: s for s in report["exactness"]["subjects"]}
+    pj1 = [s for name, s in subjects.items() if name.startswith("pj-1 ")]
+    assert len(pj1) >= 3
+    for subject in pj1:
+        assert all(level["failures"] == 0 for level in subject["levels"]), subject["name"]
+    naive = subjects["naive float32 PJ"]["levels"]
+    assert any(level["failures"] > 0 for level in naive if level["level"] >= 10)
+    methods = report["integration"]["methods"]
+    for integrand in ("disk", "triangle", "step", "gaussian", "bilinear"):
+        pj = methods["pj-1"][integrand]["rmse_at_powers"]["1024"]
+        random = methods["random"][integrand]["rmse_at_powers"]["1024"]
+        assert pj < random / 3, (integrand, pj, random)
