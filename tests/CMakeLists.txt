@@ -35,3 +35,12 @@ if(PPJ_VULKAN)
   set_tests_properties(VulkanMissingLayer.ValidationAskedForButMissingIsUnavailable PROPERTIES
     ENVIRONMENT "VK_LAYER_PATH=/nonexistent;PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 120)
 endif()
+
+if(PPJ_VULKAN)
+  # The level kernel exactly as the seed paper steps it, one dispatch per level (the default
+  # pairs levels): every Vulkan case of the suites again, same expectations.
+  add_test(NAME VulkanOneLevelPerDispatch.AllVulkanCases
+           COMMAND ppj_core_tests --gtest_filter=*vulkan*:Vulkan.*)
+  set_tests_properties(VulkanOneLevelPerDispatch.AllVulkanCases PROPERTIES
+    ENVIRONMENT "PPJ_VULKAN_LEVELS_PER_DISPATCH=1;PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 900)
+endif()

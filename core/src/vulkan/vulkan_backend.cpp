@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "backends.hpp"
+#include "environment.hpp"
 #include "handles.hpp"
 #include "output.hpp"
 #include "ppj_index_spv.h"
@@ -289,6 +290,12 @@ class Vulkan final : public VulkanBackend {
     vk::PipelineLayout pipeline_layout_;
     vk::Pipeline level_pipeline_;
     vk::Pipeline index_pipeline_;
+
+    // Level steps of one or two levels per dispatch (PPJ_VULKAN_LEVELS_PER_DISPATCH, default 2):
+    // 1 is the seed paper's step exactly, one dispatch per level; 2 keeps a parent pair's
+    // children in registers as the parents of the next level, so the samples in between are
+    // stored once and never loaded back. Same bits either way (the tests run both).
+    const bool fuse_levels_ = env_number("PPJ_VULKAN_LEVELS_PER_DISPATCH", 1, 2).value_or(2) == 2;
 
     std::mutex queue_mutex_;  // vkQueueSubmit needs the queue externally synchronised
     std::mutex pool_mutex_;
@@ -1062,7 +1069,7 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
             // the children of a parent pair stay in registers as parents of the next level
             // (4^11 float32 on lavapipe, 2 vCPU: min 17.8 -> 13.8 ms). Three levels per
             // dispatch (64 samples per invocation held at once) measured slower on llvmpipe.
-            const bool two = (levels - lv) % 2 == 0;
+            const bool two = fuse_levels_ && (levels - lv) % 2 == 0;
             const std::uint32_t step_levels = two ? 2 : 1;
             const bool last = lv + step_levels == levels;
             for (std::size_t pi = 0; pi < passes.size(); ++pi) {
