@@ -7,13 +7,9 @@ void convert_in_place(void* out, std::size_t values, DType dtype) noexcept {
     switch (dtype) {
         case DType::uint32:
             return;
-        case DType::float32: {
-            auto* dst = static_cast<float*>(out);
-            for (std::size_t i = 0; i < values; ++i) {
-                dst[i] = to_float32(raw[i]);
-            }
+        case DType::float32:
+            convert(raw, values, dtype, out);  // same size: each value is read before it is written
             return;
-        }
         case DType::float64: {
             auto* dst = static_cast<double*>(out);
             for (std::size_t i = values; i-- > 0;) {
