@@ -17,6 +17,14 @@ gtest_discover_tests(ppj_core_tests
   PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
   TIMEOUT 900)
 
+# The pmj02-1 definition and the padded dimensions (no backend yet): their own executable, its
+# tests named "pmj02." first (ctest -R pmj02).
+add_executable(ppj_pmj02_tests cpp/test_pmj02.cpp)
+target_link_libraries(ppj_pmj02_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
+target_compile_options(ppj_pmj02_tests PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wno-sign-conversion)
+target_compile_definitions(ppj_pmj02_tests PRIVATE PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(ppj_pmj02_tests TEST_PREFIX "pmj02." DISCOVERY_TIMEOUT 60 TIMEOUT 600)
+
 if(PPJ_VULKAN)
   target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp)
   # The Vulkan backend in broken environments: its own executable (test_vulkan.cpp built with
