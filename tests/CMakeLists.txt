@@ -24,6 +24,12 @@ target_link_libraries(ppj_pmj02_tests PRIVATE ppj_core_internal GTest::gtest GTe
 target_compile_options(ppj_pmj02_tests PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wno-sign-conversion)
 target_compile_definitions(ppj_pmj02_tests PRIVATE PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(ppj_pmj02_tests TEST_PREFIX "pmj02." DISCOVERY_TIMEOUT 60 TIMEOUT 600)
+if(PPJ_VULKAN)
+  # The shader includes compile on their own, as a shader that includes them would use them.
+  add_test(NAME pmj02.Shader.IncludesCompileOnTheirOwn
+           COMMAND ${PPJ_GLSLANG_VALIDATOR} --quiet -V --target-env vulkan1.1 -I${PROJECT_SOURCE_DIR}/core/shaders
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/pmj02_standalone.spv ${CMAKE_CURRENT_SOURCE_DIR}/shaders/pmj02_standalone.comp)
+endif()
 
 if(PPJ_VULKAN)
   target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp)

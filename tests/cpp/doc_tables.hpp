@@ -56,7 +56,8 @@ inline std::vector<std::vector<std::string>> load_doc_table(const std::string& n
             cells.push_back(trim(cell));
         }
         if (cells.size() != columns) {
-            throw std::runtime_error("table " + name + ": a row without " + std::to_string(columns) + " cells: " + line);
+            throw std::runtime_error("table " + name + ": a row without " + std::to_string(columns) +
+                                     " cells: " + line);
         }
         rows.push_back(cells);
     }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <set>
 #include <string>
@@ -259,7 +260,19 @@ TEST(Padding, TestVectorsOfAlgorithmDoc) {
     for (const auto& row : pairs) {
         const uvec4 pair = padding::pair_of(test::number(row[0]), static_cast<uint>(test::number(row[1])));
         EXPECT_EQ(padding::pair_seed(pair), test::number(row[2])) << "seed " << row[0] << " pair " << row[1];
-        EXPECT_EQ(pair.z, test::number(row[3])) << "seed " << row[0] << " pair " << row[1];
+        if (row[3] == "-") {  // no shuffle
+            EXPECT_EQ(pair.w, 0u) << "seed " << row[0] << " pair " << row[1];
+        } else {
+            EXPECT_EQ(pair.w, 1u) << "seed " << row[0] << " pair " << row[1];
+            EXPECT_EQ(pair.z, test::number(row[3])) << "seed " << row[0] << " pair " << row[1];
+        }
+    }
+    const auto indices = test::load_doc_table("padding-index", 4);
+    ASSERT_GE(indices.size(), 8u);
+    for (const auto& row : indices) {
+        const uvec4 pair = padding::pair_of(test::number(row[0]), static_cast<uint>(test::number(row[1])));
+        EXPECT_EQ(padding::padding_index(pair, static_cast<uint>(test::number(row[2]))), test::number(row[3]))
+            << "seed " << row[0] << " pair " << row[1] << " index " << row[2];
     }
     const auto rows = test::load_doc_table("padded-vectors", 6);
     ASSERT_GE(rows.size(), 40u);
@@ -274,8 +287,9 @@ TEST(Padding, TestVectorsOfAlgorithmDoc) {
             ASSERT_EQ(row[0], "pmj02-1");
             p = padding::pmj02_pair_sample(padding::pmj02_pair_key(pair), pair, index);
         }
-        EXPECT_EQ(p.x, test::number(row[4])) << row[0] << " seed " << row[1] << " pair " << row[2] << " index " << index;
-        EXPECT_EQ(p.y, test::number(row[5])) << row[0] << " seed " << row[1] << " pair " << row[2] << " index " << index;
+        const std::string where = row[0] + " seed " + row[1] + " pair " + row[2] + " index " + row[3];
+        EXPECT_EQ(p.x, test::number(row[4])) << where;
+        EXPECT_EQ(p.y, test::number(row[5])) << where;
         algorithms.insert(row[0]);
     }
     EXPECT_EQ(algorithms.size(), 2u) << "padded vectors for both algorithms";
@@ -377,6 +391,8 @@ TEST(Padding, PairsAreDecorrelatedWhereNaivePaddingIsNot) {
         for (const auto& [a, b] : pairs) {
             const double padded = product_error_vs_random(pmj02, a, b, true);
             const double naive = product_error_vs_random(pmj02, a, b, false);
+            std::printf("%-7s pairs %2u,%2u: RMSE / random: shuffled %.2f, naive %.2f\n", pmj02 ? "pmj02-1" : "pj-1",
+                        a, b, padded, naive);
             EXPECT_LT(padded, 1.0) << (pmj02 ? "pmj02-1" : "pj-1") << " pairs " << a << ", " << b;
             EXPECT_GT(naive, 3.0) << (pmj02 ? "pmj02-1" : "pj-1") << " pairs " << a << ", " << b
                                   << ": the naive padding should fail this test";

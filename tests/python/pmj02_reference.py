@@ -85,3 +85,39 @@ def padded_sample(algorithm: str, seed: int, pair: int, index: int) -> tuple[int
     sample = {"pj-1": pj1_sample, "pmj02-1": pmj02_sample}[algorithm]
     pair_seed, _ = padding_pair(seed, pair)
     return sample(pair_seed, padded_index(seed, pair, index))
+
+
+def _print_tables() -> None:
+    """The vector tables of docs/ALGORITHM.md, as this reimplementation computes them."""
+    max_seed = (1 << 64) - 1
+    seeds = [0, 1, 7, 0xDEADBEEFCAFEF00D, 0x8000000000000000, max_seed]
+    long_indices = [0, 1, 2, 3, 4, 5, 15, 16, 17, 255, 256, 1000, 65535, 65536, 262181]
+    long_indices += [2**31 - 1, 2**31, 3221237772, 2**32 - 2, 2**32 - 1]
+    short_indices = [0, 1, 2, 3, 4, 1000, 2**32 - 1]
+    print("| seed | index | x | y |\n|---|---|---|---|")
+    for seed in seeds:
+        for index in long_indices if seed in (0, 0xDEADBEEFCAFEF00D, max_seed) else short_indices:
+            x, y = pmj02_sample(seed, index)
+            print(f"| 0x{seed:016x} | {index} | 0x{x:08x} | 0x{y:08x} |")
+    print("\n| seed | pair | pair seed | shuffle key |\n|---|---|---|---|")
+    for seed in (0, 1, 0xDEADBEEFCAFEF00D, max_seed):
+        for pair in (0, 1, 2, 63):
+            pair_seed, key = padding_pair(seed, pair)
+            shown = "-" if key is None else f"0x{key:08x}"
+            print(f"| 0x{seed:016x} | {pair} | 0x{pair_seed:016x} | {shown} |")
+    print("\n| seed | pair | index | shuffled index |\n|---|---|---|---|")
+    for seed in (0, max_seed):
+        for pair in (0, 1, 63):
+            for index in (0, 1, 2, 3, 15, 16, 65535, 65536, 2**32 - 1):
+                print(f"| 0x{seed:016x} | {pair} | {index} | {padded_index(seed, pair, index)} |")
+    print("\n| algorithm | seed | pair | index | x | y |\n|---|---|---|---|---|---|")
+    for algorithm in ("pj-1", "pmj02-1"):
+        for seed in (0, 0xDEADBEEFCAFEF00D, max_seed):
+            for pair in (0, 1, 63):
+                for index in (0, 1, 15, 16, 65536, 2**32 - 1):
+                    x, y = padded_sample(algorithm, seed, pair, index)
+                    print(f"| {algorithm} | 0x{seed:016x} | {pair} | {index} | 0x{x:08x} | 0x{y:08x} |")
+
+
+if __name__ == "__main__":
+    _print_tables()
