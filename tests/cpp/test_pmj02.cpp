@@ -15,6 +15,7 @@
 #include "doc_tables.hpp"
 #include "padding.hpp"
 #include "pmj02.hpp"
+#include "reference_pmj02.hpp"
 #include "sequence.hpp"
 #include "test_util.hpp"
 
@@ -217,6 +218,19 @@ TEST(Pmj02, EveryPowerOfFourPrefixIsStratifiedOnItsGrid) {
     }
 }
 
+TEST(Pmj02, SharedDefinitionEqualsReadableReference) {
+    Stream stream{6};
+    for (std::uint64_t seed : kSeeds) {
+        const std::uint64_t offsets[] = {0, 1000, stream.next() % ((std::uint64_t{1} << 32) - 4096),
+                                         (std::uint64_t{1} << 32) - 4096};
+        for (std::uint64_t offset : offsets) {
+            std::vector<uint> reference(2 * 4096);
+            reference::pmj02_window(seed, offset, 4096, reference.data());
+            EXPECT_EQ(pmj02_block(seed, offset, 4096), reference) << "seed " << seed << " offset " << offset;
+        }
+    }
+}
+
 // ---- Padded dimensions --------------------------------------------------------------------
 
 TEST(Padding, PairDerivation) {
@@ -349,6 +363,30 @@ TEST(Padding, Pj1PairPrefixesAreStratified) {
                     }
                 }
                 EXPECT_EQ(failures, 0u) << "seed " << seed << " pair " << d << " prefix 2 x 4^" << k;
+            }
+        }
+    }
+}
+
+TEST(Padding, PairFunctionsEqualReadableReference) {
+    const unsigned pairs = 5;
+    const std::uint64_t count = 300;
+    for (bool pmj02 : {false, true}) {
+        for (std::uint64_t seed : {std::uint64_t{3}, test::kMaxSeed}) {
+            for (std::uint64_t offset : {std::uint64_t{0}, (std::uint64_t{1} << 32) - count}) {
+                std::vector<uint> xy(2 * pairs * count);
+                reference::padded_window(pmj02, seed, offset, count, pairs, xy.data());
+                for (uint d = 0; d < pairs; ++d) {
+                    const uvec4 pair = padding::pair_of(seed, d);
+                    const uvec2 key = padding::pmj02_pair_key(pair);
+                    for (std::uint64_t i = 0; i < count; ++i) {
+                        const uint index = static_cast<uint>(offset + i);
+                        const uvec2 p = pmj02 ? padding::pmj02_pair_sample(key, pair, index)
+                                              : padding::pj1_pair_sample(pair, index);
+                        ASSERT_EQ(p, uvec2(xy[2 * (i * pairs + d)], xy[2 * (i * pairs + d) + 1]))
+                            << (pmj02 ? "pmj02-1" : "pj-1") << " seed " << seed << " pair " << d << " index " << index;
+                    }
+                }
             }
         }
     }
