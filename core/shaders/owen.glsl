@@ -21,7 +21,7 @@
 // The scramble in the bit-reversed domain: a bijection of uint in which bit k of the result
 // depends only on bits 0..k of v (and flips with bit k), so it keeps every aligned block of
 // 2^m values (low m bits free, high bits fixed) inside an aligned block of the same size.
-PPJ_FN uint owen_hash(uint v, uint key) {
+PPJ_FN uint ppj_owen_hash(uint v, uint key) {
     v ^= v * 0x3d20adeau;
     v += key;
     v *= (key >> 16u) | 1u;
@@ -32,6 +32,8 @@ PPJ_FN uint owen_hash(uint v, uint key) {
 
 // The same scramble in the natural domain (bit 31 the coarsest): bit j of the result depends
 // only on bits j..31 of u, so an aligned block [c 2^m, (c+1) 2^m) goes onto an aligned block.
-PPJ_FN uint owen_scramble(uint u, uint key) { return bitfieldReverse(owen_hash(bitfieldReverse(u), key)); }
+PPJ_FN uint ppj_owen_scramble(uint u, uint key) {
+    return bitfieldReverse(ppj_owen_hash(bitfieldReverse(u), key));
+}
 
 #endif  // PPJ_OWEN_GLSL

@@ -25,7 +25,7 @@
 // Pair `pair` of the sequence whose seed is (seed_lo, seed_hi), as (seed_lo, seed_hi, shuffle
 // key, shuffled): pair 0 is (seed, 0, 0); pair d >= 1 takes words 0, 1, 2 of the Philox4x32-10
 // block at counter (d, 0, 0, 0x70616430 "pad0") under the key (seed_lo, seed_hi), and 1.
-PPJ_FN uvec4 padding_pair(uint seed_lo, uint seed_hi, uint pair) {
+PPJ_FN uvec4 ppj_padding_pair(uint seed_lo, uint seed_hi, uint pair) {
     if (pair == 0u) {
         return uvec4(seed_lo, seed_hi, 0u, 0u);
     }
@@ -33,9 +33,9 @@ PPJ_FN uvec4 padding_pair(uint seed_lo, uint seed_hi, uint pair) {
     return uvec4(block.x, block.y, block.z, 1u);
 }
 
-// The index at which pair `pair_words` (padding_pair) reads its sequence for sample `index`.
-PPJ_FN uint padding_index(uvec4 pair_words, uint index) {
-    return (pair_words.w == 0u) ? index : owen_scramble(index, pair_words.z);
+// The index at which pair `pair_words` (ppj_padding_pair) reads its sequence for sample `index`.
+PPJ_FN uint ppj_padding_index(uvec4 pair_words, uint index) {
+    return (pair_words.w == 0u) ? index : ppj_owen_scramble(index, pair_words.z);
 }
 
 #endif  // PPJ_PADDING_GLSL

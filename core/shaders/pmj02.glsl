@@ -52,8 +52,8 @@ PPJ_FN uint pmj02_sobol1_reversed(uint index) {
 // (x, y) = (Owen_x(Sobol'_0(index)), Owen_y(Sobol'_1(index))), each coordinate scrambled in
 // the bit-reversed domain and reversed once at the end.
 PPJ_FN uvec2 pmj02_sample(uvec2 key, uint index) {
-    uint x = owen_hash(index, key.x);
-    uint y = owen_hash(pmj02_sobol1_reversed(index), key.y);
+    uint x = ppj_owen_hash(index, key.x);
+    uint y = ppj_owen_hash(pmj02_sobol1_reversed(index), key.y);
     return uvec2(bitfieldReverse(x), bitfieldReverse(y));
 }
 

@@ -14,7 +14,7 @@ namespace ppj::padding {
 using glm::uint;
 using glm::uvec2;
 using glm::uvec4;
-using owen::owen_scramble;
+using owen::ppj_owen_scramble;
 using pj1::pj1_philox4x32_10;
 
 #define PPJ_FN inline
@@ -26,7 +26,7 @@ inline constexpr uint kMaxPairs = 64;
 
 // (pair seed low word, high word, shuffle key, shuffled) of pair `pair` of the sequence `seed`.
 inline uvec4 pair_of(std::uint64_t seed, uint pair) {
-    return padding_pair(static_cast<uint>(seed), static_cast<uint>(seed >> 32), pair);
+    return ppj_padding_pair(static_cast<uint>(seed), static_cast<uint>(seed >> 32), pair);
 }
 
 // The 64-bit seed of a pair (pair 0: the sequence's own seed).
@@ -36,7 +36,7 @@ inline std::uint64_t pair_seed(uvec4 pair_words) {
 
 // Pair `pair_words` of sample `index` of pj-1: the pj-1 key is the pair's seed itself.
 inline uvec2 pj1_pair_sample(uvec4 pair_words, uint index) {
-    return pj1::pj1_sample(pj1::pj1_key(pair_words.x, pair_words.y), padding_index(pair_words, index));
+    return pj1::pj1_sample(pj1::pj1_key(pair_words.x, pair_words.y), ppj_padding_index(pair_words, index));
 }
 
 // The pmj02-1 scramble keys of a pair, computed once per pair and request.
@@ -44,7 +44,7 @@ inline uvec2 pmj02_pair_key(uvec4 pair_words) { return pmj02::pmj02_key(pair_wor
 
 // Pair `pair_words` of sample `index` of pmj02-1, with key = pmj02_pair_key(pair_words).
 inline uvec2 pmj02_pair_sample(uvec2 key, uvec4 pair_words, uint index) {
-    return pmj02::pmj02_sample(key, padding_index(pair_words, index));
+    return pmj02::pmj02_sample(key, ppj_padding_index(pair_words, index));
 }
 
 }  // namespace ppj::padding

@@ -29,7 +29,7 @@ using glm::bitfieldReverse;
 using glm::uint;
 using glm::uvec2;
 using glm::uvec4;
-using owen::owen_hash;
+using owen::ppj_owen_hash;
 using pj1::pj1_philox4x32_10;
 
 #define PPJ_FN inline

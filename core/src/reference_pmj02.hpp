@@ -31,7 +31,7 @@ inline glm::uvec2 sobol_pair(std::uint32_t index) {
 // Sample `index` of pmj02-1 with scramble keys `key`: each Sobol' coordinate Owen-scrambled.
 inline glm::uvec2 pmj02_sample(glm::uvec2 key, std::uint32_t index) {
     const glm::uvec2 sobol = sobol_pair(index);
-    return {owen::owen_scramble(sobol.x, key.x), owen::owen_scramble(sobol.y, key.y)};
+    return {owen::ppj_owen_scramble(sobol.x, key.x), owen::ppj_owen_scramble(sobol.y, key.y)};
 }
 
 // Samples [offset, offset + count) of pmj02-1 `seed` into xy (x0, y0, x1, y1, ...);
@@ -53,7 +53,7 @@ inline void padded_window(bool pmj02, std::uint64_t seed, std::uint64_t offset, 
         const glm::uvec4 pair = padding::pair_of(seed, d);
         const glm::uvec2 key = pmj02 ? pmj02::pmj02_key(pair.x, pair.y) : pj1::pj1_key(pair.x, pair.y);
         for (std::uint64_t i = 0; i < count; ++i) {
-            const std::uint32_t index = padding::padding_index(pair, static_cast<std::uint32_t>(offset + i));
+            const std::uint32_t index = padding::ppj_padding_index(pair, static_cast<std::uint32_t>(offset + i));
             const glm::uvec2 p = pmj02 ? pmj02_sample(key, index) : pj1::pj1_sample(key, index);
             xy[2 * (i * pairs + d)] = p.x;
             xy[2 * (i * pairs + d) + 1] = p.y;

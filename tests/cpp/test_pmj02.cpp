@@ -97,9 +97,9 @@ TEST(OwenHash, BitKDependsOnlyOnBitsUpToK) {
     for (int trial = 0; trial < 2000; ++trial) {
         const uint v = stream.word();
         const uint key = stream.word();
-        const uint h = owen::owen_hash(v, key);
+        const uint h = owen::ppj_owen_hash(v, key);
         for (unsigned j = 0; j < 32; ++j) {
-            const uint flipped = owen::owen_hash(v ^ (1u << j), key);
+            const uint flipped = owen::ppj_owen_hash(v ^ (1u << j), key);
             const uint below = (j == 0) ? 0u : (0xffffffffu >> (32 - j));
             // Bits below j never move, bit j always flips: a nested uniform scramble.
             ASSERT_EQ((h ^ flipped) & below, 0u) << "v " << v << " key " << key << " bit " << j;
@@ -117,7 +117,7 @@ TEST(OwenHash, ScrambleMapsAlignedBlocksOntoAlignedBlocks) {
             std::set<uint> images;
             uint image_block = 0;
             for (uint r = 0; r < (1u << m); ++r) {
-                const uint image = owen::owen_scramble((m == 32 ? 0u : c << m) | r, key);
+                const uint image = owen::ppj_owen_scramble((c << m) | r, key);
                 if (r == 0) {
                     image_block = image >> m;
                 }
@@ -285,7 +285,7 @@ TEST(Padding, TestVectorsOfAlgorithmDoc) {
     ASSERT_GE(indices.size(), 8u);
     for (const auto& row : indices) {
         const uvec4 pair = padding::pair_of(test::number(row[0]), static_cast<uint>(test::number(row[1])));
-        EXPECT_EQ(padding::padding_index(pair, static_cast<uint>(test::number(row[2]))), test::number(row[3]))
+        EXPECT_EQ(padding::ppj_padding_index(pair, static_cast<uint>(test::number(row[2]))), test::number(row[3]))
             << "seed " << row[0] << " pair " << row[1] << " index " << row[2];
     }
     const auto rows = test::load_doc_table("padded-vectors", 6);

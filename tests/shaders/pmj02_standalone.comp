@@ -19,8 +19,8 @@ layout(push_constant) uniform Request {
 
 void main() {
     uint index = request.first_index + gl_GlobalInvocationID.x;
-    uvec4 pair_words = padding_pair(request.seed.x, request.seed.y, request.pair);
-    uint shuffled = padding_index(pair_words, index);
+    uvec4 pair_words = ppj_padding_pair(request.seed.x, request.seed.y, request.pair);
+    uint shuffled = ppj_padding_index(pair_words, index);
     uvec2 pmj02 = pmj02_sample(pmj02_key(pair_words.x, pair_words.y), shuffled);
     uvec2 pj1 = pj1_sample(pj1_key(pair_words.x, pair_words.y), shuffled);
     xy[gl_GlobalInvocationID.x] = uvec4(pmj02, pj1);
