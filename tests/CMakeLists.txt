@@ -18,7 +18,8 @@ gtest_discover_tests(ppj_core_tests
   TIMEOUT 900)
 
 if(PPJ_VULKAN)
-  target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp)
+  # test_vulkan_plan.cpp: the plan arithmetic, no driver needed.
+  target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp cpp/test_vulkan_plan.cpp)
   # The Vulkan backend in broken environments: its own executable (test_vulkan.cpp built with
   # PPJ_TEST_ENVIRONMENTS), one ctest entry per environment: no driver, no validation layer.
   add_executable(ppj_vulkan_environment_tests cpp/test_vulkan.cpp)

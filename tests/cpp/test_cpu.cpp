@@ -11,10 +11,10 @@
 #include <thread>
 #include <vector>
 
-#include "cpu_kernels.hpp"
+#include "cpu/cpu_kernels.hpp"
+#include "cpu/thread_pool.hpp"
 #include "output.hpp"
 #include "test_util.hpp"
-#include "thread_pool.hpp"
 
 namespace ppj {
 namespace {

@@ -20,6 +20,7 @@
 #include "backends.hpp"
 #include "test_util.hpp"
 #include "validation.hpp"
+#include "vulkan/context.hpp"
 
 namespace ppj {
 namespace {
@@ -169,27 +170,13 @@ TEST_F(Vulkan, ChoosesTheBestRankedDevice) {
     vkEnumeratePhysicalDevices(instance, &n, nullptr);
     std::vector<VkPhysicalDevice> devices(n);
     vkEnumeratePhysicalDevices(instance, &n, devices.data());
-    auto rank = [](VkPhysicalDeviceType type) {
-        switch (type) {
-            case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
-                return 4;
-            case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
-                return 3;
-            case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
-                return 2;
-            case VK_PHYSICAL_DEVICE_TYPE_CPU:
-                return 1;
-            default:
-                return 0;
-        }
-    };
     std::string best;
     int best_rank = -1;
     for (VkPhysicalDevice d : devices) {
         VkPhysicalDeviceProperties properties{};
         vkGetPhysicalDeviceProperties(d, &properties);
-        if (rank(properties.deviceType) > best_rank) {
-            best_rank = rank(properties.deviceType);
+        if (vk::device_rank(properties.deviceType) > best_rank) {
+            best_rank = vk::device_rank(properties.deviceType);
             best = properties.deviceName;
         }
     }

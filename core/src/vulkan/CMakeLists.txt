@@ -1,5 +1,7 @@
 # The Vulkan compute backend: core/shaders/ppj_generate.comp compiled by glslangValidator at
-# build time into SPIR-V headers in the build tree (one per kernel), and the host code.
+# build time into SPIR-V headers in the build tree (one per kernel), and the host code, one room
+# per job: context (instance, device choice), pipelines, host_buffers (pool, host import),
+# plan (chunk and pass arithmetic, no Vulkan calls), backend (bind, record, submit, read back).
 find_package(Vulkan REQUIRED)
 find_program(PPJ_GLSLANG_VALIDATOR NAMES glslangValidator HINTS ${Vulkan_GLSLANG_VALIDATOR_EXECUTABLE} REQUIRED)
 
@@ -19,9 +21,17 @@ foreach(_kernel level index)
 endforeach()
 add_custom_target(ppj_vulkan_shaders DEPENDS ${_ppj_spv_headers})
 
-target_sources(ppj_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_backend.cpp)
+target_sources(ppj_core PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/handles.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/validation.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/plan.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/context.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/pipelines.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/host_buffers.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/backend.cpp)
 add_dependencies(ppj_core ppj_vulkan_shaders)
 target_include_directories(ppj_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(ppj_core PRIVATE Vulkan::Vulkan)
-# The tests read the validation counters (validation.hpp).
+# The tests read the validation counters (validation.hpp), the plan (plan.hpp) and the device
+# ranking (context.hpp).
 target_include_directories(ppj_core_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})

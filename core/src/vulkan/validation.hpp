@@ -4,6 +4,7 @@
 // VK_EXT_debug_utils messenger that records every warning and error message here.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <string>
 
@@ -30,5 +31,20 @@ struct VulkanSetupTimes {
     double first_dispatch_ms = 0;  // one small request per kernel (llvmpipe JIT-compiles here)
 };
 VulkanSetupTimes vulkan_setup_times();
+
+// The backend's side of the counters above (validation.cpp).
+namespace vk {
+
+void note_validation_message(const char* text);
+void note_validation_enabled();
+void note_direct_write();
+void note_setup_time(double VulkanSetupTimes::*field, double ms);
+
+// Milliseconds since `start`, for the setup times.
+inline double ms_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace vk
 
 }  // namespace ppj
