@@ -8,6 +8,8 @@ add_library(ppj_core STATIC
   src/cpu/thread_pool.cpp
   src/cpu/cpu.cpp
   src/cpu/cpu_simd.cpp
+  src/cpu/pmj02_simd.cpp
+  src/cpu/pairs.cpp
 )
 target_include_directories(ppj_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

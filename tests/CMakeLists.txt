@@ -31,6 +31,20 @@ if(PPJ_VULKAN)
                    -o ${CMAKE_CURRENT_BINARY_DIR}/pmj02_standalone.spv ${CMAKE_CURRENT_SOURCE_DIR}/shaders/pmj02_standalone.comp)
 endif()
 
+# pmj02-1 and padded dimensions on every backend: their own executable, its tests named "pairs."
+# first (ctest -R pairs), the Vulkan cases on the real driver with the validation layer on.
+add_executable(ppj_pairs_tests cpp/test_pairs.cpp cpp/test_pairs_backends.cpp cpp/test_pairs_cpu.cpp)
+if(PPJ_VULKAN)
+  target_sources(ppj_pairs_tests PRIVATE cpp/test_pairs_vulkan.cpp)
+endif()
+target_link_libraries(ppj_pairs_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
+target_compile_options(ppj_pairs_tests PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(ppj_pairs_tests PRIVATE PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(ppj_pairs_tests TEST_PREFIX "pairs."
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
+  TIMEOUT 900)
+
 if(PPJ_VULKAN)
   # test_vulkan_plan.cpp: the plan arithmetic, no driver needed.
   target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp cpp/test_vulkan_plan.cpp)

@@ -1,5 +1,6 @@
-// ppj_generate.comp - the Vulkan kernels of pj-1: compiled twice, with PPJ_KERNEL_LEVEL or
-// PPJ_KERNEL_INDEX defined (core/src/vulkan/CMakeLists.txt).
+// ppj_generate.comp - the Vulkan kernels: compiled once per kernel, with one of PPJ_KERNEL_LEVEL,
+// PPJ_KERNEL_INDEX (pj-1), PPJ_KERNEL_PMJ02 (pmj02-1), PPJ_KERNEL_PAIRS_PJ1 or
+// PPJ_KERNEL_PAIRS_PMJ02 (padded pairs) defined (core/src/vulkan/CMakeLists.txt).
 //
 // Level kernel (the parallel PJ of the seed paper): the host writes samples 0..3 (level 0) with
 // the index kernel; then one dispatch per level N = 4^level >= 4, which makes the children
@@ -18,6 +19,12 @@
 // (a loop filling arrays measured slower on llvmpipe).
 // Index kernel: one invocation per sample of the window, each made from its ancestors by
 // pj1_sample() (O(log4 i)), so any window [offset, offset + count) is one dispatch.
+// pmj02 kernel: the same for pmj02-1, pmj02_sample() (two hashes of the index, no level
+// structure); the keys are the scramble keys, computed on the host.
+// Pairs kernels (dimensions = D >= 2): one invocation per sample, which makes its D pairs: pair d
+// is the sample of its sequence at the pair's shuffled index (padding.glsl). A row is then D
+// uvec2, and the host's chunks count rows of D * 8 bytes. The keys buffer holds per (seed, pair)
+// the pair's sequence key, shuffle key and shuffled flag, computed on the host.
 //
 // Memory: a sample is one uvec2 (8 bytes), loaded and stored whole. (Two as one uvec4 where
 // aligned cost a branch on the slot's parity, slower on llvmpipe; one uint64_t per sample,
@@ -35,20 +42,36 @@
 
 #define PPJ_FN
 #include "pj1.glsl"
+#if defined(PPJ_KERNEL_PMJ02) || defined(PPJ_KERNEL_PAIRS_PJ1) || defined(PPJ_KERNEL_PAIRS_PMJ02)
+#include "padding.glsl"
+#include "pmj02.glsl"
+#endif
+#if defined(PPJ_KERNEL_PAIRS_PJ1) || defined(PPJ_KERNEL_PAIRS_PMJ02)
+#define PPJ_PAIRS 1
+#endif
 
 layout(local_size_x_id = 1, local_size_y = 1, local_size_z = 1) in;
 
 // Descriptors in the chunk array: set by the host from the device's limits.
 layout(constant_id = 0) const uint PPJ_CHUNKS = 1u;
+// pmj02 kernel: consecutive samples per invocation (a workgroup's fit in one chunk).
+layout(constant_id = 2) const uint PPJ_PER_INVOCATION = 1u;
 
-// Philox keys (seed low word, high word) of the pass's seeds.
+#if defined(PPJ_PAIRS)
+// Per seed of the pass and pair (seed j, pair d at j * pairs + d): the pair's sequence key (x, y),
+// shuffle key (z) and shuffled flag (w).
+layout(std430, set = 0, binding = 0) readonly buffer Keys { uvec4 keys[]; };
+#else
+// The keys of the pass's seeds: pj-1's Philox key (seed low word, high word), or pmj02-1's
+// scramble keys.
 layout(std430, set = 0, binding = 0) readonly buffer Keys { uvec2 keys[]; };
+#endif
 // The samples, as raw uint32 pairs or (at the last step, when float32 is asked) float32 bits.
 layout(std430, set = 0, binding = 1) buffer Chunk { uvec2 xy[]; } chunks[PPJ_CHUNKS];
 
 layout(push_constant) uniform Step {
     uint level;            // level kernel: this level (N = 4^level)
-    uint width;            // invocations per seed (x): parent pairs or samples
+    uint width;            // invocations per seed (x): parent pairs, samples, or groups of samples
     uint count;            // level kernel: samples per seed; children at or past it are not made
     uint first_index;      // index kernel: sequence index of the pass's sample 0
     uint seeds;            // seeds in the pass (rows of the grid)
@@ -57,6 +80,7 @@ layout(push_constant) uniform Step {
     uint log2_chunk;       // a chunk holds 2^log2_chunk samples
     uint float32_out;      // 1: store float32 bits (u >> 8) * 2^-24 instead of raw words
     uint two_levels;       // level kernel: 1 = this level and the next in one dispatch
+    uint pairs;            // pairs kernels: pairs per sample (a row is `pairs` uvec2)
 } step;
 
 // Where the samples of the pass's seed j begin: (first chunk, first slot in it). One division
@@ -154,6 +178,38 @@ void children_of_pair(uvec2 origin, uvec2 key, uint s) {
 }
 #endif
 
+#if defined(PPJ_KERNEL_PMJ02)
+// Samples first_index + first .. of the seed with keys `key`, PPJ_PER_INVOCATION of them (those
+// below count). Several per invocation: on llvmpipe the invocation's own arithmetic (the seed's
+// origin, a division done lane by lane) cost more than one pmj02-1 sample.
+void pmj02_samples(uvec2 origin, uvec2 key, uint first) {
+    uvec2 at = slot(origin, first);
+    for (uint k = 0u; k < PPJ_PER_INVOCATION; ++k) {
+        if (first + k < step.count) {
+            chunks[at.x].xy[at.y + k] = encode(pmj02_sample(key, step.first_index + first + k));
+        }
+    }
+}
+#endif
+
+#if defined(PPJ_PAIRS)
+// The pairs of sample first_index + s of the pass's seed j, into row s.
+void pairs_of_sample(uvec2 origin, uint j, uint s) {
+    uvec2 at = slot(origin, s);
+    uint index = step.first_index + s;
+    for (uint d = 0u; d < step.pairs; ++d) {
+        uvec4 pair = keys[j * step.pairs + d];
+        uint shuffled = ppj_padding_index(uvec4(0u, 0u, pair.z, pair.w), index);
+#if defined(PPJ_KERNEL_PAIRS_PJ1)
+        uvec2 u = pj1_sample(pair.xy, shuffled);
+#else
+        uvec2 u = pmj02_sample(pair.xy, shuffled);
+#endif
+        chunks[at.x].xy[at.y * step.pairs + d] = encode(u);
+    }
+}
+#endif
+
 void main() {
     uint j = gl_GlobalInvocationID.y;
     uint s = (gl_WorkGroupID.z * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x +
@@ -161,13 +217,16 @@ void main() {
     if (j >= step.seeds || s >= step.width) {
         return;
     }
-    uvec2 key = keys[j];
     uvec2 origin = seed_origin(j);
 #if defined(PPJ_KERNEL_LEVEL)
-    children_of_pair(origin, key, 2u * s);
+    children_of_pair(origin, keys[j], 2u * s);
 #elif defined(PPJ_KERNEL_INDEX)
-    store(origin, s, pj1_sample(key, step.first_index + s));
+    store(origin, s, pj1_sample(keys[j], step.first_index + s));
+#elif defined(PPJ_KERNEL_PMJ02)
+    pmj02_samples(origin, keys[j], s * PPJ_PER_INVOCATION);
+#elif defined(PPJ_PAIRS)
+    pairs_of_sample(origin, j, s);
 #else
-#error "define PPJ_KERNEL_LEVEL or PPJ_KERNEL_INDEX"
+#error "define PPJ_KERNEL_LEVEL, PPJ_KERNEL_INDEX, PPJ_KERNEL_PMJ02, PPJ_KERNEL_PAIRS_PJ1 or PPJ_KERNEL_PAIRS_PMJ02"
 #endif
 }

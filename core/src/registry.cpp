@@ -1,4 +1,5 @@
 // registry.cpp - backend names, argument checks, and the `auto` choice.
+#include <algorithm>
 #include <array>
 #include <cstdlib>
 #include <limits>
@@ -33,6 +34,35 @@ DType parse_dtype(std::string_view name) {
 
 std::size_t dtype_size(DType dtype) noexcept { return dtype == DType::float64 ? 8 : 4; }
 
+const char* algorithm_name(Algorithm algorithm) noexcept {
+    switch (algorithm) {
+        case Algorithm::pj1:
+            return "pj-1";
+        case Algorithm::pmj02:
+            return "pmj02-1";
+    }
+    return "?";
+}
+
+Algorithm parse_algorithm(std::string_view name) {
+    std::string allowed;
+    for (Algorithm a : kAlgorithms) {
+        if (name == algorithm_name(a)) {
+            return a;
+        }
+        allowed += (allowed.empty() ? "" : ", ") + std::string(algorithm_name(a));
+    }
+    throw InvalidArgument("algorithm must be one of " + allowed + "; got '" + std::string(name) + "'");
+}
+
+std::uint32_t check_dimensions(long long dimensions) {
+    if (dimensions < 1 || dimensions > static_cast<long long>(kMaxDimensions)) {
+        throw InvalidArgument("dimensions must be in 1.." + std::to_string(kMaxDimensions) + "; got " +
+                              std::to_string(dimensions));
+    }
+    return static_cast<std::uint32_t>(dimensions);
+}
+
 const char* kernel_name(Kernel kernel) noexcept {
     switch (kernel) {
         case Kernel::automatic:
@@ -46,7 +76,10 @@ const char* kernel_name(Kernel kernel) noexcept {
 }
 
 std::size_t output_bytes(const Request& request, std::size_t seed_count) {
-    const std::uint64_t per_seed = request.count * 2 * dtype_size(request.dtype);  // count <= 2^32: no overflow
+    // count <= 2^32 and pairs <= 64 (validate): no overflow. Larger pairs, unvalidated, are clamped
+    // so the product cannot wrap either.
+    const std::uint64_t pairs = std::min<std::uint64_t>(pairs_of(request), kMaxDimensions + 1);
+    const std::uint64_t per_seed = std::min(request.count, kIndexSpace + 1) * pairs * 2 * dtype_size(request.dtype);
     if (seed_count != 0 && per_seed > std::numeric_limits<std::size_t>::max() / seed_count) {
         throw InvalidArgument("output of " + std::to_string(seed_count) + " seeds x " + std::to_string(request.count) +
                               " samples does not fit in memory addresses");
@@ -61,6 +94,13 @@ void validate(const Request& request, std::size_t seed_count) {
     if (request.offset > kIndexSpace - request.count) {
         throw InvalidArgument("offset + count must be at most 4294967296 (2^32), the index space; got offset " +
                               std::to_string(request.offset) + " + count " + std::to_string(request.count));
+    }
+    if (request.dimensions > kMaxDimensions) {
+        throw InvalidArgument("dimensions must be in 1.." + std::to_string(kMaxDimensions) + "; got " +
+                              std::to_string(request.dimensions));
+    }
+    if (request.algorithm != Algorithm::pj1 && request.algorithm != Algorithm::pmj02) {
+        throw InvalidArgument("algorithm must be one of pj-1, pmj02-1");
     }
     (void)output_bytes(request, seed_count);
 }
@@ -149,7 +189,12 @@ class AutoBackend final : public Backend {
     }
     void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request,
                   void* out) override {
-        choose(request.count * seed_count).generate(seeds, seed_count, request, out);
+        choose(work_of(request, seed_count)).generate(seeds, seed_count, request, out);
+    }
+
+    // Pairs made: the size the choice goes by.
+    static std::uint64_t work_of(const Request& request, std::size_t seed_count) {
+        return request.count * seed_count * pairs_of(request);
     }
 
     static Backend& choose(std::uint64_t samples) {
@@ -192,7 +237,7 @@ Backend& backend(std::string_view name) {
 
 Backend& resolve(std::string_view name, const Request& request, std::size_t seed_count) {
     if (name == "auto") {
-        return AutoBackend::choose(request.count * seed_count);
+        return AutoBackend::choose(AutoBackend::work_of(request, seed_count));
     }
     return backend(name);
 }
@@ -236,9 +281,15 @@ std::vector<std::uint32_t> generate_u32(std::string_view backend_name, std::uint
     request.offset = offset;
     request.dtype = DType::uint32;
     request.kernel = kernel;
-    validate(request, 1);
-    std::vector<std::uint32_t> xy(static_cast<std::size_t>(count) * 2);
-    generate_into(backend_name, &seed, 1, request, xy.data(), xy.size() * sizeof(std::uint32_t));
+    return generate_u32(backend_name, seed, request);
+}
+
+std::vector<std::uint32_t> generate_u32(std::string_view backend_name, std::uint64_t seed, const Request& request) {
+    Request raw = request;
+    raw.dtype = DType::uint32;
+    validate(raw, 1);
+    std::vector<std::uint32_t> xy(output_bytes(raw, 1) / sizeof(std::uint32_t));
+    generate_into(backend_name, &seed, 1, raw, xy.data(), xy.size() * sizeof(std::uint32_t));
     return xy;
 }
 

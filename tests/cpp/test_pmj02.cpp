@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "doc_tables.hpp"
+#include "nets.hpp"
 #include "padding.hpp"
 #include "pmj02.hpp"
 #include "reference_pmj02.hpp"
@@ -40,27 +41,7 @@ struct Stream {
     uint word() { return static_cast<uint>(next() >> 32); }
 };
 
-// Points xy[0 .. 2^m) form a (0,m,2)-net: every 2^a x 2^(m-a) grid of elementary intervals of
-// area 2^-m holds exactly one. Returns the number of (grid, cell) pairs that do not.
-std::uint64_t net_failures(const std::vector<uint>& xy, std::size_t first, unsigned m) {
-    const std::size_t count = std::size_t{1} << m;
-    std::uint64_t failures = 0;
-    std::vector<std::uint8_t> hits(count);
-    for (unsigned a = 0; a <= m; ++a) {
-        std::fill(hits.begin(), hits.end(), std::uint8_t{0});
-        const unsigned b = m - a;
-        for (std::size_t i = first; i < first + count; ++i) {
-            const std::size_t cx = a == 0 ? 0 : xy[2 * i] >> (32 - a);
-            const std::size_t cy = b == 0 ? 0 : xy[2 * i + 1] >> (32 - b);
-            std::uint8_t& h = hits[(cx << b) | cy];
-            h = static_cast<std::uint8_t>(h < 2 ? h + 1 : 2);
-        }
-        for (std::uint8_t h : hits) {
-            failures += (h != 1);
-        }
-    }
-    return failures;
-}
+using test::net_failures;
 
 // Samples [first, first + count) of pmj02-1 `seed` as interleaved uint32 (x, y).
 std::vector<uint> pmj02_block(std::uint64_t seed, std::uint64_t first, std::uint64_t count) {

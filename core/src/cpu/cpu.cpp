@@ -1,6 +1,6 @@
-// cpu.cpp - backend "cpu": the same sequence, vectorised, on every core.
+// cpu.cpp - backend "cpu": the same sequences, vectorised, on every core.
 //
-// Three paths, all with the vector kernels of cpu_vector.hpp writing the output dtype directly
+// pmj02-1 and padded pairs go to pairs.cpp. For pj-1, three paths, all with the vector kernels of cpu_vector.hpp writing the output dtype directly
 // and with the arithmetic of pj1.glsl, so the result equals cpu-reference bit for bit:
 //   - a prefix (offset 0): the first few samples from their ancestors, then the level loop;
 //   - a window (offset > 0): the level loop restricted to the window, each child made from its
@@ -20,6 +20,7 @@
 #include "backends.hpp"
 #include "cpu_kernels.hpp"
 #include "output.hpp"
+#include "pmj02_kernels.hpp"
 #include "sequence.hpp"
 #include "thread_pool.hpp"
 
@@ -149,6 +150,9 @@ void one_seed(const Kernels& k, ThreadPool* pool, uvec2 key, const Request& requ
 
 void generate(const Kernels& k, ThreadPool& pool, const std::uint64_t* seeds, std::size_t seed_count,
               const Request& request, void* out) {
+    if (request.algorithm != Algorithm::pj1 || pairs_of(request) > 1) {
+        return generate_pairs(k, pmj02_kernels(k.isa), pool, seeds, seed_count, request, out);
+    }
     const bool windowed = path_of(request) != Path::prefix;
     const std::uint64_t count = request.count;
     const std::size_t seed_bytes = static_cast<std::size_t>(count) * 2 * dtype_size(request.dtype);
@@ -209,7 +213,10 @@ class CpuBackend final : public Backend {
   public:
     const char* name() const noexcept override { return "cpu"; }
     std::string device() const override {
-        return model_ + " (" + std::to_string(cpu_pool().size()) + " threads, " + cpu::best_kernels().name + ")";
+        const cpu::Kernels& k = cpu::best_kernels();
+        const std::string pmj02 = cpu::pmj02_kernels(k.isa).name;
+        return model_ + " (" + std::to_string(cpu_pool().size()) + " threads, " + k.name +
+               (pmj02 == k.name ? "" : ", pmj02-1 " + pmj02) + ")";
     }
 
     void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request,

@@ -1,16 +1,19 @@
-// reference.cpp - backend "cpu-reference": the published progressive jittered loop.
+// reference.cpp - backend "cpu-reference": the published progressive jittered loop, and the
+// readable loops of pmj02-1 and of padded dimensions (reference_pmj02.hpp).
 //
 // Christensen, Kensler and Kilpatrick (2018) build the sequence level by level: sample 0
 // anywhere, then for N = 1, 4, 16, ... and each old sample s, the samples N+s, 2N+s and 3N+s
 // in the three other sub-quadrants of s's cell. This file follows that loop in that order, with
-// the integer arithmetic and the random numbers of pj1.glsl. It is written to be read, not to be
-// fast: every other backend is tested equal to it bit for bit.
+// the integer arithmetic and the random numbers of pj1.glsl. pmj02-1 is Sobol' from its direction
+// numbers, Owen-scrambled; a padded pair is its sequence read at its shuffled index. It is all
+// written to be read, not to be fast: every other backend is tested equal to it bit for bit.
 #include <algorithm>
 #include <cstdint>
 #include <string>
 
 #include "backends.hpp"
 #include "output.hpp"
+#include "reference_pmj02.hpp"
 #include "sequence.hpp"
 
 namespace ppj {
@@ -60,12 +63,18 @@ class ReferenceBackend final : public Backend {
 
     void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request,
                   void* out) override {
-        const std::size_t values = static_cast<std::size_t>(request.count) * 2;
+        const std::uint32_t pairs = pairs_of(request);
+        const std::size_t values = static_cast<std::size_t>(request.count) * pairs * 2;
         auto* raw = static_cast<std::uint32_t*>(out);
         for (std::size_t j = 0; j < seed_count; ++j) {
             const uvec2 key = pj1::key_of(seeds[j]);
             std::uint32_t* xy = raw + j * values;
-            if (request.offset == 0 && request.kernel != Kernel::index) {
+            if (pairs > 1) {
+                reference::padded_window(request.algorithm == Algorithm::pmj02, seeds[j], request.offset,
+                                         request.count, pairs, xy);
+            } else if (request.algorithm == Algorithm::pmj02) {
+                reference::pmj02_window(seeds[j], request.offset, request.count, xy);
+            } else if (request.offset == 0 && request.kernel != Kernel::index) {
                 published_loop(key, request.count, xy);
             } else {
                 // A window: each sample from its ancestors, the same definition in index form.

@@ -1,12 +1,16 @@
 // backend.cpp - backend "vulkan": binds a request's buffers, records, submits and reads back.
 //
 // Made once per process (make_vulkan_backend): the context (context.hpp: instance, device, one
-// queue), both pipelines (pipelines.hpp) and the buffer pool (host_buffers.hpp). Each
+// queue), the pipelines (pipelines.hpp) and the buffer pool (host_buffers.hpp). Each
 // generate() call is cut into passes (plan.hpp), records ONE command buffer and submits it once:
-//   level kernel (offset 0): samples 0..3 of every seed (by the index kernel), then one
+//   level kernel (pj-1, offset 0): samples 0..3 of every seed (by the index kernel), then one
 //     dispatch per level, or per two levels, with a compute->compute barrier between them
 //     (the seed paper's PPJ);
-//   index kernel (any window): one dispatch, every sample from its ancestors.
+//   index kernel (pj-1, any window): one dispatch, every sample from its ancestors;
+//   pmj02 kernel (pmj02-1): one dispatch, every sample from its index;
+//   pairs kernels (dimensions >= 2, either algorithm): one dispatch, each invocation one sample
+//     with all its pairs; the rows are then 8 * pairs bytes, and the keys buffer holds each
+//     pair's keys (computed here, once per seed and pair).
 // kernel = level with offset > 0 runs the index kernel: the level method would have to make the
 // whole prefix [0, offset + count) first (up to 2^32 samples), and both kernels give the same
 // bits. kernel = level for a single seed larger than one pass (more chunks than the device
@@ -35,8 +39,10 @@
 #include "handles.hpp"
 #include "host_buffers.hpp"
 #include "output.hpp"
+#include "padding.hpp"
 #include "pipelines.hpp"
 #include "plan.hpp"
+#include "pmj02.hpp"
 #include "validation.hpp"
 
 namespace ppj {
@@ -64,16 +70,20 @@ struct Bindings {
 class Recorder {
   public:
     Recorder(VkCommandBuffer cmd, const vk::Pipelines& pipelines, const vk::Shape& shape,
-             const std::vector<Pass>& passes, const std::vector<VkDescriptorSet>& sets)
-        : cmd_(cmd), pipelines_(pipelines), shape_(shape), passes_(passes), sets_(sets) {}
+             const std::vector<Pass>& passes, const std::vector<VkDescriptorSet>& sets, std::uint32_t pairs)
+        : cmd_(cmd), pipelines_(pipelines), shape_(shape), passes_(passes), sets_(sets), pairs_(pairs) {}
 
-    // The index kernel for the samples [offset, offset + min(limit, samples)) of every pass.
-    void index_step(std::uint64_t offset, std::uint64_t limit, bool to_float32) {
-        vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_.index.get());
+    // A sample-by-sample kernel (pj-1's index kernel, pmj02-1's, the pairs kernels) for the
+    // samples [offset, offset + min(limit, samples)) of every pass, `per_invocation` consecutive
+    // samples in each invocation.
+    void index_step(const vk::Pipeline& pipeline, std::uint64_t offset, std::uint64_t limit, bool to_float32,
+                    std::uint32_t per_invocation = 1) {
+        vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.get());
         for (std::size_t pi = 0; pi < passes_.size(); ++pi) {
             bind(pi);
             vk::Step s = step_of(passes_[pi]);
-            s.width = static_cast<std::uint32_t>(std::min<std::uint64_t>(limit, passes_[pi].samples));
+            s.width = static_cast<std::uint32_t>(
+                vk::ceil_div(std::min<std::uint64_t>(limit, passes_[pi].samples), per_invocation));
             s.first_index = static_cast<std::uint32_t>(offset + passes_[pi].sample_begin);
             s.float32_out = to_float32 ? 1u : 0u;
             dispatch(s, s.width);
@@ -114,6 +124,7 @@ class Recorder {
         s.seeds_per_chunk = p.seeds_per_chunk;
         s.chunks_per_seed = p.chunks_per_seed;
         s.log2_chunk = shape_.log2_chunk;
+        s.pairs = pairs_;
         return s;
     }
 
@@ -135,11 +146,21 @@ class Recorder {
     const vk::Shape& shape_;
     const std::vector<Pass>& passes_;
     const std::vector<VkDescriptorSet>& sets_;
+    std::uint32_t pairs_;
+};
+
+// How one request lies on the device: the shape its rows are planned in, and the bytes of a row
+// and of one seed's keys.
+struct Layout {
+    vk::Shape shape;
+    std::uint32_t pairs = 1;
+    std::uint64_t row_bytes = 8;
+    std::uint64_t key_bytes = 8;
 };
 
 class Vulkan final : public VulkanBackend {
   public:
-    Vulkan() : pipelines_(vk::make_pipelines(context_.device(), context_.shape().chunk_slots)), pool_(context_) {
+    Vulkan() : pipelines_(vk::make_pipelines(context_.device(), context_.shape())), pool_(context_) {
         warm_up();
     }
 
@@ -153,16 +174,21 @@ class Vulkan final : public VulkanBackend {
 
   private:
     void warm_up();
-    void write_keys(const std::uint64_t* seeds, std::vector<Pass>& passes, Bindings& bindings);
-    bool import_chunks(const std::vector<Pass>& passes, const Request& request, void* out, Bindings& bindings);
-    void bind_chunks(const std::vector<Pass>& passes, const Request& request, void* out, Bindings& bindings);
-    vk::DescriptorPool make_sets(const std::vector<Pass>& passes, const Bindings& bindings,
+    Layout layout_of(const Request& request) const;
+    void write_keys(const std::uint64_t* seeds, const Request& request, const Layout& layout,
+                    std::vector<Pass>& passes, Bindings& bindings);
+    bool import_chunks(const std::vector<Pass>& passes, const Request& request, const Layout& layout, void* out,
+                       Bindings& bindings);
+    void bind_chunks(const std::vector<Pass>& passes, const Request& request, const Layout& layout, void* out,
+                     Bindings& bindings);
+    vk::DescriptorPool make_sets(const std::vector<Pass>& passes, const Layout& layout, const Bindings& bindings,
                                  std::vector<VkDescriptorSet>& sets);
     VkCommandBuffer begin_commands(vk::CommandPool& pool);
     void record(VkCommandBuffer cmd, const std::vector<Pass>& passes, const std::vector<VkDescriptorSet>& sets,
-                const Request& request);
+                const Request& request, const Layout& layout);
     void submit_and_wait(VkCommandBuffer cmd);
-    void read_back(const std::vector<Pass>& passes, const Bindings& bindings, const Request& request, void* out);
+    void read_back(const std::vector<Pass>& passes, const Bindings& bindings, const Request& request,
+                   const Layout& layout, void* out);
 
     // Declared in destruction order (last destroyed first): the context outlives all.
     vk::Context context_;
@@ -186,11 +212,20 @@ void Vulkan::warm_up() {
     std::vector<std::uint32_t> xy(2 * 64);
     const std::uint64_t seed = 0;
     Request request;
-    request.count = 64;
+    request.count = 32;
     request.dtype = DType::uint32;
     for (Kernel kernel : {Kernel::level, Kernel::index}) {
         request.kernel = kernel;
         generate(&seed, 1, request, xy.data());
+    }
+    for (Algorithm algorithm : kAlgorithms) {
+        request.algorithm = algorithm;
+        for (std::uint32_t dimensions : {0u, 2u}) {
+            request.dimensions = dimensions;
+            if (algorithm != Algorithm::pj1 || dimensions != 0) {
+                generate(&seed, 1, request, xy.data());
+            }
+        }
     }
     vk::note_setup_time(&VulkanSetupTimes::first_dispatch_ms, vk::ms_since(start));
 }
@@ -199,50 +234,80 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
     if (request.count == 0 || seed_count == 0) {
         return;
     }
-    std::vector<Pass> passes = vk::plan_passes(seed_count, request, context_.shape());
+    const Layout layout = layout_of(request);
+    std::vector<Pass> passes = vk::plan_passes(seed_count, request, layout.shape);
     Bindings bindings(pool_);
-    write_keys(seeds, passes, bindings);
-    bind_chunks(passes, request, out, bindings);
+    write_keys(seeds, request, layout, passes, bindings);
+    bind_chunks(passes, request, layout, out, bindings);
     std::vector<VkDescriptorSet> sets;
-    const vk::DescriptorPool descriptor_pool = make_sets(passes, bindings, sets);
+    const vk::DescriptorPool descriptor_pool = make_sets(passes, layout, bindings, sets);
     vk::CommandPool command_pool;
     VkCommandBuffer cmd = begin_commands(command_pool);
-    record(cmd, passes, sets, request);
+    record(cmd, passes, sets, request, layout);
     submit_and_wait(cmd);
-    read_back(passes, bindings, request, out);
+    read_back(passes, bindings, request, layout, out);
 }
 
-// The keys buffer: the Philox keys of every pass, each pass's at an aligned offset.
-void Vulkan::write_keys(const std::uint64_t* seeds, std::vector<Pass>& passes, Bindings& bindings) {
-    const VkDeviceSize alignment = std::max<VkDeviceSize>(context_.limits().minStorageBufferOffsetAlignment, 8);
-    bindings.owned.push_back(pool_.acquire(vk::lay_out_keys(passes, alignment)));
+Layout Vulkan::layout_of(const Request& request) const {
+    Layout layout;
+    layout.pairs = pairs_of(request);
+    layout.shape = layout.pairs > 1 ? vk::pairs_shape(context_.shape(), layout.pairs) : context_.shape();
+    layout.row_bytes = std::uint64_t{8} * layout.pairs;
+    layout.key_bytes = vk::key_bytes_per_seed(request);
+    return layout;
+}
+
+// The keys buffer, each pass's at an aligned offset: per seed pj-1's Philox key (the seed's
+// words) or pmj02-1's scramble keys; for padded pairs, per seed and pair, the pair's sequence
+// key, shuffle key and shuffled flag.
+void Vulkan::write_keys(const std::uint64_t* seeds, const Request& request, const Layout& layout,
+                        std::vector<Pass>& passes, Bindings& bindings) {
+    const VkDeviceSize alignment = std::max<VkDeviceSize>(context_.limits().minStorageBufferOffsetAlignment, 16);
+    bindings.owned.push_back(pool_.acquire(vk::lay_out_keys(passes, alignment, layout.key_bytes)));
     auto* keys = static_cast<std::uint32_t*>(bindings.owned[0]->mapped);
+    const bool pmj02 = request.algorithm == Algorithm::pmj02;
     for (const Pass& p : passes) {
         std::uint32_t* k = keys + p.keys_offset / 4;
         for (std::uint32_t j = 0; j < p.seeds; ++j) {
             const std::uint64_t seed = seeds[p.seed_begin + j];
-            k[2 * j] = static_cast<std::uint32_t>(seed);
-            k[2 * j + 1] = static_cast<std::uint32_t>(seed >> 32);
+            if (layout.pairs > 1) {
+                for (std::uint32_t d = 0; d < layout.pairs; ++d) {
+                    const glm::uvec4 pair = padding::pair_of(seed, d);
+                    const glm::uvec2 key = pmj02 ? padding::pmj02_pair_key(pair) : pj1::pj1_key(pair.x, pair.y);
+                    std::uint32_t* w = k + 4 * (std::size_t{j} * layout.pairs + d);
+                    w[0] = key.x;
+                    w[1] = key.y;
+                    w[2] = pair.z;
+                    w[3] = pair.w;
+                }
+            } else {
+                const glm::uvec2 key = pmj02 ? pmj02::key_of(seed) : pj1::key_of(seed);
+                k[2 * j] = key.x;
+                k[2 * j + 1] = key.y;
+            }
         }
     }
 }
 
 // Every chunk over the caller's own rows, when all can be imported; false (nothing kept) when
 // one cannot.
-bool Vulkan::import_chunks(const std::vector<Pass>& passes, const Request& request, void* out, Bindings& bindings) {
+bool Vulkan::import_chunks(const std::vector<Pass>& passes, const Request& request, const Layout& layout, void* out,
+                           Bindings& bindings) {
     if (context_.import_alignment() == 0 || request.dtype == DType::float64) {
-        return false;  // only 8-byte rows (uint32, float32) are the device's own layout
+        return false;  // only 4-byte coordinates (uint32, float32) are the device's own layout
     }
+    const std::uint64_t row = layout.row_bytes;
     for (const Pass& p : passes) {
         for (const vk::ChunkPlan& c : p.chunks) {
-            if (!pool_.importable(reinterpret_cast<std::uintptr_t>(out) + c.out_row * 8, c.rows * 8)) {
+            if (!pool_.importable(reinterpret_cast<std::uintptr_t>(out) + c.out_row * row, c.rows * row)) {
                 return false;
             }
         }
     }
     for (std::size_t pi = 0; pi < passes.size(); ++pi) {
         for (const vk::ChunkPlan& c : passes[pi].chunks) {
-            bindings.owned.push_back(pool_.import_rows(static_cast<unsigned char*>(out) + c.out_row * 8, c.rows * 8));
+            bindings.owned.push_back(
+                pool_.import_rows(static_cast<unsigned char*>(out) + c.out_row * row, c.rows * row));
             if (!bindings.owned.back()) {  // declined: drop what was imported
                 bindings.owned.resize(1);
                 bindings.pass_chunks.assign(passes.size(), {});
@@ -255,22 +320,23 @@ bool Vulkan::import_chunks(const std::vector<Pass>& passes, const Request& reque
 }
 
 // Chunks: the caller's own memory where the driver can import it, else pooled mapped buffers.
-void Vulkan::bind_chunks(const std::vector<Pass>& passes, const Request& request, void* out, Bindings& bindings) {
+void Vulkan::bind_chunks(const std::vector<Pass>& passes, const Request& request, const Layout& layout, void* out,
+                         Bindings& bindings) {
     bindings.pass_chunks.assign(passes.size(), {});
-    bindings.direct = import_chunks(passes, request, out, bindings);
+    bindings.direct = import_chunks(passes, request, layout, out, bindings);
     if (bindings.direct) {
         return;
     }
     for (std::size_t pi = 0; pi < passes.size(); ++pi) {
         for (const vk::ChunkPlan& c : passes[pi].chunks) {
-            bindings.owned.push_back(pool_.acquire(c.rows * 8));
+            bindings.owned.push_back(pool_.acquire(c.rows * layout.row_bytes));
             bindings.pass_chunks[pi].push_back(bindings.owned.back().get());
         }
     }
 }
 
 // One descriptor set per pass: its keys, and its chunks in the chunk slots.
-vk::DescriptorPool Vulkan::make_sets(const std::vector<Pass>& passes, const Bindings& bindings,
+vk::DescriptorPool Vulkan::make_sets(const std::vector<Pass>& passes, const Layout& layout, const Bindings& bindings,
                                      std::vector<VkDescriptorSet>& sets) {
     VkDevice device = context_.device();
     const std::uint32_t slots = context_.shape().chunk_slots;
@@ -294,12 +360,12 @@ vk::DescriptorPool Vulkan::make_sets(const std::vector<Pass>& passes, const Bind
     for (std::size_t pi = 0; pi < passes.size(); ++pi) {
         const Pass& p = passes[pi];
         const std::vector<HostBuffer*>& chunks = bindings.pass_chunks[pi];
-        VkDescriptorBufferInfo keys{bindings.owned[0]->buffer.get(), p.keys_offset, VkDeviceSize{8} * p.seeds};
+        VkDescriptorBufferInfo keys{bindings.owned[0]->buffer.get(), p.keys_offset, layout.key_bytes * p.seeds};
         std::vector<VkDescriptorBufferInfo> chunk_infos(slots);
         for (std::uint32_t c = 0; c < slots; ++c) {
             // Slots past the pass's chunks repeat its first one; the shader never indexes them.
             const std::size_t used = c < p.chunks.size() ? c : 0;
-            chunk_infos[c] = {chunks[used]->buffer.get(), chunks[used]->offset, p.chunks[used].rows * 8};
+            chunk_infos[c] = {chunks[used]->buffer.get(), chunks[used]->offset, p.chunks[used].rows * layout.row_bytes};
         }
         VkWriteDescriptorSet writes[2]{};
         writes[0].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
@@ -342,20 +408,24 @@ VkCommandBuffer Vulkan::begin_commands(vk::CommandPool& pool) {
 }
 
 void Vulkan::record(VkCommandBuffer cmd, const std::vector<Pass>& passes, const std::vector<VkDescriptorSet>& sets,
-                    const Request& request) {
-    Recorder recorder(cmd, pipelines_, context_.shape(), passes, sets);
+                    const Request& request, const Layout& layout) {
+    Recorder recorder(cmd, pipelines_, layout.shape, passes, sets, layout.pairs);
     const bool float32_in_shader = request.dtype == DType::float32;
-    if (vk::uses_level_kernel(request, context_.shape())) {
+    if (vk::uses_level_kernel(request, layout.shape)) {
         const std::uint64_t count = request.count;
         // Samples 0..3 (level 0) by the index kernel: the level kernel starts at level 1, where
         // every invocation has a parent pair, so its shader has no other path (llvmpipe runs
         // both sides of every branch, masked).
-        recorder.index_step(0, std::min<std::uint64_t>(count, 4), float32_in_shader && count <= 4);
+        recorder.index_step(pipelines_.index, 0, std::min<std::uint64_t>(count, 4), float32_in_shader && count <= 4);
         // Levels from 1 on, two at a time unless PPJ_VULKAN_LEVELS_PER_DISPATCH=1. Three levels
         // per dispatch (64 samples per invocation held at once) measured slower on llvmpipe.
         recorder.level_steps(vk::level_steps(count, fuse_levels_, float32_in_shader));
     } else {
-        recorder.index_step(request.offset, UINT64_MAX, float32_in_shader);
+        const bool pmj02 = request.algorithm == Algorithm::pmj02;
+        const vk::Pipeline& pipeline = layout.pairs > 1 ? (pmj02 ? pipelines_.pairs_pmj02 : pipelines_.pairs_pj1)
+                                                        : (pmj02 ? pipelines_.pmj02 : pipelines_.index);
+        recorder.index_step(pipeline, request.offset, UINT64_MAX, float32_in_shader,
+                            &pipeline == &pipelines_.pmj02 ? vk::pmj02_per_invocation(layout.shape) : 1);
     }
     recorder.barrier(VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     vk::check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
@@ -381,7 +451,8 @@ void Vulkan::submit_and_wait(VkCommandBuffer cmd) {
 
 // Into the caller's rows: nothing to do for imported memory; else a copy per chunk (uint32,
 // float32) or the float64 conversion.
-void Vulkan::read_back(const std::vector<Pass>& passes, const Bindings& bindings, const Request& request, void* out) {
+void Vulkan::read_back(const std::vector<Pass>& passes, const Bindings& bindings, const Request& request,
+                       const Layout& layout, void* out) {
     if (bindings.direct) {
         vk::note_direct_write();
         return;
@@ -390,11 +461,12 @@ void Vulkan::read_back(const std::vector<Pass>& passes, const Bindings& bindings
         for (std::size_t c = 0; c < passes[pi].chunks.size(); ++c) {
             const vk::ChunkPlan& chunk = passes[pi].chunks[c];
             const auto* src = static_cast<const std::uint32_t*>(bindings.pass_chunks[pi][c]->mapped);
-            const std::size_t values = static_cast<std::size_t>(chunk.rows) * 2;
+            const std::size_t values = static_cast<std::size_t>(chunk.rows) * 2 * layout.pairs;
+            const std::size_t first = static_cast<std::size_t>(chunk.out_row) * 2 * layout.pairs;
             if (request.dtype == DType::float64) {
-                convert(src, values, DType::float64, static_cast<double*>(out) + chunk.out_row * 2);
+                convert(src, values, DType::float64, static_cast<double*>(out) + first);
             } else {
-                std::memcpy(static_cast<std::uint32_t*>(out) + chunk.out_row * 2, src, values * 4);
+                std::memcpy(static_cast<std::uint32_t*>(out) + first, src, values * 4);
             }
         }
     }

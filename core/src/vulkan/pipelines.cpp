@@ -6,6 +6,9 @@
 #include "plan.hpp"
 #include "ppj_index_spv.h"
 #include "ppj_level_spv.h"
+#include "ppj_pairs_pj1_spv.h"
+#include "ppj_pairs_pmj02_spv.h"
+#include "ppj_pmj02_spv.h"
 #include "validation.hpp"
 
 namespace ppj::vk {
@@ -47,8 +50,8 @@ PipelineLayout make_pipeline_layout(VkDevice device, VkDescriptorSetLayout set_l
     return PipelineLayout(device, layout);
 }
 
-Pipeline make_pipeline(VkDevice device, VkPipelineLayout layout, std::uint32_t chunk_slots, const std::uint32_t* code,
-                       std::size_t bytes) {
+Pipeline make_pipeline(VkDevice device, VkPipelineLayout layout, std::uint32_t chunk_slots,
+                       std::uint32_t per_invocation, const std::uint32_t* code, std::size_t bytes) {
     VkShaderModuleCreateInfo module_info{};
     module_info.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
     module_info.codeSize = bytes;
@@ -57,10 +60,11 @@ Pipeline make_pipeline(VkDevice device, VkPipelineLayout layout, std::uint32_t c
     check(vkCreateShaderModule(device, &module_info, nullptr, &module), "vkCreateShaderModule");
     const ShaderModule owned(device, module);
 
-    const VkSpecializationMapEntry entries[2] = {{0, 0, sizeof(std::uint32_t)}, {1, 4, sizeof(std::uint32_t)}};
-    const std::uint32_t constants[2] = {chunk_slots, kWorkgroup};
+    const VkSpecializationMapEntry entries[3] = {
+        {0, 0, sizeof(std::uint32_t)}, {1, 4, sizeof(std::uint32_t)}, {2, 8, sizeof(std::uint32_t)}};
+    const std::uint32_t constants[3] = {chunk_slots, kWorkgroup, per_invocation};
     VkSpecializationInfo specialization{};
-    specialization.mapEntryCount = 2;
+    specialization.mapEntryCount = 3;
     specialization.pMapEntries = entries;
     specialization.dataSize = sizeof(constants);
     specialization.pData = constants;
@@ -80,13 +84,18 @@ Pipeline make_pipeline(VkDevice device, VkPipelineLayout layout, std::uint32_t c
 
 }  // namespace
 
-Pipelines make_pipelines(VkDevice device, std::uint32_t chunk_slots) {
+Pipelines make_pipelines(VkDevice device, const Shape& shape) {
     const auto start = std::chrono::steady_clock::now();
     Pipelines p;
-    p.set_layout = make_set_layout(device, chunk_slots);
+    const std::uint32_t slots = shape.chunk_slots;
+    const std::uint32_t per = pmj02_per_invocation(shape);
+    p.set_layout = make_set_layout(device, slots);
     p.layout = make_pipeline_layout(device, p.set_layout.get());
-    p.level = make_pipeline(device, p.layout.get(), chunk_slots, ppj_level_spv, sizeof(ppj_level_spv));
-    p.index = make_pipeline(device, p.layout.get(), chunk_slots, ppj_index_spv, sizeof(ppj_index_spv));
+    p.level = make_pipeline(device, p.layout.get(), slots, per, ppj_level_spv, sizeof(ppj_level_spv));
+    p.index = make_pipeline(device, p.layout.get(), slots, per, ppj_index_spv, sizeof(ppj_index_spv));
+    p.pmj02 = make_pipeline(device, p.layout.get(), slots, per, ppj_pmj02_spv, sizeof(ppj_pmj02_spv));
+    p.pairs_pj1 = make_pipeline(device, p.layout.get(), slots, per, ppj_pairs_pj1_spv, sizeof(ppj_pairs_pj1_spv));
+    p.pairs_pmj02 = make_pipeline(device, p.layout.get(), slots, per, ppj_pairs_pmj02_spv, sizeof(ppj_pairs_pmj02_spv));
     note_setup_time(&VulkanSetupTimes::pipelines_ms, ms_since(start));
     return p;
 }

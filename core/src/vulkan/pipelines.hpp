@@ -1,13 +1,16 @@
-// pipelines.hpp - the two compute pipelines of ppj_generate.comp (level, index) and their layout.
+// pipelines.hpp - the compute pipelines of ppj_generate.comp (pj-1's level and index kernels,
+// pmj02-1's, the padded pairs of each) and their layout.
 //
-// One descriptor set layout for both: binding 0 the pass's Philox keys, binding 1 an array of
+// One descriptor set layout for all: binding 0 the pass's Philox keys, binding 1 an array of
 // `chunk_slots` chunk buffers; the push constants are struct Step (plan.hpp). The chunk count
-// and the workgroup size go in as specialization constants 0 and 1.
+// and the workgroup size go in as specialization constants 0 and 1, the pmj02 kernel's samples
+// per invocation as 2.
 #pragma once
 
 #include <cstdint>
 
 #include "handles.hpp"
+#include "plan.hpp"
 
 namespace ppj::vk {
 
@@ -16,8 +19,11 @@ struct Pipelines {
     PipelineLayout layout;
     Pipeline level;
     Pipeline index;
+    Pipeline pmj02;
+    Pipeline pairs_pj1;
+    Pipeline pairs_pmj02;
 };
 
-Pipelines make_pipelines(VkDevice device, std::uint32_t chunk_slots);
+Pipelines make_pipelines(VkDevice device, const Shape& shape);
 
 }  // namespace ppj::vk

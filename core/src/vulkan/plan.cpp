@@ -22,7 +22,25 @@ std::uint32_t chunk_slots(std::uint32_t max_per_stage_storage_buffers, std::uint
 
 bool uses_level_kernel(const Request& request, const Shape& shape) {
     const std::uint64_t chunk = std::uint64_t{1} << shape.log2_chunk;
-    return request.kernel != Kernel::index && request.offset == 0 && ceil_div(request.count, chunk) <= shape.chunk_slots;
+    return request.algorithm == Algorithm::pj1 && pairs_of(request) == 1 && request.kernel != Kernel::index &&
+           request.offset == 0 && ceil_div(request.count, chunk) <= shape.chunk_slots;
+}
+
+Shape pairs_shape(const Shape& shape, std::uint32_t pairs) {
+    Shape out = shape;
+    std::uint32_t log2_pairs = 0;
+    while ((std::uint64_t{1} << log2_pairs) < pairs) {
+        ++log2_pairs;
+    }
+    const std::uint32_t log2_workgroup = 6;  // kWorkgroup = 2^6
+    out.log2_chunk = std::max(log2_workgroup, shape.log2_chunk > log2_pairs ? shape.log2_chunk - log2_pairs : 0u);
+    return out;
+}
+
+std::uint32_t pmj02_per_invocation(const Shape& shape) { return shape.log2_chunk >= 8 ? 4 : 2; }
+
+std::uint64_t key_bytes_per_seed(const Request& request) {
+    return pairs_of(request) > 1 ? std::uint64_t{16} * pairs_of(request) : 8;
 }
 
 namespace {
@@ -95,11 +113,11 @@ std::vector<Pass> plan_passes(std::size_t seed_count, const Request& request, co
     return passes;
 }
 
-std::uint64_t lay_out_keys(std::vector<Pass>& passes, std::uint64_t alignment) {
+std::uint64_t lay_out_keys(std::vector<Pass>& passes, std::uint64_t alignment, std::uint64_t key_bytes) {
     std::uint64_t bytes = 0;
     for (Pass& p : passes) {
         p.keys_offset = bytes;
-        bytes = round_up(bytes + std::uint64_t{8} * p.seeds, alignment);
+        bytes = round_up(bytes + key_bytes * p.seeds, alignment);
     }
     return bytes;
 }

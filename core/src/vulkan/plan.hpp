@@ -52,10 +52,11 @@ struct Step {
     std::uint32_t log2_chunk = 0;
     std::uint32_t float32_out = 0;
     std::uint32_t two_levels = 0;
+    std::uint32_t pairs = 1;  // pairs kernels: pairs per sample
 };
 
-// A piece of the output: `rows` samples (8 bytes each on the device) that go to rows
-// [out_row, out_row + rows) of the caller's output.
+// A piece of the output: `rows` rows (8 bytes each on the device, 8 * pairs for padded pairs)
+// that go to rows [out_row, out_row + rows) of the caller's output.
 struct ChunkPlan {
     std::uint64_t out_row = 0;
     std::uint64_t rows = 0;
@@ -74,17 +75,31 @@ struct Pass {
     std::uint64_t keys_offset = 0;  // bytes into the keys buffer
 };
 
-// Whether the request runs on the level kernel: a prefix (offset 0) whose seed fits in one
-// pass's chunk slots, unless the index kernel is asked for. Everything else takes the index
-// kernel, which gives the same bits.
+// Whether the request runs on the level kernel: a pj-1 prefix (offset 0) without padding whose
+// seed fits in one pass's chunk slots, unless the index kernel is asked for. Every other pj-1
+// request takes the index kernel, which gives the same bits; pmj02-1 and padded pairs have
+// kernels of their own, all sample by sample.
 bool uses_level_kernel(const Request& request, const Shape& shape);
+
+// The shape of a request whose rows are `pairs` samples (8 * pairs bytes): the same chunk bytes,
+// so 2^log2_chunk / pairs rows (rounded down to a power of two), at least one workgroup
+// (kWorkgroup rows; every device's maxStorageBufferRange, at least 2^27 bytes, holds 2^18 rows
+// of 64 pairs).
+Shape pairs_shape(const Shape& shape, std::uint32_t pairs);
+
+// Consecutive samples per invocation of the pmj02 kernel: 4, or 2 where a chunk holds fewer
+// than 4 * kWorkgroup samples (a workgroup's samples must lie in one chunk).
+std::uint32_t pmj02_per_invocation(const Shape& shape);
+
+// Bytes of the keys of one seed in a pass: 8 (a uvec2), or 16 per pair for the pairs kernels.
+std::uint64_t key_bytes_per_seed(const Request& request);
 
 // The passes of a request for `seed_count` seeds (none when count or seed_count is 0).
 std::vector<Pass> plan_passes(std::size_t seed_count, const Request& request, const Shape& shape);
 
-// Sets each pass's keys_offset (8 bytes per seed, each pass at a multiple of `alignment`) and
-// returns the bytes of the keys buffer.
-std::uint64_t lay_out_keys(std::vector<Pass>& passes, std::uint64_t alignment);
+// Sets each pass's keys_offset (key_bytes bytes per seed, each pass at a multiple of
+// `alignment`) and returns the bytes of the keys buffer.
+std::uint64_t lay_out_keys(std::vector<Pass>& passes, std::uint64_t alignment, std::uint64_t key_bytes = 8);
 
 // One dispatch of the level kernel over every pass (a barrier before it): level 1 on, one
 // level N -> 4N, or two (N -> 16N) when the levels are fused, the last two together.

@@ -1,0 +1,57 @@
+// pmj02_kernels.hpp - the inner loops of pmj02-1 and of padded pairs in backend "cpu", one table
+// per instruction set, and the request driver that uses them (pairs.cpp).
+//
+// pmj02-1 needs no level structure: every sample is two Owen hashes, a shift ladder and two bit
+// reversals of its index (pmj02.glsl), so one kernel makes any window, vectorised over
+// consecutive indices and written straight into the output dtype. A padded pair reads its
+// sequence at shuffled indices: pmj02-1 pairs are made there directly; pj-1 pairs gather their
+// samples from the pj-1 index kernel (cpu_kernels.hpp) run over the aligned block that the
+// shuffle maps their rows onto.
+//
+// Like the pj-1 kernels, the instruction set is chosen at run time and the vector code is
+// compiled with function-level target options only (pmj02_simd.cpp).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "cpu_kernels.hpp"
+#include "ppj/ppj.hpp"
+
+namespace ppj {
+class ThreadPool;
+}
+
+namespace ppj::cpu {
+
+struct Pmj02Kernels {
+    Isa isa;           // the pj-1 instruction set it goes with (PPJ_CPU_ISA selects both)
+    const char* name;  // "scalar", "avx2", "avx512", "avx512+gfni"
+    // Samples offset + r of pmj02-1 with scramble keys `key`, r in [begin, end), into rows r of
+    // `out` as dtype. stream: non-temporal stores (for outputs far larger than the caches).
+    void (*window)(glm::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
+                   bool stream, void* out);
+    // One padded pair of pmj02-1 (keys `key`, index shuffle `shuffle_key` when `shuffled`) of the
+    // samples first + r, r in [0, n): uint32 (x, y) at out[r * stride], out[r * stride + 1].
+    void (*pair_rows)(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, std::uint64_t first,
+                      std::uint64_t n, std::uint32_t* out, std::size_t stride);
+    // index[r] = ppj_owen_scramble(first + r, key), r in [0, n).
+    void (*scrambled)(std::uint32_t key, std::uint64_t first, std::uint64_t n, std::uint32_t* index);
+};
+
+// The widest pmj02 kernels this processor runs that are no wider than `isa` (the AVX-512 ones
+// need AVX512BW, and use GFNI for the bit reversals where the processor has it).
+const Pmj02Kernels& pmj02_kernels(Isa isa) noexcept;
+
+// Every pmj02 kernel table this processor can run (for the tests).
+std::vector<const Pmj02Kernels*> pmj02_kernel_sets();
+
+// A request of pmj02-1, or of padded pairs of any algorithm, as backend "cpu" does it (called by
+// cpu::generate for every request that is not plain pj-1).
+void generate_pairs(const Kernels& pj1_kernels, const Pmj02Kernels& kernels, ThreadPool& pool,
+                    const std::uint64_t* seeds, std::size_t seed_count, const Request& request, void* out);
+
+}  // namespace ppj::cpu
