@@ -48,6 +48,7 @@
 #include "validation.hpp"  // ppj::vulkan_setup_times(): the backend's own one-time cost breakdown
 #endif
 
+#include "cpu/cpu_model.hpp"  // ppj::cpu_model(), as backend "cpu" names its device
 #include "output.hpp"
 #include "paper_pj.hpp"
 #include "ppj/ppj.hpp"
@@ -369,20 +370,6 @@ Options parse(int argc, char** argv) {
 // ---------------------------------------------------------------------------------------------
 // The machine.
 
-std::string cpu_model() {
-    std::ifstream in("/proc/cpuinfo");
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.rfind("model name", 0) == 0) {
-            const auto colon = line.find(':');
-            if (colon != std::string::npos && colon + 2 <= line.size()) {
-                return line.substr(colon + 2);
-            }
-        }
-    }
-    return "unknown CPU";
-}
-
 std::string utc_now() {
     const std::time_t t = std::time(nullptr);
     std::tm tm{};
@@ -394,7 +381,7 @@ std::string utc_now() {
 
 std::string machine_json() {
     return Json::object()
-        .str("cpu", cpu_model())
+        .str("cpu", ppj::cpu_model())
         .integer("hardware_threads", std::thread::hardware_concurrency())
         .text();
 }
@@ -1052,7 +1039,7 @@ int time_mode(const Options& o) {
         }
     };
 
-    std::printf("ppj_core_bench: pj-1 %s, %s, dtype %s, %llu runs per point\n", ppj::kVersion, cpu_model().c_str(),
+    std::printf("ppj_core_bench: pj-1 %s, %s, dtype %s, %llu runs per point\n", ppj::kVersion, ppj::cpu_model().c_str(),
                 ppj::dtype_name(o.dtype), static_cast<unsigned long long>(o.runs));
     for (const auto& m : methods) {
         std::printf("  %-14s %s%s\n", m.name.c_str(), m.available ? "" : "UNAVAILABLE: ",

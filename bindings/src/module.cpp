@@ -172,7 +172,7 @@ struct Buffer {
 
 // Buffers of 4 MiB and more are aligned to 2 MiB and asked to be backed by transparent huge
 // pages: their first touch then faults once per 2 MiB instead of once per 4 KiB, which otherwise
-// costs more than making the samples (4^11 float32 on 2 cores: about 23 ms -> 9 ms).
+// costs more than making the samples (bench/README.md).
 Buffer allocate(std::size_t bytes) {
     constexpr std::size_t kHugePage = std::size_t{2} << 20;
     const std::size_t alignment = bytes >= 2 * kHugePage           ? kHugePage

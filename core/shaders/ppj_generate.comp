@@ -12,10 +12,9 @@
 // with a compute->compute barrier between steps.
 // llvmpipe (lavapipe) runs every load and store one lane and one 32-bit word at a time, and
 // both sides of every branch (masked): memory operations and branches bound it more than
-// arithmetic (Philox is about a third of the time, measured). So the level kernel has one
-// path, its only branches are the bound checks, the last level's float32 re-store of the
-// parents and the second level of a step, and the children are written out per `which`
-// (a loop filling arrays measured slower on llvmpipe).
+// arithmetic (bench/README.md). So the level kernel has one path, its only branches are the
+// bound checks, the last level's float32 re-store of the parents and the second level of a
+// step, and the children are written out per `which` (a loop filling arrays is slower there).
 // Index kernel: one invocation per sample of the window, each made from its ancestors by
 // pj1_sample() (O(log4 i)), so any window [offset, offset + count) is one dispatch.
 //
@@ -118,8 +117,7 @@ void child_pair(uvec2 origin, uvec2 key, uint level, uint s, uint which, uvec2 p
 }
 
 // The children N+s.., 2N+s.., 3N+s.. of the parents s and s + 1 (a: which = 1, b: 2, c: 3).
-// Written out, with no loop or array: the loop filling arrays measured about 10% slower on
-// llvmpipe.
+// Written out, with no loop or array: a loop filling arrays is slower on llvmpipe.
 void children_of(uvec2 origin, uvec2 key, uint level, uint s, uvec2 parent0, uvec2 parent1, out uvec2 a0,
                  out uvec2 a1, out uvec2 b0, out uvec2 b1, out uvec2 c0, out uvec2 c1) {
     uint coin0 = 0u;

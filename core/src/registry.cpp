@@ -79,8 +79,12 @@ namespace {
 //   in about a microsecond without waking a thread. The seed paper's Table 1 puts the crossover
 //   of its GPU method against a sequential CPU loop near 65K samples; against the vectorised,
 //   multi-threaded `cpu` it is higher, so the default is 2^18 = 262,144 samples (about 0.25 ms
-//   of `cpu` on two cores). Small requests thus never wait on a GPU, and the Vulkan device is
-//   not even opened until a request of that size arrives.
+//   of `cpu` on two cores). Small requests thus never wait on a GPU.
+// The Vulkan backend (instance, device, pipelines, warm-up dispatches) is made once per process,
+// by the first of: backend("vulkan"), backends() or auto's device() (both describe every
+// backend), or an `auto` request of at least gpu_min_samples(). `ppj serve` calls backends() at
+// start, so a server opens the device then; a library caller who asks only for small `auto` or
+// `cpu` work never opens it.
 // PPJ_AUTO_GPU_MIN_SAMPLES (a decimal number) sets the crossover where it has been measured
 // on the machine at hand; an unusable value is reported on stderr and the default kept.
 std::uint64_t gpu_min_samples() {

@@ -14,11 +14,11 @@
 //   - a large request is split within each level (the parents of a level in chunks).
 #include <algorithm>
 #include <cstdint>
-#include <fstream>
 #include <string>
 
 #include "backends.hpp"
 #include "cpu_kernels.hpp"
+#include "cpu_model.hpp"
 #include "output.hpp"
 #include "sequence.hpp"
 #include "thread_pool.hpp"
@@ -190,20 +190,6 @@ void generate(const Kernels& k, ThreadPool& pool, const std::uint64_t* seeds, st
 }  // namespace cpu
 
 namespace {
-
-std::string cpu_model() {
-    std::ifstream cpuinfo("/proc/cpuinfo");
-    std::string line;
-    while (std::getline(cpuinfo, line)) {
-        if (line.rfind("model name", 0) == 0) {
-            const auto colon = line.find(':');
-            if (colon != std::string::npos) {
-                return line.substr(line.find_first_not_of(' ', colon + 1));
-            }
-        }
-    }
-    return "CPU";
-}
 
 class CpuBackend final : public Backend {
   public:

@@ -18,9 +18,8 @@
 // dtype has 8-byte rows, the chunks ARE the caller's `out`, imported: no copy at all. Otherwise
 // they are pooled host-visible (cached where possible) buffers, mapped and touched once, and
 // one memcpy (or, for float64, one conversion) per chunk moves them into `out`.
-// Measured on lavapipe (2 vCPU, 4^11 samples, process CPU time): float32 converted in the
-// shader costs ~1.5 ms over uint32, while the pooled path's extra pass costs ~5 ms; float64
-// rows are twice as long, so float64 is converted on the host from the raw words.
+// float32 is converted in the shader, cheaper than a host pass over the rows; float64 rows are
+// twice as long, so float64 is converted on the host from the raw words (bench/README.md).
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -178,9 +177,8 @@ class Vulkan final : public VulkanBackend {
     std::mutex queue_mutex_;  // vkQueueSubmit needs the queue externally synchronised
 };
 
-// llvmpipe compiles a pipeline's machine code at its first dispatch (~80-250 ms here), so one
-// small request per kernel runs now: the cost belongs to making the backend, not to the
-// caller's first request.
+// llvmpipe compiles a pipeline's machine code at its first dispatch, so one small request per
+// kernel runs now: the cost belongs to making the backend, not to the caller's first request.
 void Vulkan::warm_up() {
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::uint32_t> xy(2 * 64);
@@ -351,8 +349,8 @@ void Vulkan::record(VkCommandBuffer cmd, const std::vector<Pass>& passes, const 
         // every invocation has a parent pair, so its shader has no other path (llvmpipe runs
         // both sides of every branch, masked).
         recorder.index_step(0, std::min<std::uint64_t>(count, 4), float32_in_shader && count <= 4);
-        // Levels from 1 on, two at a time unless PPJ_VULKAN_LEVELS_PER_DISPATCH=1. Three levels
-        // per dispatch (64 samples per invocation held at once) measured slower on llvmpipe.
+        // Levels from 1 on, two at a time unless PPJ_VULKAN_LEVELS_PER_DISPATCH=1 (three, with 64
+        // samples per invocation held at once, is slower on llvmpipe).
         recorder.level_steps(vk::level_steps(count, fuse_levels_, float32_in_shader));
     } else {
         recorder.index_step(request.offset, UINT64_MAX, float32_in_shader);
