@@ -202,6 +202,36 @@ TEST(VulkanPlan, WindowsEndingAtTheEndOfTheIndexSpace) {
     EXPECT_EQ(passes[3].sample_begin, 3u << 30);
 }
 
+// A GPU's maxStorageBufferRange is often 2^32 - 1 bytes: 2^28-sample chunks, so 2^32 samples
+// would be 16 chunks, one pass; but the shader counts a pass's samples in 32 bits, so the whole
+// index space is cut in two and runs on the index kernel.
+TEST(VulkanPlan, TheWholeIndexSpaceIsCutSoAPassCountsInThirtyTwoBits) {
+    Shape shape;
+    shape.log2_chunk = chunk_log2(4294967295u, std::uint64_t{1} << 34);
+    shape.chunk_slots = chunk_slots(1u << 20, 1u << 20);
+    ASSERT_EQ(shape.log2_chunk, 28u);
+    const Request whole = request_of(kIndexSpace, 0, Kernel::level);
+    EXPECT_FALSE(uses_level_kernel(whole, shape));
+    const auto passes = plan_passes(1, whole, shape);
+    ASSERT_EQ(passes.size(), 2u);
+    EXPECT_EQ(passes[0].samples, 1u << 31);
+    EXPECT_EQ(passes[1].sample_begin, 1u << 31);
+    expect_valid(passes, 1, whole, shape, 64);
+    // One sample less fits one pass, and the level kernel.
+    const Request almost = request_of(kIndexSpace - 1, 0, Kernel::level);
+    EXPECT_TRUE(uses_level_kernel(almost, shape));
+    const auto one = plan_passes(1, almost, shape);
+    ASSERT_EQ(one.size(), 1u);
+    EXPECT_EQ(one[0].chunks.size(), 16u);
+    expect_valid(one, 1, almost, shape, 64);
+    // Two seeds of 2^31 + 1: nine chunks each, both in one pass.
+    const Request two = request_of((std::uint64_t{1} << 31) + 1);
+    const auto both = plan_passes(2, two, shape);
+    ASSERT_EQ(both.size(), 1u);
+    EXPECT_EQ(both[0].chunks.size(), 18u);
+    expect_valid(both, 2, two, shape, 64);
+}
+
 TEST(VulkanPlan, KeysOfEachPassStartAligned) {
     const Shape shape = lavapipe_shape();
     auto passes = plan_passes(70000, request_of(16), shape);

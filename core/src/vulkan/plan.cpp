@@ -22,7 +22,8 @@ std::uint32_t chunk_slots(std::uint32_t max_per_stage_storage_buffers, std::uint
 
 bool uses_level_kernel(const Request& request, const Shape& shape) {
     const std::uint64_t chunk = std::uint64_t{1} << shape.log2_chunk;
-    return request.kernel != Kernel::index && request.offset == 0 && ceil_div(request.count, chunk) <= shape.chunk_slots;
+    return request.kernel != Kernel::index && request.offset == 0 && request.count <= kMaxPassSamples &&
+           ceil_div(request.count, chunk) <= shape.chunk_slots;
 }
 
 namespace {
@@ -56,8 +57,9 @@ void plan_spanning_chunks(std::size_t seed_count, std::uint64_t count, const Sha
     const std::uint64_t chunk = std::uint64_t{1} << shape.log2_chunk;
     const std::uint64_t max_seeds = shape.max_groups[1];
     const std::uint64_t per_seed = ceil_div(count, chunk);
-    const bool whole = per_seed <= shape.chunk_slots;
-    const std::uint64_t span = whole ? count : chunk * shape.chunk_slots;
+    const bool whole = per_seed <= shape.chunk_slots && count <= kMaxPassSamples;
+    // A cut seed's pieces start on a chunk, and each fits the shader's 32-bit sample counts.
+    const std::uint64_t span = whole ? count : std::min(chunk * shape.chunk_slots, std::uint64_t{1} << 31);
     const std::uint64_t seeds_per_pass = whole ? std::min<std::uint64_t>(shape.chunk_slots / per_seed, max_seeds) : 1;
     for (std::uint64_t j0 = 0; j0 < seed_count; j0 += seeds_per_pass) {
         const std::uint64_t seeds_here = std::min<std::uint64_t>(seeds_per_pass, seed_count - j0);

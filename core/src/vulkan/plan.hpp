@@ -19,6 +19,10 @@ namespace ppj::vk {
 
 constexpr std::uint32_t kWorkgroup = 64;  // local_size_x of ppj_generate.comp (specialization constant 1)
 
+// The most samples of one seed in one pass: the shader's count and width are uint32, so the
+// whole index space (2^32 samples) is always cut into pieces.
+constexpr std::uint64_t kMaxPassSamples = 0xffffffffu;
+
 inline std::uint64_t ceil_div(std::uint64_t a, std::uint64_t b) { return (a + b - 1) / b; }
 
 inline std::uint64_t round_up(std::uint64_t value, std::uint64_t alignment) {
@@ -75,7 +79,7 @@ struct Pass {
 };
 
 // Whether the request runs on the level kernel: a prefix (offset 0) whose seed fits in one
-// pass's chunk slots, unless the index kernel is asked for. Everything else takes the index
+// pass (its chunk slots, kMaxPassSamples), unless the index kernel is asked for. Everything else takes the index
 // kernel, which gives the same bits.
 bool uses_level_kernel(const Request& request, const Shape& shape);
 
