@@ -16,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include "arguments.hpp"
 #include "ppj/ppj.hpp"
 
 #if defined(__linux__)
@@ -26,130 +27,15 @@ namespace py = pybind11;
 
 namespace {
 
-constexpr std::uint64_t kMaxSeed = std::numeric_limits<std::uint64_t>::max();
-constexpr const char* kIndexRange = "4294967296 (2^32)";
-constexpr const char* kSeedRange = "18446744073709551615 (2^64 - 1)";
-
-// True for Python's bool and numpy's bool scalar, which are refused where an integer is asked.
-bool is_bool(PyObject* obj) {
-    if (PyBool_Check(obj)) {
-        return true;
-    }
-    const char* type_name = Py_TYPE(obj)->tp_name;
-    return std::strcmp(type_name, "numpy.bool") == 0 || std::strcmp(type_name, "numpy.bool_") == 0;
-}
-
-// The name of an argument for messages: "count", or "seeds[3]" for an element.
-std::string arg_name(const char* name, Py_ssize_t element) {
-    std::string text(name);
-    if (element >= 0) {
-        text += "[" + std::to_string(element) + "]";
-    }
-    return text;
-}
-
-[[noreturn]] void out_of_range(const char* name, Py_ssize_t element, const char* range, PyObject* value) {
-    throw py::value_error(arg_name(name, element) + " must be in 0.." + range + "; got " +
-                          py::str(value).cast<std::string>());
-}
-
-// An int, or anything with __index__ (numpy integer scalars), as a value in 0..max.
-// TypeError for bool, float, str and other non-integers; ValueError outside 0..max.
-std::uint64_t to_uint(py::handle handle, const char* name, std::uint64_t max, const char* range,
-                      Py_ssize_t element = -1) {
-    PyObject* obj = handle.ptr();
-    if (is_bool(obj)) {
-        throw py::type_error(arg_name(name, element) + " must be an integer, not bool");
-    }
-    py::object index;
-    if (!PyLong_Check(obj)) {
-        PyObject* converted = PyNumber_Index(obj);
-        if (converted == nullptr) {
-            if (!PyErr_ExceptionMatches(PyExc_TypeError)) {
-                throw py::error_already_set();
-            }
-            PyErr_Clear();
-            throw py::type_error(arg_name(name, element) + " must be an integer (int or numpy integer); got " +
-                                 Py_TYPE(obj)->tp_name);
-        }
-        index = py::reinterpret_steal<py::object>(converted);
-        obj = converted;
-    }
-    int overflow = 0;
-    const long long small = PyLong_AsLongLongAndOverflow(obj, &overflow);
-    if (small == -1 && PyErr_Occurred() != nullptr) {
-        throw py::error_already_set();
-    }
-    std::uint64_t value = 0;
-    if (overflow == 0) {
-        if (small < 0) {
-            out_of_range(name, element, range, obj);
-        }
-        value = static_cast<std::uint64_t>(small);
-    } else if (overflow > 0) {
-        const unsigned long long big = PyLong_AsUnsignedLongLong(obj);
-        if (big == std::numeric_limits<unsigned long long>::max() && PyErr_Occurred() != nullptr) {
-            PyErr_Clear();
-            out_of_range(name, element, range, obj);
-        }
-        value = static_cast<std::uint64_t>(big);
-    } else {
-        out_of_range(name, element, range, obj);
-    }
-    if (value > max) {
-        out_of_range(name, element, range, obj);
-    }
-    return value;
-}
-
-std::string_view to_str(py::handle handle, const char* name, const char* allowed) {
-    if (!PyUnicode_Check(handle.ptr())) {
-        throw py::type_error(std::string(name) + " must be a str, one of " + allowed + "; got " +
-                             Py_TYPE(handle.ptr())->tp_name);
-    }
-    Py_ssize_t size = 0;
-    const char* data = PyUnicode_AsUTF8AndSize(handle.ptr(), &size);
-    if (data == nullptr) {
-        throw py::error_already_set();
-    }
-    return {data, static_cast<std::size_t>(size)};
-}
-
-// A dtype name ("float32", "float64", "uint32") or anything numpy.dtype() takes (np.float32,
-// np.dtype("uint32"), ...) as long as it names one of those in native byte order.
-ppj::DType to_dtype(py::handle handle) {
-    if (PyUnicode_Check(handle.ptr())) {
-        return ppj::parse_dtype(to_str(handle, "dtype", ""));
-    }
-    if (handle.is_none()) {
-        throw py::type_error("dtype must be one of 'float32', 'float64', 'uint32' (or the numpy dtype); got None");
-    }
-    py::dtype dtype;
-    try {
-        dtype = py::dtype::from_args(py::reinterpret_borrow<py::object>(handle));
-    } catch (py::error_already_set&) {
-        throw py::type_error(std::string("dtype must be one of 'float32', 'float64', 'uint32' (or the numpy dtype); got ") +
-                             py::repr(handle).cast<std::string>());
-    }
-    const ppj::DType parsed = ppj::parse_dtype(dtype.attr("name").cast<std::string>());
-    if (!dtype.attr("isnative").cast<bool>()) {
-        throw py::value_error("dtype must be in native byte order; got " + py::str(dtype).cast<std::string>());
-    }
-    return parsed;
-}
-
-// Checks the name against the registry's list before anything is allocated (the registry
-// would say the same, later).
-std::string_view to_backend(py::handle handle) {
-    const std::string_view name = to_str(handle, "backend", "'cpu-reference', 'cpu', 'vulkan', 'auto'");
-    for (const auto& known : ppj::backend_names()) {
-        if (name == known) {
-            return name;
-        }
-    }
-    (void)ppj::backend(name);  // throws InvalidArgument naming the allowed values
-    return name;
-}
+using ppj_python::arg_name;
+using ppj_python::Bound;
+using ppj_python::kIndexRange;
+using ppj_python::kMaxSeed;
+using ppj_python::kSeedRange;
+using ppj_python::Signature;
+using ppj_python::to_backend;
+using ppj_python::to_dtype;
+using ppj_python::to_uint;
 
 py::dtype numpy_dtype(ppj::DType dtype) {
     switch (dtype) {
@@ -204,8 +90,9 @@ std::string shape_text(const py::array& array) {
     return text + (array.ndim() == 1 ? ",)" : ")");
 }
 
-// The caller's array for `out=`: exactly (count, 2) of dtype, C-contiguous, aligned, writeable.
-void* check_out(py::handle handle, const ppj::Request& request) {
+// The caller's array for `out=`: exactly `shape` ((count, 2), or (len(seeds), count, 2) where
+// `batch` >= 0) of dtype, C-contiguous, aligned, writeable.
+void* check_out(py::handle handle, const ppj::Request& request, Py_ssize_t batch = -1) {
     if (!py::isinstance<py::array>(handle)) {
         throw py::type_error(std::string("out must be a numpy.ndarray or None; got ") + Py_TYPE(handle.ptr())->tp_name);
     }
@@ -216,13 +103,23 @@ void* check_out(py::handle handle, const ppj::Request& request) {
                               " (the dtype argument) in native byte order; got " +
                               py::str(array.dtype()).cast<std::string>());
     }
-    const std::string want = "(" + std::to_string(request.count) + ", 2)";
-    if (array.ndim() != 2 || static_cast<std::uint64_t>(array.shape(0)) != request.count || array.shape(1) != 2) {
-        throw py::value_error("out must have shape (count, 2) = " + want + "; got " + shape_text(array));
+    std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(request.count), 2};
+    std::string want = "(count, 2) = (" + std::to_string(request.count) + ", 2)";
+    if (batch >= 0) {
+        shape.insert(shape.begin(), batch);
+        want = "(len(seeds), count, 2) = (" + std::to_string(batch) + ", " + std::to_string(request.count) + ", 2)";
     }
+    bool same = array.ndim() == static_cast<py::ssize_t>(shape.size());
+    for (std::size_t i = 0; same && i < shape.size(); ++i) {
+        same = array.shape(static_cast<py::ssize_t>(i)) == shape[i];
+    }
+    if (!same) {
+        throw py::value_error("out must have shape " + want + "; got " + shape_text(array));
+    }
+    const std::string of_shape = want.substr(want.find('=') + 2);
     const int flags = array.flags();
     if ((flags & py::array::c_style) == 0) {
-        throw py::value_error("out must be C-contiguous (a row-major array of shape " + want + ")");
+        throw py::value_error("out must be C-contiguous (a row-major array of shape " + of_shape + ")");
     }
     if ((flags & py::detail::npy_api::NPY_ARRAY_ALIGNED_) == 0) {
         throw py::value_error("out must be aligned to its dtype");
@@ -233,37 +130,55 @@ void* check_out(py::handle handle, const ppj::Request& request) {
     return array.mutable_data();
 }
 
+// count, offset and dtype; offset and dtype (null when not given) default to 0 and float32.
 ppj::Request make_request(py::handle count, py::handle offset, py::handle dtype) {
     ppj::Request request;
     request.count = to_uint(count, "count", ppj::kIndexSpace, kIndexRange);
-    request.offset = to_uint(offset, "offset", ppj::kIndexSpace, kIndexRange);
-    request.dtype = to_dtype(dtype);
+    request.offset = offset ? to_uint(offset, "offset", ppj::kIndexSpace, kIndexRange) : 0;
+    request.dtype = dtype ? to_dtype(dtype) : ppj::DType::float32;
     return request;
 }
 
-py::object generate(py::handle count, py::handle seed, py::handle offset, py::handle dtype, py::handle backend,
-                    py::handle out) {
-    const ppj::Request request = make_request(count, offset, dtype);
-    const std::uint64_t seed_value = to_uint(seed, "seed", kMaxSeed, kSeedRange);
-    const std::string_view backend_name = to_backend(backend);
-    ppj::validate(request, 1);
-    const std::size_t bytes = ppj::output_bytes(request, 1);
+std::string_view backend_or_auto(py::handle backend) {
+    return backend ? to_backend(backend) : std::string_view("auto");
+}
 
-    if (!out.is_none()) {
-        void* data = check_out(out, request);
+// Fills `out` when it is given (not None), else a new array of `shape` that owns its buffer.
+py::object fill(const std::uint64_t* seeds, std::size_t n, const ppj::Request& request, std::string_view backend,
+                py::handle out, Py_ssize_t batch) {
+    const std::size_t bytes = ppj::output_bytes(request, n);
+    if (out && !out.is_none()) {
+        void* data = check_out(out, request, batch);
         {
             py::gil_scoped_release release;
-            ppj::generate_into(backend_name, &seed_value, 1, request, data, bytes);
+            ppj::generate_into(backend, seeds, n, request, data, bytes);
         }
         return py::reinterpret_borrow<py::object>(out);
     }
     Buffer buffer = allocate(bytes);
     {
         py::gil_scoped_release release;
-        ppj::generate_into(backend_name, &seed_value, 1, request, buffer.data, bytes);
+        ppj::generate_into(backend, seeds, n, request, buffer.data, bytes);
     }
     const auto rows = static_cast<py::ssize_t>(request.count);
-    return py::array(numpy_dtype(request.dtype), {rows, py::ssize_t{2}}, buffer.data, buffer.owner);
+    if (batch < 0) {
+        return py::array(numpy_dtype(request.dtype), {rows, py::ssize_t{2}}, buffer.data, buffer.owner);
+    }
+    return py::array(numpy_dtype(request.dtype), {static_cast<py::ssize_t>(batch), rows, py::ssize_t{2}}, buffer.data,
+                     buffer.owner);
+}
+
+// The signatures, in the order of the docstrings' first lines; a new argument goes in both.
+Signature generate_signature("generate", {"count", "seed", "offset", "dtype", "backend", "out"}, 2, 1);
+Signature generate_many_signature("generate_many", {"count", "seeds", "offset", "dtype", "backend", "out"}, 2, 2);
+enum Argument : std::size_t { kCount, kSeed, kSeeds = kSeed, kOffset, kDType, kBackend, kOut };
+
+py::object generate(const Bound& args) {
+    const ppj::Request request = make_request(args[kCount], args[kOffset], args[kDType]);
+    const std::uint64_t seed = args[kSeed] ? to_uint(args[kSeed], "seed", kMaxSeed, kSeedRange) : 0;
+    const std::string_view backend = backend_or_auto(args[kBackend]);
+    ppj::validate(request, 1);
+    return fill(&seed, 1, request, backend, args[kOut], -1);
 }
 
 // seeds: a 1-D integer array or a sequence (any iterable) of integers, each in 0..2^64-1.
@@ -319,21 +234,12 @@ std::vector<std::uint64_t> to_seeds(py::handle handle) {
     return seeds;
 }
 
-py::object generate_many(py::handle count, py::handle seeds_arg, py::handle offset, py::handle dtype,
-                         py::handle backend) {
-    const ppj::Request request = make_request(count, offset, dtype);
-    const std::vector<std::uint64_t> seeds = to_seeds(seeds_arg);
-    const std::string_view backend_name = to_backend(backend);
+py::object generate_many(const Bound& args) {
+    const ppj::Request request = make_request(args[kCount], args[kOffset], args[kDType]);
+    const std::vector<std::uint64_t> seeds = to_seeds(args[kSeeds]);
+    const std::string_view backend = backend_or_auto(args[kBackend]);
     ppj::validate(request, seeds.size());
-    const std::size_t bytes = ppj::output_bytes(request, seeds.size());
-    Buffer buffer = allocate(bytes);
-    {
-        py::gil_scoped_release release;
-        ppj::generate_into(backend_name, seeds.data(), seeds.size(), request, buffer.data, bytes);
-    }
-    return py::array(numpy_dtype(request.dtype),
-                     {static_cast<py::ssize_t>(seeds.size()), static_cast<py::ssize_t>(request.count), py::ssize_t{2}},
-                     buffer.data, buffer.owner);
+    return fill(seeds.data(), seeds.size(), request, backend, args[kOut], static_cast<Py_ssize_t>(seeds.size()));
 }
 
 py::list backends() {
@@ -381,14 +287,15 @@ py::list core_call_seconds(py::handle count, py::handle seed, py::handle offset,
     return list;
 }
 
-// Docstrings begin with a text signature ("name(...)\n--\n\n"), which inspect.signature reads.
+// Docstrings begin with a text signature ("name(...)\n--\n\n"), which help() and inspect.signature read.
 constexpr const char* kGenerateDoc = R"doc(generate(count, seed=0, *, offset=0, dtype='float32', backend='auto', out=None)
 --
 
 Samples [offset, offset + count) of the pj-1 sequence `seed`, as an array of shape (count, 2).
 
 Rows are (x, y) in [0, 1) (or raw uint32 fixed point), C order. Sample i is a pure function of
-(seed, i): the same for every count, window, backend and machine.
+(seed, i): the same for every count, window, backend and machine. count and seed may be given
+by position; offset, dtype, backend and out only by keyword.
 
 Parameters
 ----------
@@ -398,10 +305,14 @@ seed : int
     The sequence, 0..2^64 - 1.
 offset : int
     Index of the first sample; offset + count <= 2^32.
-dtype : {'float32', 'float64', 'uint32'}
+dtype : 'float32', 'float64' or 'uint32', or whatever numpy.dtype() takes for one of them
+    ('f4', 'double', 'u4', np.float32, np.dtype('float64'), float), in native byte order.
     float32: (u >> 8) * 2^-24, always < 1.0; float64: u * 2^-32, exact; uint32: u itself.
 backend : {'auto', 'cpu', 'cpu-reference', 'vulkan'}
-    Which backend computes; all give bit-identical results.
+    Which backend computes; all give bit-identical results. The first vulkan call of a
+    process opens the device and builds its pipelines: on lavapipe about 0.1 s with Mesa's
+    shader cache warm, 0.3 s with it cold; later calls do not pay this. `auto` stays on
+    the CPU for small requests.
 out : numpy.ndarray, optional
     A C-contiguous, writeable array of shape (count, 2) and dtype `dtype` to write into
     (nothing is allocated); it is returned.
@@ -414,15 +325,24 @@ numpy.ndarray
 Raises
 ------
 TypeError
-    count, seed or offset not an integer; dtype or backend not a str; out not an array.
+    count, seed or offset not an integer; dtype or backend not a str; out not an array;
+    a third positional argument (offset is keyword-only) or an unknown keyword.
 ValueError
     A value outside its range, an unknown dtype or backend, or `out` of the wrong shape,
     dtype or layout, or read-only.
 BackendUnavailableError
     The named backend cannot run here (e.g. no Vulkan driver).
+
+Examples
+--------
+>>> ppj.generate(4, 7).shape
+(4, 2)
+>>> ppj.generate(16, 7, offset=4, dtype='f8')[0] == ppj.generate(20, 7, dtype='f8')[4]
+array([ True,  True])
 )doc";
 
-constexpr const char* kGenerateManyDoc = R"doc(generate_many(count, seeds, *, offset=0, dtype='float32', backend='auto')
+constexpr const char* kGenerateManyDoc =
+    R"doc(generate_many(count, seeds, *, offset=0, dtype='float32', backend='auto', out=None)
 --
 
 Samples [offset, offset + count) of several pj-1 sequences at once: shape (len(seeds), count, 2).
@@ -438,6 +358,9 @@ seeds : sequence of int or 1-D integer numpy array
     The sequences, each 0..2^64 - 1; may be empty (result of shape (0, count, 2)).
 offset, dtype, backend
     As for generate().
+out : numpy.ndarray, optional
+    A C-contiguous, writeable array of shape (len(seeds), count, 2) and dtype `dtype` to
+    write into (nothing is allocated); it is returned.
 
 Raises
 ------
@@ -458,6 +381,55 @@ The backends and what runs them here: a list of dicts with keys
 Opens the Vulkan device if it is not open yet (it is kept for the process).
 )doc";
 
+PyObject* unavailable_error = nullptr;  // ppj.BackendUnavailableError, set by the module's init
+
+// A C++ exception as the Python one the docstrings name (the translation pybind11 does for its own functions).
+void set_python_error() {
+    try {
+        throw;
+    } catch (py::error_already_set& e) {
+        e.restore();
+    } catch (const py::builtin_exception& e) {
+        e.set_error();
+    } catch (const ppj::InvalidArgument& e) {
+        PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const ppj::BackendUnavailable& e) {
+        PyErr_SetString(unavailable_error, e.what());
+    } catch (const std::bad_alloc&) {
+        PyErr_NoMemory();
+    } catch (const std::exception& e) {  // ppj::BackendError among them
+        PyErr_SetString(PyExc_RuntimeError, e.what());
+    }
+}
+
+template <py::object (*Function)(const Bound&), Signature* S>
+PyObject* fast_call(PyObject* /*module*/, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+    try {
+        return Function(Bound(*S, args, nargs, kwnames)).release().ptr();
+    } catch (...) {
+        set_python_error();
+        return nullptr;
+    }
+}
+
+PyObject* backends_call(PyObject* /*module*/, PyObject* /*unused*/) {
+    try {
+        return backends().release().ptr();
+    } catch (...) {
+        set_python_error();
+        return nullptr;
+    }
+}
+
+PyMethodDef kMethods[] = {
+    {"generate", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&fast_call<generate, &generate_signature>)),
+     METH_FASTCALL | METH_KEYWORDS, kGenerateDoc},
+    {"generate_many",
+     reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&fast_call<generate_many, &generate_many_signature>)),
+     METH_FASTCALL | METH_KEYWORDS, kGenerateManyDoc},
+    {"backends", &backends_call, METH_NOARGS, kBackendsDoc},
+};
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -468,13 +440,13 @@ PYBIND11_MODULE(_core, m) {
     m.attr("__version__") = ppj::kVersion;
     m.attr("ALGORITHM") = ppj::kAlgorithm;
 
-    py::register_exception<ppj::BackendUnavailable>(m, "BackendUnavailableError", PyExc_RuntimeError);
-    py::object unavailable = m.attr("BackendUnavailableError");
+    auto& unavailable = py::register_exception<ppj::BackendUnavailable>(m, "BackendUnavailableError", PyExc_RuntimeError);
+    unavailable_error = unavailable.ptr();
     unavailable.attr("__doc__") =
         "A named backend cannot run here (no Vulkan driver or device, or a build without it). "
         "A subclass of RuntimeError.";
     unavailable.attr("__module__") = "ppj";
-    // Registered last, so tried first; BackendUnavailable falls through to the translator above.
+    // For the pybind11 function below; the public ones translate in set_python_error().
     py::register_exception_translator([](std::exception_ptr p) {
         try {
             if (p) {
@@ -487,14 +459,15 @@ PYBIND11_MODULE(_core, m) {
         }
     });
 
-    m.def("generate", &generate, kGenerateDoc, py::arg("count"), py::arg("seed") = 0, py::kw_only(),
-          py::arg("offset") = 0, py::arg("dtype") = "float32", py::arg("backend") = "auto",
-          py::arg("out") = py::none());
-    m.def("generate_many", &generate_many, kGenerateManyDoc, py::arg("count"), py::arg("seeds"), py::kw_only(),
-          py::arg("offset") = 0, py::arg("dtype") = "float32", py::arg("backend") = "auto");
-    m.def("backends", &backends, kBackendsDoc);
-    for (const char* name : {"generate", "generate_many", "backends"}) {
-        m.attr(name).attr("__module__") = "ppj";  // the public home of the function
+    generate_signature.intern();
+    generate_many_signature.intern();
+    const py::str home("ppj");  // the public home of the functions (their __module__)
+    for (PyMethodDef& method : kMethods) {
+        auto function = py::reinterpret_steal<py::object>(PyCFunction_NewEx(&method, m.ptr(), home.ptr()));
+        if (!function) {
+            throw py::error_already_set();
+        }
+        m.add_object(method.ml_name, function);
     }
     m.def("_core_call_seconds", &core_call_seconds,
           "_core_call_seconds(count, seed, offset, dtype, backend, repeats)\n--\n\n"

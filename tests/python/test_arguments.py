@@ -109,6 +109,54 @@ def test_dtype_unknown(dtype) -> None:
         ppj.generate_many(4, [1], dtype=dtype)
 
 
+@pytest.mark.parametrize(
+    ("dtype", "name"),
+    [
+        ("f4", "float32"),
+        ("f", "float32"),
+        ("=f4", "float32"),
+        ("single", "float32"),
+        (np.float32, "float32"),
+        (np.dtype("float32"), "float32"),
+        ("f8", "float64"),
+        ("d", "float64"),
+        ("double", "float64"),
+        ("float", "float64"),
+        (float, "float64"),
+        (np.float64, "float64"),
+        ("u4", "uint32"),
+        ("I", "uint32"),
+        ("uintc", "uint32"),
+        (np.uint32, "uint32"),
+        (np.dtype("=u4"), "uint32"),
+    ],
+)
+def test_dtype_numpy_spellings_accepted(dtype, name) -> None:
+    # Whatever numpy.dtype() takes for one of the three dtypes is that dtype.
+    assert np.dtype(dtype) == np.dtype(name)
+    expected = ppj.generate(9, 4, offset=2, dtype=name)
+    got = ppj.generate(9, 4, offset=2, dtype=dtype)
+    assert got.dtype == np.dtype(name) and np.array_equal(got, expected)
+    many = ppj.generate_many(9, [4, 5], offset=2, dtype=dtype)
+    assert many.dtype == np.dtype(name) and np.array_equal(many[0], expected)
+    assert ppj.generate(9, 4, offset=2, dtype=dtype, out=np.empty((9, 2), name)).dtype == np.dtype(name)
+
+
+@pytest.mark.parametrize(
+    ("dtype", "given"),
+    [
+        ("f2", "'f2' (numpy: float16)"),
+        ("uint", "'uint' (numpy: uint64)"),
+        ("i4", "'i4' (numpy: int32)"),
+        ("F4", "'F4'"),
+    ],
+)
+def test_dtype_unknown_says_what_numpy_made_of_it(dtype, given) -> None:
+    message = f"dtype must be one of float32, float64, uint32; got {given} (numpy.dtype() spellings of the three"
+    with pytest.raises(ValueError, match=re.escape(message)):
+        ppj.generate(4, dtype=dtype)
+
+
 @pytest.mark.parametrize("dtype", [None, 5, object()])
 def test_dtype_wrong_type(dtype) -> None:
     with pytest.raises(TypeError, match=r"^dtype must be one of 'float32', 'float64', 'uint32'"):
@@ -142,16 +190,40 @@ def test_unknown_backend_checked_before_allocating() -> None:
 
 
 def test_keyword_only_and_unknown_keywords() -> None:
-    with pytest.raises(TypeError):
-        ppj.generate(4, 0, 0)  # offset is keyword-only
-    with pytest.raises(TypeError):
+    # Every wrong call is a TypeError in the terms of the signature, never pybind11's generic one.
+    with pytest.raises(
+        TypeError,
+        match=r"^generate\(\) takes 2 positional arguments \(count, seed\) but 3 were given; "
+        r"offset, dtype, backend, out are keyword-only, e\.g\. generate\(count, seed, offset=\.\.\.\)$",
+    ):
+        ppj.generate(16, 7, 3)  # offset is keyword-only
+    with pytest.raises(TypeError, match=r"^generate_many\(\) takes 2 positional arguments \(count, seeds\) but 3"):
+        ppj.generate_many(4, [1], 0)
+    with pytest.raises(
+        TypeError,
+        match=r"^generate\(\) got an unexpected keyword argument 'sead'; "
+        r"its arguments are count, seed, offset, dtype, backend, out$",
+    ):
         ppj.generate(4, sead=1)
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match=r"^generate\(\) missing required argument 'count'$"):
         ppj.generate()
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match=r"^generate_many\(\) missing required argument 'seeds'$"):
         ppj.generate_many(4)
-    with pytest.raises(TypeError):
-        ppj.generate_many(4, [1], out=None)
+    with pytest.raises(TypeError, match=r"^generate\(\) got multiple values for argument 'seed'$"):
+        ppj.generate(4, 1, seed=2)
+    with pytest.raises(TypeError, match=r"^generate_many\(\) got an unexpected keyword argument 'outt'"):
+        ppj.generate_many(4, [1], outt=None)
+    with pytest.raises(TypeError, match=r"backends\(\) takes no arguments \(1 given\)$"):
+        ppj.backends(1)
+
+
+def test_every_argument_by_keyword() -> None:
+    # Keywords built at run time (not interned) bind as well as literal ones.
+    names = ["".join(["co", "unt"]), "".join(["se", "ed"]), "".join(["off", "set"])]
+    kwargs = dict(zip(names, [5, 9, 3], strict=True))
+    assert np.array_equal(ppj.generate(**kwargs, dtype="uint32"), ppj.generate(5, 9, offset=3, dtype="uint32"))
+    many = ppj.generate_many(seeds=[9], count=5, offset=3, dtype="uint32", backend="cpu", out=None)
+    assert np.array_equal(many[0], ppj.generate(5, 9, offset=3, dtype="uint32"))
 
 
 @pytest.mark.parametrize(
