@@ -153,3 +153,53 @@ def test_allocation_failure_is_memory_error() -> None:
         pytest.skip("this machine could grant 64 GiB: the request would really be filled")
     with pytest.raises(MemoryError, match=r"^cannot allocate 68719476736 bytes for the samples$"):
         ppj.generate(1 << 32, dtype="float64")
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64", "uint32"])
+def test_generate_many_out_writes_in_place(dtype, backend) -> None:
+    seeds = [3, 0, 1 << 63]
+    out = np.full((3, 333, 2), 7, dtype=dtype)
+    pointer = out.ctypes.data
+    result = ppj.generate_many(333, seeds, offset=11, dtype=dtype, backend=backend, out=out)
+    assert result is out and out.ctypes.data == pointer
+    assert np.array_equal(out, ppj.generate_many(333, seeds, offset=11, dtype=dtype, backend="cpu-reference"))
+    empty = np.empty((0, 5, 2), dtype)
+    assert ppj.generate_many(5, [], dtype=dtype, out=empty) is empty
+
+
+@pytest.mark.parametrize(
+    ("out", "pattern"),
+    [
+        (np.empty((2, 4, 2), np.float64), r"^out must have dtype float32 \(the dtype argument\) .*; got float64$"),
+        (np.empty((4, 2), np.float32), r"^out must have shape \(len\(seeds\), count, 2\) = \(2, 4, 2\); got \(4, 2\)$"),
+        (np.empty((3, 4, 2), np.float32), r"^out must have shape \(len\(seeds\), count, 2\) = \(2, 4, 2\); got \(3, 4"),
+        (np.empty((2, 4, 2, 1), np.float32), r"^out must have shape .*; got \(2, 4, 2, 1\)$"),
+        (
+            np.empty((2, 8, 2), np.float32)[:, ::2],
+            r"^out must be C-contiguous \(a row-major array of shape \(2, 4, 2\)\)$",
+        ),
+        (np.frombuffer(bytes(65), np.float32, offset=1).reshape(2, 4, 2), r"^out must be aligned to its dtype$"),
+    ],
+)
+def test_generate_many_out_rejected(out, pattern) -> None:
+    with pytest.raises(ValueError, match=pattern):
+        ppj.generate_many(4, [1, 2], out=out)
+
+
+def test_generate_many_out_errors_are_short() -> None:
+    # The message names what is wrong; it never prints the array (pybind11's generic TypeError did).
+    big = np.zeros((2, 1000, 2), np.float32)
+    for call in (
+        lambda: ppj.generate_many(1000, [1, 2], out=big[:1]),
+        lambda: ppj.generate_many(1000, [1, 2], out=big, bogus=1),
+        lambda: ppj.generate_many(1000, [1, 2], big),
+        lambda: ppj.generate_many(1000, [1, 2], out=big.tolist()),
+    ):
+        with pytest.raises((TypeError, ValueError)) as info:
+            call()
+        assert len(str(info.value)) < 200 and "0." not in str(info.value)
+    read_only = np.zeros((1, 4, 2), np.float32)
+    read_only.flags.writeable = False
+    with pytest.raises(ValueError, match=r"^out must be writeable; got a read-only array$"):
+        ppj.generate_many(4, [1], out=read_only)
+    assert not read_only.any()

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import ast
+import inspect
+import pydoc
 import shutil
 import subprocess
 import sys
@@ -47,6 +49,53 @@ def test_package_exports() -> None:
     assert (PACKAGE / "py.typed").exists()
     for name in ppj.__all__:
         assert getattr(ppj, name) is getattr(_core, name)
+
+
+def stub_signatures() -> dict[str, list[tuple[str, str, str | None]]]:
+    """name -> [(parameter, kind, default source)] of each function in the stub."""
+    tree = ast.parse((PACKAGE / "_core.pyi").read_text())
+    found = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            a = node.args
+            positional = [(p.arg, "POSITIONAL_OR_KEYWORD") for p in a.args]
+            defaults = [None] * (len(a.args) - len(a.defaults)) + [ast.unparse(d) for d in a.defaults]
+            rows = [(name, kind, d) for (name, kind), d in zip(positional, defaults, strict=True)]
+            rows += [
+                (p.arg, "KEYWORD_ONLY", None if d is None else ast.unparse(d))
+                for p, d in zip(a.kwonlyargs, a.kw_defaults, strict=True)
+            ]
+            found[node.name] = rows
+    return found
+
+
+@pytest.mark.parametrize("name", ["generate", "generate_many", "backends"])
+def test_signatures_match_the_stub(name) -> None:
+    signature = inspect.signature(getattr(ppj, name))
+    got = [
+        (p.name, p.kind.name, None if p.default is inspect.Parameter.empty else repr(p.default))
+        for p in signature.parameters.values()
+    ]
+    expected = [(n, k, None if d is None else repr(ast.literal_eval(d))) for n, k, d in stub_signatures()[name]]
+    assert got == expected
+
+
+@pytest.mark.parametrize("name", ["generate", "generate_many", "backends"])
+def test_help_opens_with_the_signature(name) -> None:
+    function = getattr(ppj, name)
+    text = pydoc.render_doc(function, renderer=pydoc.plaintext)
+    lines = text.splitlines()
+    assert lines[0] == f"Python Library Documentation: built-in function {name} in module ppj"
+    assert lines[2] == f"{name}{inspect.signature(function)}"  # nothing of the binding's internals
+    assert "pybind11" not in text
+    assert function.__module__ == "ppj"
+    assert len(function.__doc__.splitlines()) > 5  # a docstring, not only a signature
+
+
+def test_generate_docstring_names_the_rules() -> None:
+    doc = ppj.generate.__doc__
+    for phrase in ("keyword", "numpy.dtype()", "'f4'", "first vulkan call", "shader cache"):
+        assert phrase in doc
 
 
 @pytest.mark.parametrize("command", [["check"], ["format", "--check"]])

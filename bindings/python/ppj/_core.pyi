@@ -11,7 +11,9 @@ ALGORITHM: str
 DTypeName = Literal["float32", "float64", "uint32"]
 BackendName = Literal["auto", "cpu", "cpu-reference", "vulkan"]
 _Int = int | np.integer
-_DType = DTypeName | type[np.float32] | type[np.float64] | type[np.uint32] | np.dtype
+# The three names, or whatever numpy.dtype() takes for one of them ("f4", "double", np.uint32, float).
+_DType = DTypeName | str | type[np.float32] | type[np.float64] | type[np.uint32] | type[float] | np.dtype
+_Samples = npt.NDArray[np.float32 | np.float64 | np.uint32]
 
 class BackendInfo(TypedDict):
     """One entry of backends()."""
@@ -31,9 +33,13 @@ def generate(
     offset: _Int = 0,
     dtype: _DType = "float32",
     backend: BackendName | str = "auto",
-    out: npt.NDArray[np.float32 | np.float64 | np.uint32] | None = None,
-) -> npt.NDArray[np.float32 | np.float64 | np.uint32]:
-    """Samples [offset, offset + count) of the pj-1 sequence `seed`, shape (count, 2)."""
+    out: _Samples | None = None,
+) -> _Samples:
+    """Samples [offset, offset + count) of the pj-1 sequence `seed`, shape (count, 2).
+
+    count and seed may be positional; the rest are keyword-only. The first vulkan call of a process
+    opens the device and builds its pipelines (about 0.1 s with a warm shader cache, 0.3 s cold, on lavapipe).
+    """
 
 def generate_many(
     count: _Int,
@@ -42,8 +48,9 @@ def generate_many(
     offset: _Int = 0,
     dtype: _DType = "float32",
     backend: BackendName | str = "auto",
-) -> npt.NDArray[np.float32 | np.float64 | np.uint32]:
-    """Samples [offset, offset + count) of every seed: shape (len(seeds), count, 2)."""
+    out: _Samples | None = None,
+) -> _Samples:
+    """Samples [offset, offset + count) of every seed: shape (len(seeds), count, 2), or into `out` of that shape."""
 
 def backends() -> list[BackendInfo]:
     """The backends, their availability and devices (opens the Vulkan device if not open)."""
