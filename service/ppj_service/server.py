@@ -38,6 +38,29 @@ def _server_class():
     return Server
 
 
+def _cannot_listen(host: str, port: int) -> str | None:
+    """Why the server could not listen on host:port (e.g. the port is in use), or None.
+
+    Checked before the app starts: uvicorn binds only after the app's startup, then exits with its own status 3.
+    """
+    import socket
+
+    try:
+        addresses = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except OSError as exc:
+        return f"cannot resolve host {host!r}: {exc.strerror or exc}"
+    for family, kind, proto, _, address in addresses:
+        with socket.socket(family, kind, proto) as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server's own socket
+            if family == socket.AF_INET6:
+                probe.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 1)
+            try:
+                probe.bind(address)
+            except OSError as exc:
+                return f"cannot listen on {host}:{port}: {exc.strerror or exc}"
+    return None
+
+
 def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None) -> int:
     """Run the server until interrupted; returns the exit status (2 for bad settings, with a one-line message)."""
     argv = sys.argv[1:] if argv is None else argv
@@ -47,6 +70,11 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
     except SettingsError as exc:
         print(f"ppj serve: error: {exc}", file=sys.stderr)
         return 2
+
+    problem = _cannot_listen(settings.host, settings.port)
+    if problem is not None:
+        print(f"ppj serve: error: {problem}", file=sys.stderr)
+        return 1
 
     import uvicorn
 
@@ -70,6 +98,10 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
         timeout_keep_alive=settings.keep_alive_timeout,
     )
     server = _server_class()(config)
-    server.run()
-    # uvicorn leaves the status in `started`/exit paths: a failed bind (port in use) never started.
+    try:
+        server.run()
+    except SystemExit:
+        if server.started:
+            raise
+    # A start that failed all the same (the port taken since the check, the app's startup) is 1, not uvicorn's 3.
     return 0 if server.started else 1

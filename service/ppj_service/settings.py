@@ -230,8 +230,8 @@ def check_backend(settings: Settings) -> None:
     import ppj
 
     infos = ppj.backends()
-    names = [b["name"] for b in infos]
-    available = [b["name"] for b in infos if b.get("available")]
+    names = [b["name"] for b in infos if b["name"] != "auto"]  # ppj.backends() lists auto itself; named once below
+    available = [b["name"] for b in infos if b.get("available") and b["name"] != "auto"]
     if settings.backend == "auto":
         if not available:
             raise SettingsError("backend auto: no backend is available on this machine (see `ppj info`)")
