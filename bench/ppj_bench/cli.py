@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import shlex
@@ -107,6 +108,16 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
+def missing_modules(args: argparse.Namespace) -> list[str]:
+    """What the run would import and cannot, each with what needs it: checked before anything is measured."""
+    needs = [
+        ("scipy", "scrambled Sobol" + ("" if args.accuracy else " (or --no-peers)"), args.accuracy or not args.no_peers)
+    ]
+    needs += [("matplotlib", "the plots (or --no-plots)", not args.no_plots)]
+    needs += [("tqdm", "the progress bar (or --no-progress)", not args.no_progress)]
+    return [f"{name} for {what}" for name, what, needed in needs if needed and importlib.util.find_spec(name) is None]
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if "--http" in argv:  # the rest of the arguments belong to the HTTP benchmark
@@ -114,6 +125,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         return http.run(argv)
     args = parser().parse_args(argv)
+    missing = missing_modules(args)
+    if missing:
+        print(f"ppj bench: needs {', '.join(missing)}: pip install 'ppj[bench]'", file=sys.stderr)
+        return 1
     command = "ppj bench " + " ".join(shlex.quote(a) for a in argv)
     try:
         if args.accuracy:

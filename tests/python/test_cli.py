@@ -50,7 +50,7 @@ def parse_csv(text: str, dtype: str) -> np.ndarray:
 
 @pytest.mark.parametrize("dtype", ["float32", "float64", "uint32"])
 def test_generate_stdout_csv(run, dtype) -> None:
-    result = run("generate", "300", "--seed", "0xdeadbeefcafef00d", "--offset", "12", "--dtype", dtype)
+    result = run("generate", "300", "--seed", str(0xDEADBEEFCAFEF00D), "--offset", "12", "--dtype", dtype)
     got = parse_csv(result.stdout.decode(), dtype)
     assert np.array_equal(got, ppj.generate(300, 0xDEADBEEFCAFEF00D, offset=12, dtype=dtype))
 
@@ -133,13 +133,30 @@ def test_generate_to_a_closed_pipe(ppj_command, clean_env) -> None:
 @pytest.mark.parametrize(
     ("args", "pattern"),
     [
-        (["generate", "-1"], r"^ppj generate: error: count must be in 0\.\.4294967296 \(2\^32\); got -1$"),
-        (["generate", "4294967297"], r"count must be in 0\.\.4294967296 \(2\^32\); got 4294967297"),
-        (["generate", "1.5"], r"^ppj generate: error: argument COUNT: not an integer: '1\.5'"),
-        (["generate", "ten"], r"argument COUNT: not an integer: 'ten'"),
+        # Integers are decimal digits only (ppj.integers, the grammar of the HTTP service too).
+        (
+            ["generate", "-1"],
+            r"^ppj generate: error: count must be an integer in 0\.\.4294967296 \(decimal digits only\), got '-1'$",
+        ),
+        (
+            ["generate", "4294967297"],
+            r"^ppj generate: error: count must be an integer in 0\.\.4294967296, got 4294967297$",
+        ),
+        (
+            ["generate", "1.5"],
+            r"^ppj generate: error: count must be an integer in 0\.\.4294967296 \(decimal digits only\), got '1\.5'$",
+        ),
+        (["generate", "ten"], r"count must be an integer in 0\.\.4294967296 \(decimal digits only\), got 'ten'$"),
         (["generate"], r"the following arguments are required: COUNT"),
-        (["generate", "4", "--seed", "-1"], r"seed must be in 0\.\.18446744073709551615 \(2\^64 - 1\); got -1"),
-        (["generate", "4", "--seed", str(1 << 64)], r"seed must be in 0\.\.18446744073709551615"),
+        (
+            ["generate", "4", "--seed", "-1"],
+            r"^ppj generate: error: --seed must be an integer in 0\.\.18446744073709551615 "
+            r"\(decimal digits only\), got '-1'$",
+        ),
+        (
+            ["generate", "4", "--seed", str(1 << 64)],
+            r"^ppj generate: error: --seed must be an integer in 0\.\.18446744073709551615, got 18446744073709551616$",
+        ),
         (["generate", "4", "--offset", "4294967295"], r"offset \+ count must be at most 4294967296 \(2\^32\)"),
         (["generate", "4", "--dtype", "int8"], r"argument --dtype/-d: invalid choice: 'int8'"),
         (["generate", "4", "--backend", "gpu"], r"argument --backend/-b: invalid choice: 'gpu'"),
@@ -148,14 +165,51 @@ def test_generate_to_a_closed_pipe(ppj_command, clean_env) -> None:
         (["generate", "4", "--bogus"], r"unrecognized arguments: --bogus"),
         (["frobnicate"], r"^ppj: error: argument COMMAND: invalid choice: 'frobnicate'"),
         (["plot", "100"], r"the following arguments are required: --output/-o"),
-        (["plot", "0", "-o", "x.png"], r"count must be in 1\.\.1048576 for a plot; got 0"),
+        (["plot", "0", "-o", "x.png"], r"^ppj plot: error: count must be an integer in 1\.\.1048576, got 0$"),
+        (
+            ["plot", "1048577", "-o", "x.png"],
+            r"^ppj plot: error: count must be an integer in 1\.\.1048576, got 1048577$",
+        ),
         (["plot", "100", "-o", "x.jpg"], r"-o must end in \.png; got 'x\.jpg'"),
-        (["plot", "100", "--grid", "11", "-o", "x.png"], r"--grid must be in 0\.\.10 \(a 2\^k x 2\^k grid\); got 11"),
-        (["plot", "100", "--seed", "-5", "-o", "x.png"], r"seed must be in 0\.\.18446744073709551615"),
+        (
+            ["plot", "100", "--grid", "11", "-o", "x.png"],
+            r"^ppj plot: error: --grid must be an integer in 0\.\.10, got 11$",
+        ),
+        (
+            ["plot", "100", "--seed", "-5", "-o", "x.png"],
+            r"^ppj plot: error: --seed must be an integer in 0\.\.18446744073709551615 "
+            r"\(decimal digits only\), got '-5'$",
+        ),
+        (
+            ["plot", "100", "--size", "63", "-o", "x.png"],
+            r"^ppj plot: error: --size must be an integer in 64\.\.8192, got 63$",
+        ),
+        (["plot", "100", "--size", "0x100", "-o", "x.png"], r"--size must be an integer in 64\.\.8192 \(decimal"),
     ],
 )
 def test_usage_errors(run, tmp_path, args, pattern) -> None:
     assert_one_line_error(run(*args, check=False), pattern, status=2)
+
+
+@pytest.mark.parametrize("text", ["0x10", "0b10000", "0o20", "1_6", "+16", " 16", "16 ", "1e1", "١٦", "16.0", ""])
+@pytest.mark.parametrize("flag", ["--seed", "--offset", "count"])
+def test_integers_are_decimal_digits_only(run, flag, text) -> None:
+    # The grammar of the HTTP service (docs/HTTP.md): 16 is "16" and nothing else.
+    args = ["generate", text] if flag == "count" else ["generate", "4", flag, text]
+    result = run(*args, check=False)
+    assert_one_line_error(
+        result, rf"^ppj generate: error: {flag} must be an integer in 0\.\.\d+ \(decimal digits only\), got "
+    )
+    assert repr(text) in result.stderr.decode()
+
+
+def test_integers_with_leading_zeros_and_at_the_limits(run) -> None:
+    expected = ppj.generate(3, 16, offset=2, dtype="uint32")
+    result = run("generate", "003", "--seed", "0016", "--offset", "02", "-d", "uint32")
+    assert np.array_equal(parse_csv(result.stdout.decode(), "uint32"), expected)
+    top = run("generate", "1", "--seed", str((1 << 64) - 1), "--offset", str((1 << 32) - 1), "-d", "uint32")
+    last = ppj.generate(1, (1 << 64) - 1, offset=(1 << 32) - 1, dtype="uint32")
+    assert np.array_equal(parse_csv(top.stdout.decode(), "uint32"), last)
 
 
 def test_unwritable_output(run, tmp_path) -> None:
@@ -263,3 +317,122 @@ def test_delegation_errors(monkeypatch, capsys) -> None:
     assert cli.main(["bench", "--quick"]) == 1
     error = capsys.readouterr().err
     assert error == "ppj bench: error: 'ppj bench' is not available: the package ppj_bench is not installed\n"
+
+
+def _image(path):
+    from matplotlib.image import imread
+
+    return imread(path)[..., :3]
+
+
+def _png_text(path) -> dict[str, str]:
+    from PIL import Image
+
+    with Image.open(path) as image:
+        return dict(image.text)
+
+
+def test_plot_title_ticks_and_labels(run, tmp_path) -> None:
+    path = tmp_path / "titled.png"
+    run("plot", "256", "--seed", "7", "--offset", "5", "--grid", "2", "--size", "400", "-o", str(path))
+    assert _png_text(path)["Title"] == "pj-1, seed 7, count 256, offset 5, grid 4x4"
+    gray = _image(path).mean(axis=2)
+    # Ink above the square (the title) and left of it (the 0-1 tick labels), where a bare scatter had none.
+    assert (gray[:16] < 0.5).sum() > 50
+    assert (gray[40:-40, :30] < 0.5).sum() > 50
+
+
+@pytest.mark.parametrize("count", [256, 16384, 1 << 20])
+def test_plot_dots_scale_with_the_count(run, tmp_path, count) -> None:
+    path = tmp_path / f"points-{count}.png"
+    run("plot", str(count), "--size", "400", "-o", str(path))
+    middle = _image(path).mean(axis=2)[100:300, 100:300]  # inside the square at any layout
+    ink = 1 - middle.mean()
+    # Never a black square: the dots cover a share of the square that hardly depends on the count.
+    assert 0.03 < ink < 0.6, ink
+
+
+def test_plot_levels_colours_each_prefix_level(run, tmp_path) -> None:
+    from ppj import _plot
+
+    path = tmp_path / "levels.png"
+    run("plot", "256", "--levels", "--size", "500", "-o", str(path))
+    image = _image(path)
+
+    def pixels(colour: str) -> int:
+        rgb = np.array([int(colour[i : i + 2], 16) / 255 for i in (1, 3, 5)])
+        return int((np.abs(image - rgb).max(axis=2) < 0.08).sum())
+
+    counts = [pixels(_plot.LEVEL_COLOURS[level]) for level in range(5)]  # sample 0, 1-3, 4-15, 16-63, 64-255
+    assert all(c > 10 for c in counts), counts
+    assert counts[4] > counts[3] > counts[1], counts  # more samples, more of their colour
+    assert pixels(_plot.LEVEL_COLOURS[5]) == 0  # no level 5 among 256 samples
+    plain = tmp_path / "plain.png"
+    run("plot", "256", "--size", "500", "-o", str(plain))
+    image = _image(plain)
+    assert all(pixels(_plot.LEVEL_COLOURS[level]) == 0 for level in range(1, 5))
+
+
+def test_plot_level_bounds() -> None:
+    from ppj import _plot
+
+    assert _plot.level_bounds(0, 256) == [(0, 0, 0), (1, 1, 3), (2, 4, 15), (3, 16, 63), (4, 64, 255)]
+    assert _plot.level_bounds(10, 10) == [(2, 10, 15), (3, 16, 19)]
+    assert [_plot.level_of(i) for i in (0, 1, 3, 4, 15, 16, 4**10 - 1, 4**10)] == [0, 1, 1, 2, 2, 3, 10, 11]
+
+
+def _without(module: str, argv: list[str], env: dict[str, str]) -> subprocess.CompletedProcess[str]:
+    """`ppj ARGV` in a real process in which `module` cannot be imported (as if it were not installed)."""
+    code = f"import sys; sys.modules[{module!r}] = None; from ppj.cli import main; sys.exit(main({argv!r}))"
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+
+
+def test_plot_without_matplotlib(tmp_path, clean_env) -> None:
+    result = _without("matplotlib", ["plot", "16", "-o", str(tmp_path / "x.png")], clean_env)
+    assert result.returncode == 1
+    assert result.stderr == "ppj plot: error: ppj plot needs matplotlib: pip install 'ppj[plot]'\n"
+    assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.parametrize(
+    ("module", "flags", "message"),
+    [
+        ("matplotlib", [], "matplotlib for the plots (or --no-plots)"),
+        ("tqdm", [], "tqdm for the progress bar (or --no-progress)"),
+        ("scipy", [], "scipy for scrambled Sobol (or --no-peers)"),
+        ("scipy", ["--accuracy"], "scipy for scrambled Sobol: "),
+    ],
+)
+def test_bench_checks_its_modules_before_it_measures(tmp_path, clean_env, module, flags, message) -> None:
+    out = tmp_path / "results"
+    result = _without(module, ["bench", "--quick", *flags, "--out-dir", str(out)], clean_env)
+    assert result.returncode == 1, result.stderr
+    lines = result.stderr.splitlines()
+    assert (
+        len(lines) == 1 and lines[0].startswith("ppj bench: needs ") and lines[0].endswith("pip install 'ppj[bench]'")
+    )
+    assert message in lines[0]
+    assert not out.exists()  # nothing measured, nothing written
+
+
+def test_serve_on_a_port_in_use_exits_1_at_once(run) -> None:
+    import socket
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        result = run("serve", "--port", str(port), check=False)
+    assert result.returncode == 1  # docs/HTTP.md; uvicorn's own status would be 3
+    stderr = result.stderr.decode()
+    assert stderr == f"ppj serve: error: cannot listen on 127.0.0.1:{port}: Address already in use\n"
+    assert b"startup complete" not in result.stdout + result.stderr
+
+
+def test_serve_unknown_backend_lists_each_name_once(run) -> None:
+    result = run("serve", "--backend", "gpu", check=False)
+    assert result.returncode == 2
+    line = result.stderr.decode()
+    assert line.count("\n") == 1 and line.startswith("ppj serve: error: backend 'gpu': unknown; allowed: ")
+    allowed = line.split("allowed: ", 1)[1].strip().split(", ")
+    assert sorted(allowed) == sorted({"auto", *(b["name"] for b in ppj.backends())})

@@ -6,7 +6,8 @@ CSV to standard output. ``ppj info`` lists the backends and their devices. ``ppj
 FILE.png`` draws the points, optionally over the 2^k x 2^k grid of the 4^k cells. ``ppj serve`` and
 ``ppj bench`` hand their arguments to the packages ``ppj_service`` and ``ppj_bench``.
 
-Every error is one line on standard error and a non-zero exit status.
+Integers are decimal digits only, as over HTTP (ppj.integers). Every error is one line on standard error and a
+non-zero exit status.
 """
 
 from __future__ import annotations
@@ -20,13 +21,17 @@ from collections.abc import Iterator, Sequence
 from typing import IO, Any, NoReturn
 
 import ppj
+from ppj.integers import IntegerError, parse_decimal
 
 FORMATS = ("csv", "json", "npy", "bin")
 DTYPES = ("float32", "float64", "uint32")
 BACKENDS = ("auto", "cpu", "cpu-reference", "vulkan")
-# Past this many points a scatter plot is a solid square and slow to draw.
+INDEX_SPACE = 1 << 32
+MAX_SEED = (1 << 64) - 1
+# Past this many points a scatter plot is a uniform grey and slow to draw.
 PLOT_MAX_COUNT = 1 << 20
 PLOT_MAX_GRID = 10
+PLOT_MAX_SIZE = 8192
 
 # Exit statuses: 1 for a failure while running, 2 for a bad command line or argument.
 EXIT_FAILURE = 1
@@ -48,12 +53,15 @@ class _Parser(argparse.ArgumentParser):
         raise CliError(f"{message} (see '{self.prog} --help')", EXIT_USAGE)
 
 
-def _integer(text: str) -> int:
-    """An integer in decimal, or with a 0x, 0o or 0b prefix; underscores allowed."""
-    try:
-        return int(text, 0)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+def _integers(args: argparse.Namespace) -> None:
+    """Converts the integer arguments (kept as text by argparse) with the one grammar, in place."""
+    for dest, name, low, high in args.integers:
+        text = getattr(args, dest)
+        if text is not None:
+            try:
+                setattr(args, dest, parse_decimal(text, name, high, low))
+            except IntegerError as error:
+                raise CliError(str(error), EXIT_USAGE) from None
 
 
 def _format_of(path: str, fmt: str | None) -> str:
@@ -147,38 +155,21 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    if not 1 <= args.count <= PLOT_MAX_COUNT:
-        raise CliError(f"count must be in 1..{PLOT_MAX_COUNT} for a plot; got {args.count}", EXIT_USAGE)
-    if args.grid is not None and not 0 <= args.grid <= PLOT_MAX_GRID:
-        raise CliError(f"--grid must be in 0..{PLOT_MAX_GRID} (a 2^k x 2^k grid); got {args.grid}", EXIT_USAGE)
-    if not 1 <= args.size <= 8192:
-        raise CliError(f"--size must be in 1..8192 pixels; got {args.size}", EXIT_USAGE)
     if os.path.splitext(args.output)[1].lower() != ".png":
         raise CliError(f"the plot is a PNG: -o must end in .png; got {args.output!r}", EXIT_USAGE)
     samples = ppj.generate(args.count, args.seed, offset=args.offset, dtype="float64", backend=args.backend)
     try:
-        import matplotlib
+        import matplotlib  # noqa: F401
     except ImportError:
         raise CliError("ppj plot needs matplotlib: pip install 'ppj[plot]'") from None
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
+    from ppj import _plot
 
-    dpi = 100
-    figure = Figure(figsize=(args.size / dpi, args.size / dpi), dpi=dpi)
-    axes = figure.add_axes((0.02, 0.02, 0.96, 0.96))
+    title = f"{ppj.ALGORITHM}, seed {args.seed}, count {args.count}, offset {args.offset}"
     if args.grid:
-        cells = 1 << args.grid
-        ticks = [i / cells for i in range(1, cells)]
-        axes.vlines(ticks, 0, 1, colors="0.75", linewidths=0.6)
-        axes.hlines(ticks, 0, 1, colors="0.75", linewidths=0.6)
-    marker = max(0.5, min(24.0, 0.35 * (args.size / max(args.count, 1) ** 0.5) ** 2))
-    axes.scatter(samples[:, 0], samples[:, 1], s=marker, c="black", linewidths=0)
-    axes.set_xlim(0, 1)
-    axes.set_ylim(0, 1)
-    axes.set_aspect("equal")
-    axes.set_xticks([])
-    axes.set_yticks([])
-    figure.savefig(args.output, dpi=dpi)
+        title += f", grid {1 << args.grid}x{1 << args.grid}"
+    _plot.draw(
+        samples, args.output, title=title, offset=args.offset, grid=args.grid, levels=args.levels, size=args.size
+    )
     return 0
 
 
@@ -215,36 +206,60 @@ def _parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     generate = commands.add_parser("generate", help="write samples to a file or standard output")
-    generate.add_argument("count", type=_integer, metavar="COUNT", help="number of samples, 0..2^32")
-    generate.add_argument("--seed", "-s", type=_integer, default=0, help="the sequence, 0..2^64-1 (default 0)")
-    generate.add_argument("--offset", "-k", type=_integer, default=0, help="first sample index (default 0)")
+    generate.add_argument("count", metavar="COUNT", help="number of samples, 0..2^32")
+    generate.add_argument("--seed", "-s", default="0", help="the sequence, 0..2^64-1 (default 0)")
+    generate.add_argument("--offset", "-k", default="0", help="first sample index (default 0)")
     generate.add_argument("--dtype", "-d", choices=DTYPES, default="float32", help="element type (default float32)")
     generate.add_argument("--backend", "-b", choices=BACKENDS, default="auto", help="backend (default auto)")
     generate.add_argument(
         "--output", "-o", metavar="FILE", help="FILE.npy, .bin, .csv or .json (default: CSV on standard output)"
     )
     generate.add_argument("--format", "-f", choices=FORMATS, help="the format, whatever the suffix")
-    generate.set_defaults(run=_cmd_generate)
+    generate.set_defaults(
+        run=_cmd_generate,
+        integers=[
+            ("count", "count", 0, INDEX_SPACE),
+            ("seed", "--seed", 0, MAX_SEED),
+            ("offset", "--offset", 0, INDEX_SPACE),
+        ],
+    )
 
     info = commands.add_parser("info", help="version, algorithm, backends and their devices")
     info.add_argument("--json", action="store_true", help="machine-readable output")
-    info.set_defaults(run=_cmd_info)
+    info.set_defaults(run=_cmd_info, integers=[])
 
-    plot = commands.add_parser("plot", help="draw the samples as a PNG scatter plot")
-    plot.add_argument("count", type=_integer, metavar="COUNT", help=f"number of samples, 1..{PLOT_MAX_COUNT}")
-    plot.add_argument("--seed", "-s", type=_integer, default=0, help="the sequence (default 0)")
-    plot.add_argument("--offset", "-k", type=_integer, default=0, help="first sample index (default 0)")
+    plot = commands.add_parser(
+        "plot",
+        help="draw the samples as a PNG",
+        description="Draws samples offset..offset+COUNT-1 in the unit square, titled with the algorithm, seed, count "
+        "and offset. --levels colours each prefix level (sample 0, 1-3, 4-15, ...): the first 4^k samples fill "
+        "the 2^k x 2^k grid one per cell, and each level fills the gaps the ones before it left.",
+    )
+    plot.add_argument("count", metavar="COUNT", help=f"number of samples, 1..{PLOT_MAX_COUNT}")
+    plot.add_argument("--seed", "-s", default="0", help="the sequence (default 0)")
+    plot.add_argument("--offset", "-k", default="0", help="first sample index (default 0)")
     plot.add_argument("--backend", "-b", choices=BACKENDS, default="auto", help="backend (default auto)")
     plot.add_argument(
-        "--grid",
-        "-g",
-        type=_integer,
-        metavar="K",
-        help=f"draw the 2^K x 2^K grid of 4^K cells, K in 0..{PLOT_MAX_GRID}",
+        "--grid", "-g", metavar="K", help=f"draw the 2^K x 2^K grid of 4^K cells, K in 0..{PLOT_MAX_GRID}"
     )
-    plot.add_argument("--size", type=_integer, default=800, help="width and height in pixels (default 800)")
+    plot.add_argument(
+        "--levels",
+        "-l",
+        action="store_true",
+        help="one colour per prefix level: sample 0, samples 1-3, 4-15, ..., 4^(k-1)..4^k-1",
+    )
+    plot.add_argument("--size", default="800", help=f"width and height in pixels, 64..{PLOT_MAX_SIZE} (default 800)")
     plot.add_argument("--output", "-o", metavar="FILE.png", required=True, help="the PNG to write")
-    plot.set_defaults(run=_cmd_plot)
+    plot.set_defaults(
+        run=_cmd_plot,
+        integers=[
+            ("count", "count", 1, PLOT_MAX_COUNT),
+            ("seed", "--seed", 0, MAX_SEED),
+            ("offset", "--offset", 0, INDEX_SPACE),
+            ("grid", "--grid", 0, PLOT_MAX_GRID),
+            ("size", "--size", 64, PLOT_MAX_SIZE),
+        ],
+    )
 
     commands.add_parser("serve", help="run the HTTP service (arguments go to ppj_service)", add_help=False)
     commands.add_parser("bench", help="run the benchmarks (arguments go to ppj_bench)", add_help=False)
@@ -262,6 +277,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help(sys.stderr)
             return EXIT_USAGE
+        _integers(args)
         return int(args.run(args))
     except CliError as error:
         return _fail(error.args[0], error.status, args_list)
