@@ -105,3 +105,33 @@ def test_ruff_clean(command) -> None:
     assert ruff_path, "ruff is not installed (it is in the dev extra)"
     result = subprocess.run([ruff_path, *command, *OWN_SOURCES], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def _readme_section(title: str) -> str:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    start = text.index(f"\n## {title}\n")
+    end = text.find("\n## ", start + 1)
+    return text[start : end if end != -1 else None]
+
+
+def test_readme_python_example_runs(clean_env) -> None:
+    section = _readme_section("Use it")
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    assert len(code.strip().splitlines()) <= 12
+    result = subprocess.run([sys.executable, "-c", code], env=clean_env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    mean, names = result.stdout.splitlines()
+    assert abs(float(mean) - 0.25) < 0.01
+    assert "cpu" in names
+
+
+def test_readme_picture_is_made_by_ppj_plot() -> None:
+    from PIL import Image
+
+    section = _readme_section("Use it")
+    assert "](docs/images/progression.png)" in section
+    assert "`ppj plot 256 --seed 7 --levels --grid 4 --size 640 -o progression.png`" in section
+    with Image.open(ROOT / "docs" / "images" / "progression.png") as image:
+        assert image.size == (640, 640)
+        assert image.text["Title"] == "pj-1, seed 7, count 256, offset 0, grid 16x16"
+        assert image.text["Software"] == "ppj plot"

@@ -1,6 +1,6 @@
 """The picture of ``ppj plot``: the samples in the unit square, titled, with 0-1 ticks.
 
-Dots are sized to the count (a tenth or so of the square is ink at any count, and past one dot per pixel they
+Dots are sized to the count (about an eighth of the square is ink at any count, and where they would cover more they
 turn translucent, so a million samples are an even grey, not a black square). With ``levels`` each prefix level has
 its own colour: sample 0, samples 1-3, 4-15, ..., 4^(k-1)..4^k - 1; the first 4^k samples are one per cell of the
 2^k x 2^k grid, which is what the colours show. Needs matplotlib (the ``plot`` extra).
@@ -99,9 +99,16 @@ def draw(
     if not levels:
         diameter, alpha = _dot(axes_px, math.sqrt(count))
         axes.plot(
-            samples[:, 0], samples[:, 1], ls="", marker="o", ms=diameter * points_per_px, mew=0, color="black",
-            alpha=alpha, zorder=2,
-        )  # fmt: skip
+            samples[:, 0],
+            samples[:, 1],
+            ls="",
+            marker="o",
+            ms=diameter * points_per_px,
+            mew=0,
+            color="black",
+            alpha=alpha,
+            zorder=2,
+        )
     else:
         # Finest level first, so that the coarser levels' larger dots are drawn on top of it.
         base, base_alpha = _dot(axes_px, math.sqrt(count))
@@ -112,14 +119,30 @@ def draw(
             rows = samples[first - offset : last - offset + 1]
             label = f"{first}" if first == last else f"{first}-{last}"
             axes.plot(
-                rows[:, 0], rows[:, 1], ls="", marker="o", ms=diameter * points_per_px, mew=0,
-                color=LEVEL_COLOURS[level % len(LEVEL_COLOURS)], alpha=max(base_alpha, 0.5) if level else 1.0,
-                zorder=2 + 20 - level, label=label,
-            )  # fmt: skip
+                rows[:, 0],
+                rows[:, 1],
+                ls="",
+                marker="o",
+                ms=diameter * points_per_px,
+                mew=0,
+                color=LEVEL_COLOURS[level % len(LEVEL_COLOURS)],
+                alpha=max(base_alpha, 0.5) if level else 1.0,
+                zorder=2 + 20 - level,
+                label=label,
+            )
         handles, labels = axes.get_legend_handles_labels()
+        columns = len(labels) if len(labels) <= 7 else (len(labels) + 1) // 2
         figure.legend(
-            handles[::-1], labels[::-1], loc="outside lower center", ncols=len(labels) if len(labels) <= 7 else (len(labels) + 1) // 2, fontsize=font * 0.75,
-            frameon=False, markerscale=max(0.5, min(1.0, 8 / max(handle.get_markersize() for handle in handles))),
-            handletextpad=0.2, columnspacing=0.9, title="samples, by prefix level", title_fontsize=font * 0.75,
-        )  # fmt: skip
+            handles[::-1],
+            labels[::-1],
+            loc="outside lower center",
+            ncols=columns,
+            fontsize=font * 0.75,
+            frameon=False,
+            markerscale=max(0.5, min(1.0, 8 / max(handle.get_markersize() for handle in handles))),
+            handletextpad=0.2,
+            columnspacing=0.9,
+            title="samples, by prefix level",
+            title_fontsize=font * 0.75,
+        )
     figure.savefig(path, dpi=DPI, metadata={"Title": title, "Software": "ppj plot"})
