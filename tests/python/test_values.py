@@ -41,6 +41,7 @@ def test_signatures_are_introspectable() -> None:
         "offset",
         "dtype",
         "backend",
+        "out",
     ]
 
 
