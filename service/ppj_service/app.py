@@ -16,6 +16,7 @@ from . import openapi, problems
 from .cache import BodyCache, Generator, SampleCache
 from .limits import RateLimit
 from .problems import Problem
+from .responses import Slots
 from .settings import INDEX_SPACE, Settings
 
 if TYPE_CHECKING:
@@ -49,6 +50,7 @@ class Service:
         self.bodies = BodyCache(body_bytes)
         self.cache = SampleCache(settings.cache_bytes - body_bytes, generate or ppj_generator(settings.backend))
         self.responses: Counter[int] = Counter()
+        self.streams = Slots(settings.max_streams)
         spec = openapi.document(self)
         self.openapi_bytes = orjson.dumps(spec)
         self.docs_html = openapi.docs_page(spec)
@@ -57,17 +59,35 @@ class Service:
         """The rows asked for, from the cache or newly made; 503 when no backend can make them."""
         try:
             return await self.cache.get(q.seed, q.offset, q.count, q.dtype)
-        except MemoryError:
-            raise Problem(
-                503, f"out of memory making {q.count} samples; try a smaller count", kind="backend-unavailable"
-            ) from None
-        except Exception as exc:  # the core's BackendUnavailableError and any other failure to generate
-            raise Problem(
-                503,
-                f"backend {self.settings.backend!r} could not generate: {exc}",
-                kind="backend-unavailable",
-                headers={"Retry-After": "1"},
-            ) from None
+        except Exception as exc:
+            raise self.generation_failed(exc, q.count) from None
+
+    def generation_failed(self, exc: Exception, count: int) -> Problem:
+        if isinstance(exc, Problem):
+            return exc
+        if isinstance(exc, MemoryError):
+            return Problem(503, f"out of memory making {count} samples; try a smaller count", kind="backend-unavailable")
+        # The core's BackendUnavailableError and any other failure to generate.
+        return Problem(
+            503,
+            f"backend {self.settings.backend!r} could not generate: {exc}",
+            kind="backend-unavailable",
+            headers={"Retry-After": "1"},
+        )
+
+    def busy(self) -> Problem:
+        """The answer beyond the bound on large responses under way."""
+        return Problem(
+            503,
+            f"the server is sending as many large responses as it is configured to (PPJ_MAX_STREAMS ="
+            f" {self.settings.max_streams}); retry later",
+            kind="overloaded",
+            headers={"Retry-After": "1"},
+        )
+
+    def count_response(self, status: int) -> None:
+        """Counts an answer the HTTP layer wrote itself (408, 431, 503 beyond the connection bound...)."""
+        self.responses[status] += 1
 
     def backend_info(self) -> dict[str, Any]:
         """The backend requested and its device (for auto, the core names the backend it picks)."""
@@ -92,6 +112,7 @@ class Service:
                 "index_space": INDEX_SPACE,
                 "cache_bytes": self.settings.cache_bytes,
             },
+            "streams": {"under_way": self.streams.held, "max": self.settings.max_streams},
             "cache": {**self.cache.figures(), **self.bodies.figures()},
         }
 
@@ -100,7 +121,8 @@ class Service:
 
 
 class _CountResponses:
-    """Pure ASGI middleware: counts responses by status for /metrics (no per-request objects)."""
+    """Pure ASGI middleware: counts responses by status for /metrics, once their head has gone out (the first body
+    message was accepted by a server whose `send` raises for a client that is gone)."""
 
     def __init__(self, app: Any, counts: Counter[int]) -> None:
         self.app = app
@@ -111,11 +133,18 @@ class _CountResponses:
             await self.app(scope, receive, send)
             return
         counts = self.counts
+        status = 0
 
         async def counting_send(message: dict[str, Any]) -> None:
+            nonlocal status
             if message["type"] == "http.response.start":
-                counts[message["status"]] += 1
+                status = message["status"]
+                await send(message)
+                return
             await send(message)
+            if status:
+                counts[status] += 1
+                status = 0
 
         await self.app(scope, receive, counting_send)
 

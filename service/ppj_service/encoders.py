@@ -6,15 +6,13 @@
 - bin: the raw little-endian rows (8 bytes per sample for float32 and uint32, 16 for float64).
 - npy: the .npy format version 1.0 (a header padded to 64 bytes, then the same raw rows).
 
-Binary formats are sent as memoryviews of the cached array (no copy of the sample data). Text formats are encoded in
-blocks of rows, so a response never holds more than one block of text besides the array itself.
+Large bodies are made window by window (a window is the rows of one cache block): binary ones as memoryviews of the
+window (no copy), text ones TEXT_ROWS rows at a time, so a response holds a window and a piece of text at most.
 """
 
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterator
-
 import numpy as np
 import orjson
 
@@ -28,9 +26,7 @@ MEDIA_TYPES = {
     "csv": "text/csv; charset=utf-8; header=present",
 }
 
-#: Bytes per block of a binary body.
-BINARY_CHUNK = 1 << 20
-#: Rows per block of a text body.
+#: Rows per piece of a streamed text body.
 TEXT_ROWS = 1 << 15
 
 _OPT = orjson.OPT_SERIALIZE_NUMPY
@@ -66,11 +62,11 @@ def binary_length(fmt: str, dtype: str, count: int) -> int:
     return body + len(npy_header(dtype, count)) if fmt == "npy" else body
 
 
-def binary_chunks(array: np.ndarray, chunk: int = BINARY_CHUNK) -> Iterator[memoryview]:
-    """Views of the array's bytes, `chunk` bytes at a time; no copy on a little-endian machine."""
-    view = memoryview(little_endian(array)).cast("B")
-    for start in range(0, len(view), chunk):
-        yield view[start : start + chunk]
+def binary_view(array: np.ndarray) -> memoryview:
+    """The rows' bytes; no copy on a little-endian machine."""
+    if array.size == 0:
+        return memoryview(b"")
+    return memoryview(little_endian(array)).cast("B")
 
 
 # ---- json -----------------------------------------------------------------------------------------------------
@@ -93,20 +89,21 @@ def json_body(array: np.ndarray, seed: int, offset: int, dtype: str, algorithm: 
     return json_head(seed, offset, len(array), dtype, algorithm) + json_rows(array) + b"}"
 
 
-def json_blocks(
-    array: np.ndarray, seed: int, offset: int, dtype: str, algorithm: str, rows: int = TEXT_ROWS
-) -> Iterator[bytes]:
-    """The json body in blocks of `rows` samples; b''.join of them equals json_body."""
-    n = len(array)
-    if n == 0:
-        yield json_head(seed, offset, 0, dtype, algorithm) + b"[]}"
-        return
-    head = json_head(seed, offset, n, dtype, algorithm) + b"["
-    for start in range(0, n, rows):
-        inner = orjson.dumps(array[start : start + rows], option=_OPT)[1:-1]
-        sep = head if start == 0 else b","
-        tail = b"]}" if start + rows >= n else b""
-        yield sep + inner + tail
+class JsonText:
+    """The json body in pieces: `opening`, then `rows(window)` for each window in order, then `closing`."""
+
+    closing = b"]}"
+
+    def __init__(self, seed: int, offset: int, count: int, dtype: str, algorithm: str) -> None:
+        self.opening = json_head(seed, offset, count, dtype, algorithm) + b"["
+        self._first = True
+
+    def rows(self, array: np.ndarray) -> bytes:
+        if len(array) == 0:
+            return b""
+        sep = b"" if self._first else b","
+        self._first = False
+        return sep + orjson.dumps(array, option=_OPT)[1:-1]
 
 
 # ---- csv ------------------------------------------------------------------------------------------------------
@@ -126,7 +123,11 @@ def csv_body(array: np.ndarray) -> bytes:
     return CSV_HEADER + csv_rows(array)
 
 
-def csv_blocks(array: np.ndarray, rows: int = TEXT_ROWS) -> Iterator[bytes]:
-    yield CSV_HEADER
-    for start in range(0, len(array), rows):
-        yield csv_rows(array[start : start + rows])
+class CsvText:
+    """The csv body in pieces, as JsonText."""
+
+    opening = CSV_HEADER
+    closing = b""
+
+    def rows(self, array: np.ndarray) -> bytes:
+        return csv_rows(array)

@@ -1,23 +1,17 @@
-"""What `ppj serve` bounds by itself: the request rate per client, connections served at once, and the time a client
-has to send a request.
+"""The request rate per client: ASGI middleware with a token bucket per address.
 
-The rate limit is ASGI middleware. The other two live in the HTTP protocol: uvicorn's `limit_concurrency` answers
-requests beyond the connection bound with a plain-text 503, which the protocol here replaces with problem+json, and
-uvicorn has no timeout for a request that never arrives in full (it only times out idle keep-alive connections), so
-the protocol arms one timer per request, from the connection or the request's first byte to its last.
+The other bounds (connections, request and send timeouts, head size) are kept by the HTTP layer (protocol.py); the
+bound on large responses under way by `responses.Slots`.
 """
 
 from __future__ import annotations
 
-import asyncio
 import itertools
 import math
 import time
 from typing import Any
 
-import orjson
-
-from .problems import PROBLEM_JSON, PROBLEM_TYPES, problem_response, problem_type
+from .problems import problem_response
 
 #: Paths never rate-limited: liveness and readiness probes must see the service as it is.
 UNLIMITED_PATHS = frozenset({"/healthz"})
@@ -91,126 +85,3 @@ class RateLimit:
         if excess > 0:
             for address in list(itertools.islice(buckets, excess)):
                 del buckets[address]
-
-
-async def _busy(scope: dict[str, Any], receive: Any, send: Any) -> None:
-    """The answer beyond the connection bound, in place of uvicorn's plain-text one; the connection then closes."""
-    response = problem_response(
-        503,
-        "the server is serving as many connections as it is configured to (PPJ_MAX_CONNECTIONS); retry later",
-        kind="overloaded",
-        instance=scope.get("path"),
-        headers={"Retry-After": "1", "Connection": "close"},
-    )
-    await response(scope, receive, send)
-
-
-def protocol_class(request_timeout: float) -> type[asyncio.Protocol]:
-    """uvicorn's httptools protocol with a request timeout and a problem+json 503 beyond the connection bound."""
-    from uvicorn.protocols.http import httptools_impl
-    from uvicorn.protocols.http.flow_control import service_unavailable
-
-    base = httptools_impl.HttpToolsProtocol
-
-    class Protocol(base):  # type: ignore[misc, valid-type]
-        """A timer per request, armed on connecting or when a chunk of data leaves a request incomplete, and
-        cancelled when the request is complete: a request that arrives in one piece costs no timer. A response
-        being sent is never timed, so a slow reader of a large body is not cut off."""
-
-        _request_timer: asyncio.TimerHandle | None = None
-        _in_message = False
-        _in_head = False
-        _completed = 0
-
-        def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
-            super().connection_made(transport)
-            self._request_timer = self.loop.call_later(request_timeout, self._timed_out)
-
-        def connection_lost(self, exc: Exception | None) -> None:
-            self._disarm()
-            super().connection_lost(exc)
-
-        def data_received(self, data: bytes) -> None:
-            completed = self._completed
-            super().data_received(data)
-            # Still inside a request, or bytes that began none (stray line ends): the client has request_timeout.
-            if (
-                self._request_timer is None
-                and (self._in_message or self._completed == completed)
-                and not self.transport.is_closing()
-            ):
-                self._request_timer = self.loop.call_later(request_timeout, self._timed_out)
-
-        def on_message_begin(self) -> None:
-            self._in_message = self._in_head = True
-            super().on_message_begin()
-
-        def on_headers_complete(self) -> None:
-            self._in_head = False
-            super().on_headers_complete()
-
-        def on_message_complete(self) -> None:
-            self._in_message = False
-            self._completed += 1
-            self._disarm()
-            super().on_message_complete()
-
-        def on_response_complete(self) -> None:
-            super().on_response_complete()
-            if self._in_message and not self.transport.is_closing():
-                # A pipelined request still incomplete: its period starts now that the connection is its own.
-                self._disarm()
-                self._request_timer = self.loop.call_later(request_timeout, self._timed_out)
-
-        def handle_websocket_upgrade(self) -> None:
-            self._disarm()
-            super().handle_websocket_upgrade()
-
-        def _start_asgi_task(self, cycle: Any, app: Any) -> None:
-            super()._start_asgi_task(cycle, _busy if app is service_unavailable else app)
-
-        def _disarm(self) -> None:
-            if self._request_timer is not None:
-                self._request_timer.cancel()
-                self._request_timer = None
-
-        def _timed_out(self) -> None:
-            self._request_timer = None
-            transport = self.transport
-            if transport.is_closing():
-                return
-            cycle = self.cycle
-            if cycle is not None and cycle.response_started and not cycle.response_complete:
-                # A pipelined request incomplete while a response is being sent: the response is not cut.
-                self._request_timer = self.loop.call_later(request_timeout, self._timed_out)
-                return
-            # A 408 only for a request head under way, and only where no response is being sent on the connection.
-            if self._in_head and (cycle is None or cycle.response_complete):
-                transport.write(_timeout_response(self.server_state.default_headers, request_timeout))
-            self.logger.info("Closed a connection whose request was not complete within %g s.", request_timeout)
-            transport.close()
-
-    Protocol.__name__ = Protocol.__qualname__ = "TimedHttpToolsProtocol"
-    return Protocol
-
-
-def _timeout_response(default_headers: list[tuple[bytes, bytes]], timeout: float) -> bytes:
-    """The 408 written straight to the transport (no request cycle exists for a head that never completed)."""
-    body = orjson.dumps(
-        {
-            "type": problem_type("request-timeout"),
-            "title": PROBLEM_TYPES["request-timeout"][0],
-            "status": 408,
-            "detail": f"the request was not complete within {timeout:g} s (PPJ_REQUEST_TIMEOUT)",
-        }
-    )
-    lines = [b"HTTP/1.1 408 Request Timeout\r\n"]
-    lines += [name + b": " + value + b"\r\n" for name, value in default_headers]
-    lines += [
-        b"content-type: " + PROBLEM_JSON.encode() + b"\r\n",
-        b"content-length: " + str(len(body)).encode() + b"\r\n",
-        b"cache-control: no-store\r\n",
-        b"connection: close\r\n\r\n",
-        body,
-    ]
-    return b"".join(lines)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import re
 
 _ETAG_RE = re.compile(r'\s*(?:W/)?"([\x21\x23-\x7e\x80-\xff]*)"\s*(?:,|$)')
+#: Empty list elements and the whitespace around them (RFC 9110 5.6.1: a recipient ignores them).
+_EMPTY_RE = re.compile(r"[\s,]*")
 
 
 def none_match(header: str, etag: str) -> bool:
@@ -15,7 +17,7 @@ def none_match(header: str, etag: str) -> bool:
         return True
     opaque = etag.strip('"')
     pos = 0
-    while pos < len(header):
+    while (pos := _EMPTY_RE.match(header, pos).end()) < len(header):  # type: ignore[union-attr]
         m = _ETAG_RE.match(header, pos)
         if m is None:
             return False

@@ -14,6 +14,8 @@ from starlette.exceptions import HTTPException
 from starlette.requests import Request
 from starlette.responses import Response
 
+from .protocol import Refusal
+
 PROBLEM_JSON = "application/problem+json"
 
 #: name -> (title, what it means); the /docs page lists these under the anchor `problem-<name>`.
@@ -39,20 +41,94 @@ PROBLEM_TYPES: dict[str, tuple[str, str]] = {
         "(PPJ_RATE_BURST). `limit` and `burst` give them; Retry-After says when a request will be served again.",
     ),
     "overloaded": (
-        "Too many connections",
-        "The server is serving PPJ_MAX_CONNECTIONS connections already; this one is closed after the answer. "
-        "Retry after the Retry-After seconds.",
+        "Server at its bound",
+        "The server is serving PPJ_MAX_CONNECTIONS connections already (this one is closed after the answer), or "
+        "PPJ_MAX_STREAMS large responses are under way. Retry after the Retry-After seconds.",
     ),
     "request-timeout": (
         "Request not received in time",
         "The client did not send a whole request within PPJ_REQUEST_TIMEOUT seconds of connecting or of the "
         "request's first byte; the server closed the connection.",
     ),
+    "head-too-large": (
+        "Request head too large",
+        "The request line and headers together were longer than PPJ_MAX_HEAD_BYTES; the server stopped reading "
+        "them and closed the connection.",
+    ),
+    "malformed-request": (
+        "Malformed HTTP request",
+        "The bytes received are not an HTTP/1.1 request (request line, header syntax or framing); the server "
+        "closed the connection.",
+    ),
+    "websocket-refused": (
+        "WebSocket not offered",
+        "The service speaks plain HTTP/1.1 only; a WebSocket handshake is refused and the connection closed.",
+    ),
+    "body-too-large": (
+        "Request body too large",
+        "The service's routes take no request body; one over 64 KiB is refused and the connection closed.",
+    ),
 }
 
 
 def problem_type(name: str) -> str:
     return f"/docs#problem-{name}"
+
+
+def problem_bytes(status: int, detail: str, kind: str | None = None, **extra: Any) -> bytes:
+    """A problem+json body as bytes (for answers written below the framework)."""
+    if kind is not None:
+        body: dict[str, Any] = {"type": problem_type(kind), "title": PROBLEM_TYPES[kind][0]}
+    else:
+        body = {"type": "about:blank", "title": HTTPStatus(status).phrase}
+    body["status"] = status
+    body["detail"] = detail
+    body.update(extra)
+    return orjson.dumps(body)
+
+
+def http_refusals(
+    request_timeout: float, max_head_bytes: int, max_connections: int, max_body_bytes: int
+) -> dict[str, Refusal]:
+    """The answers the HTTP layer writes itself, by the reason protocol.HttpConnection names."""
+    retry = ((b"retry-after", b"1"),)
+    return {
+        "timeout": Refusal(
+            408,
+            problem_bytes(
+                408, f"the request was not complete within {request_timeout:g} s (PPJ_REQUEST_TIMEOUT)",
+                "request-timeout",
+            ),
+        ),
+        "head-too-large": Refusal(
+            431,
+            problem_bytes(
+                431, f"the request line and headers exceed {max_head_bytes} bytes (PPJ_MAX_HEAD_BYTES)",
+                "head-too-large", limit=max_head_bytes,
+            ),
+        ),
+        "malformed": Refusal(
+            400, problem_bytes(400, "the request is not valid HTTP/1.1", "malformed-request")
+        ),
+        "overloaded": Refusal(
+            503,
+            problem_bytes(
+                503,
+                f"the server is serving as many connections as it is configured to (PPJ_MAX_CONNECTIONS"
+                f" = {max_connections}); retry later",
+                "overloaded",
+            ),
+            headers=retry,
+        ),
+        "websocket": Refusal(
+            400, problem_bytes(400, "this service offers no WebSocket; use plain HTTP GET", "websocket-refused")
+        ),
+        "body-too-large": Refusal(
+            413,
+            problem_bytes(413, f"request bodies are limited to {max_body_bytes} bytes", "body-too-large"),
+        ),
+        "error": Refusal(500, problem_bytes(500, "internal error")),
+    }
 
 
 class Problem(Exception):

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
-from collections.abc import Iterator
+from collections.abc import AsyncIterator
 from typing import TYPE_CHECKING
 from urllib.parse import parse_qsl
 
+import numpy as np
 import orjson
 from starlette.requests import Request
 from starlette.responses import HTMLResponse, Response
@@ -16,7 +17,7 @@ from starlette.routing import Route
 from . import encoders, metrics, openapi
 from .negotiation import choose, none_match
 from .problems import Problem, invalid_parameter
-from .responses import BodyResponse
+from .responses import BodyResponse, LargeResponse
 from .settings import INDEX_SPACE
 
 if TYPE_CHECKING:
@@ -35,12 +36,13 @@ OFFERS: list[tuple[str, list[str]]] = [
 ]
 ACCEPTABLE = ", ".join(m[0] for _, m in OFFERS)
 
-#: Binary bodies up to this many bytes are sent as one bytes message, larger ones as views of the cached array.
+#: Binary bodies up to this many bytes are made and sent in one piece; larger ones are streamed window by window.
 SMALL_BINARY = 1 << 16
 #: Text bodies up to this many samples are encoded on the event loop in one piece (well under a millisecond).
 TEXT_ON_LOOP = 4096
-#: Up to this many, in one piece in a worker thread (sent with Content-Length); beyond, streamed in blocks.
-TEXT_ONE_PIECE = 1 << 16
+#: Up to this many, in one piece in a worker thread (sent with Content-Length, which HEAD repeats); beyond, streamed
+#: window by window, and HEAD leaves the length out (RFC 9110 9.3.2) rather than encode the body to count it.
+TEXT_ONE_PIECE = 1 << 17
 
 
 @dataclasses.dataclass(frozen=True)
@@ -117,7 +119,7 @@ def _service(request: Request) -> Service:
     return request.app.state.service  # type: ignore[no-any-return]
 
 
-async def samples(request: Request) -> BodyResponse:
+async def samples(request: Request) -> BodyResponse | LargeResponse:
     svc = _service(request)
     q = parse_sample_query(request.scope["query_string"], svc.settings.max_count)
     fmt = q.format
@@ -148,47 +150,78 @@ async def samples(request: Request) -> BodyResponse:
         headers.append((b"content-length", str(length).encode()))
         if head:  # the length follows from the parameters: nothing to generate
             return BodyResponse(200, headers)
-        array = await svc.samples(q)
-        blocks: list[bytes | memoryview] = list(encoders.binary_chunks(array)) if len(array) else []
-        if fmt == "npy":
-            blocks.insert(0, encoders.npy_header(q.dtype, q.count))
+        npy = encoders.npy_header(q.dtype, q.count) if fmt == "npy" else b""
         if length <= SMALL_BINARY:  # one message; copying a few KiB costs less than streaming them
-            return BodyResponse(200, headers, b"".join(blocks))
-        return BodyResponse(200, headers, blocks=blocks)
+            array = await svc.samples(q)
+            return BodyResponse(200, headers, npy + bytes(encoders.binary_view(array)))
+        return LargeResponse(headers, svc.streams, svc.busy, pieces=lambda: _binary_pieces(svc, q, npy))
 
-    small = q.count <= TEXT_ONE_PIECE
-    if small and (body := svc.bodies.get(etag)) is not None:
+    text: encoders.JsonText | encoders.CsvText
+    if fmt == "json":
+        text = encoders.JsonText(q.seed, q.offset, q.count, q.dtype, svc.algorithm)
+    else:
+        text = encoders.CsvText()
+    if q.count <= TEXT_ONE_PIECE and (body := svc.bodies.get(etag)) is not None:
         headers.append((b"content-length", str(len(body)).encode()))
         return BodyResponse(200, headers, b"" if head else body)
-    array = await svc.samples(q)
-    if fmt == "json":
-
-        def one_piece() -> bytes:
-            return encoders.json_body(array, q.seed, q.offset, q.dtype, svc.algorithm)
-
-        def text_blocks() -> Iterator[bytes]:
-            return encoders.json_blocks(array, q.seed, q.offset, q.dtype, svc.algorithm)
-    else:
-
-        def one_piece() -> bytes:
-            return encoders.csv_body(array)
-
-        def text_blocks() -> Iterator[bytes]:
-            return encoders.csv_blocks(array)
-
     if q.count <= TEXT_ON_LOOP:
-        body = one_piece()
-    elif q.count <= TEXT_ONE_PIECE:
-        body = await asyncio.get_running_loop().run_in_executor(None, one_piece)
-    else:
-        if head:  # the length of a streamed text body is only known by encoding it (block by block, in a thread)
-            length = await asyncio.get_running_loop().run_in_executor(None, lambda: sum(map(len, text_blocks())))
-            headers.append((b"content-length", str(length).encode()))
-            return BodyResponse(200, headers)
-        return BodyResponse(200, headers, blocks=text_blocks(), encode_in_thread=True)
-    svc.bodies.put(etag, body)
-    headers.append((b"content-length", str(len(body)).encode()))
-    return BodyResponse(200, headers, b"" if head else body)
+        array = await svc.samples(q)
+        body = text.opening + text.rows(array) + text.closing
+        svc.bodies.put(etag, body)
+        headers.append((b"content-length", str(len(body)).encode()))
+        return BodyResponse(200, headers, b"" if head else body)
+    if q.count <= TEXT_ONE_PIECE:
+
+        async def make() -> bytes:
+            array = await svc.samples(q)
+            loop = asyncio.get_running_loop()
+            body = await loop.run_in_executor(None, lambda: text.opening + text.rows(array) + text.closing)
+            svc.bodies.put(etag, body)
+            return body
+
+        return LargeResponse(headers, svc.streams, svc.busy, make=make)
+    if head:
+        return BodyResponse(200, headers)
+    return LargeResponse(headers, svc.streams, svc.busy, pieces=lambda: _text_pieces(svc, q, text))
+
+
+async def _windows(svc: Service, q: SampleQuery) -> AsyncIterator[np.ndarray]:
+    """The rows of the response for index window [offset, offset + count), a cache block at a time: from the cache
+    where the window is kept (made first, once, if it fits), made block by block where it is not."""
+    cache = svc.cache
+    start, end = q.offset, q.offset + q.count
+    try:
+        if cache.keeps(q.seed, q.offset, q.count, q.dtype):
+            await cache.ensure(q.seed, q.offset, q.count, q.dtype)
+        else:
+            cache.count_uncached()
+        async for rows in cache.windows(q.seed, q.dtype, start, end):
+            yield rows
+    except Exception as exc:
+        raise svc.generation_failed(exc, q.count) from None
+
+
+async def _binary_pieces(svc: Service, q: SampleQuery, npy: bytes) -> AsyncIterator[bytes | memoryview]:
+    first = True
+    async for rows in _windows(svc, q):
+        view = encoders.binary_view(rows)
+        if first and npy:
+            # Yielded once the first window is made, so a failure to make it is still a clean 503.
+            yield npy
+        first = False
+        yield view
+
+
+async def _text_pieces(svc: Service, q: SampleQuery, text: encoders.JsonText | encoders.CsvText) -> AsyncIterator[bytes]:
+    loop = asyncio.get_running_loop()
+    opened = False
+    async for rows in _windows(svc, q):
+        for at in range(0, len(rows), encoders.TEXT_ROWS):
+            piece = await loop.run_in_executor(None, text.rows, rows[at : at + encoders.TEXT_ROWS])
+            if not opened:
+                piece, opened = text.opening + piece, True
+            yield piece
+    yield text.closing
 
 
 _HEALTH = orjson.dumps({"status": "ok"})

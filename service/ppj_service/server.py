@@ -1,41 +1,24 @@
-"""`ppj serve`: read the settings, check them, and run the app on uvicorn."""
+"""`ppj serve`: read the settings, check them, and run the app on the service's HTTP/1.1 layer."""
 
 from __future__ import annotations
 
+import logging
 import sys
 from collections.abc import Mapping, Sequence
 
-from .settings import SettingsError, check_backend, load_settings
+from .settings import Settings, SettingsError, check_backend, load_settings
 
 
-def _server_class():
-    import contextlib
-    import signal
-    import threading
+def limits_of(settings: Settings):  # -> protocol.Limits
+    from .protocol import Limits
 
-    import uvicorn
-
-    class Server(uvicorn.Server):
-        """uvicorn's server, except that a graceful stop on SIGTERM or SIGINT exits 0.
-
-        uvicorn re-raises the signal after draining, so the process would end as killed by SIGTERM (143) although
-        every in-flight request finished; supervisors (Kubernetes, podman, systemd) read that as a failure.
-        """
-
-        @contextlib.contextmanager
-        def capture_signals(self):
-            if threading.current_thread() is not threading.main_thread():
-                yield
-                return
-            handled = (signal.SIGINT, signal.SIGTERM)
-            original = {sig: signal.signal(sig, self.handle_exit) for sig in handled}
-            try:
-                yield
-            finally:
-                for sig, handler in original.items():
-                    signal.signal(sig, handler)
-
-    return Server
+    return Limits(
+        request_timeout=settings.request_timeout,
+        keep_alive_timeout=settings.keep_alive_timeout,
+        send_timeout=settings.send_timeout,
+        max_head_bytes=settings.max_head_bytes,
+        max_connections=settings.max_connections,
+    )
 
 
 def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None) -> int:
@@ -48,28 +31,24 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
         print(f"ppj serve: error: {exc}", file=sys.stderr)
         return 2
 
-    import uvicorn
-
+    from . import serving
     from .app import create_app
-    from .limits import protocol_class
+    from .problems import http_refusals
+    from .protocol import MAX_BODY_BYTES
 
+    logging.basicConfig(level=settings.log_level.upper(), format="%(levelname)s: %(message)s", stream=sys.stderr)
     app = create_app(settings)
-    config = uvicorn.Config(
-        app,
-        host=settings.host,
-        port=settings.port,
-        log_level=settings.log_level,
-        access_log=settings.access_log,
-        server_header=False,
-        proxy_headers=False,
-        lifespan="on",
-        http=protocol_class(settings.request_timeout),
-        # uvicorn answers 503 once `connections >= limit_concurrency`, counting the asking one: +1 serves exactly
-        # max_connections at once.
-        limit_concurrency=settings.max_connections + 1,
-        timeout_keep_alive=settings.keep_alive_timeout,
+    service = app.state.service
+    refusals = http_refusals(
+        settings.request_timeout, settings.max_head_bytes, settings.max_connections, MAX_BODY_BYTES
     )
-    server = _server_class()(config)
-    server.run()
-    # uvicorn leaves the status in `started`/exit paths: a failed bind (port in use) never started.
-    return 0 if server.started else 1
+    return serving.run(
+        app,
+        settings.host,
+        settings.port,
+        limits_of(settings),
+        refusals,
+        shutdown_timeout=settings.shutdown_timeout,
+        count=service.count_response,
+        access_log=settings.access_log,
+    )

@@ -27,7 +27,17 @@ DEFAULT_MAX_CONNECTIONS = 1000
 MAX_CONNECTIONS = 1_000_000
 DEFAULT_KEEP_ALIVE_TIMEOUT = 5
 DEFAULT_REQUEST_TIMEOUT = 15
+#: A client that accepts no byte of a response for this long is cut off.
+DEFAULT_SEND_TIMEOUT = 30
+#: The stop deadline: with Kubernetes' 5 s preStop sleep, 20 s ends well inside its 30 s grace period.
+DEFAULT_SHUTDOWN_TIMEOUT = 20
 MAX_TIMEOUT = 3600
+DEFAULT_MAX_HEAD_BYTES = 64 << 10
+MIN_HEAD_BYTES = 1 << 10
+MAX_HEAD_BYTES = 16 << 20
+#: Large responses (streamed, or text encoded in one piece) under way at once; each holds at most a window.
+DEFAULT_MAX_STREAMS = 32
+MAX_STREAMS = 4096
 LOG_LEVELS = ("critical", "error", "warning", "info", "debug")
 
 _BYTE_UNITS = {"": 1, "b": 1, "k": 1 << 10, "kib": 1 << 10, "m": 1 << 20, "mib": 1 << 20, "g": 1 << 30, "gib": 1 << 30}
@@ -59,6 +69,14 @@ class Settings:
     keep_alive_timeout: int = DEFAULT_KEEP_ALIVE_TIMEOUT
     #: Seconds a client has to send a whole request (head and body), from its first byte or from connecting.
     request_timeout: int = DEFAULT_REQUEST_TIMEOUT
+    #: Seconds a client may accept no byte of a response before the connection is aborted.
+    send_timeout: int = DEFAULT_SEND_TIMEOUT
+    #: Seconds from SIGTERM to exit: responses under way finish within it, what is left is closed.
+    shutdown_timeout: int = DEFAULT_SHUTDOWN_TIMEOUT
+    #: Bytes of a request line and headers together; a longer head is answered 431.
+    max_head_bytes: int = DEFAULT_MAX_HEAD_BYTES
+    #: Large responses under way at once; beyond, 503 with Retry-After.
+    max_streams: int = DEFAULT_MAX_STREAMS
 
     def __post_init__(self) -> None:
         if not self.host or any(c.isspace() for c in self.host):
@@ -75,6 +93,10 @@ class Settings:
         _check_range("max_connections", self.max_connections, 1, MAX_CONNECTIONS)
         _check_range("keep_alive_timeout", self.keep_alive_timeout, 1, MAX_TIMEOUT)
         _check_range("request_timeout", self.request_timeout, 1, MAX_TIMEOUT)
+        _check_range("send_timeout", self.send_timeout, 1, MAX_TIMEOUT)
+        _check_range("shutdown_timeout", self.shutdown_timeout, 1, MAX_TIMEOUT)
+        _check_range("max_head_bytes", self.max_head_bytes, MIN_HEAD_BYTES, MAX_HEAD_BYTES)
+        _check_range("max_streams", self.max_streams, 1, MAX_STREAMS)
 
     @property
     def burst(self) -> int:
@@ -163,6 +185,26 @@ def _parser() -> argparse.ArgumentParser:
         help=f"seconds a client has to send a whole request, 1..{MAX_TIMEOUT}"
         f" (env PPJ_REQUEST_TIMEOUT, default {DEFAULT_REQUEST_TIMEOUT})",
     )
+    p.add_argument(
+        "--send-timeout",
+        help=f"seconds a client may read nothing of a response before it is cut off, 1..{MAX_TIMEOUT}"
+        f" (env PPJ_SEND_TIMEOUT, default {DEFAULT_SEND_TIMEOUT})",
+    )
+    p.add_argument(
+        "--shutdown-timeout",
+        help=f"seconds from SIGTERM to exit; what has not finished by then is closed, 1..{MAX_TIMEOUT}"
+        f" (env PPJ_SHUTDOWN_TIMEOUT, default {DEFAULT_SHUTDOWN_TIMEOUT})",
+    )
+    p.add_argument(
+        "--max-head-bytes",
+        help=f"longest request head (request line and headers), e.g. 65536 or 64KiB, {MIN_HEAD_BYTES}..{MAX_HEAD_BYTES}"
+        " (env PPJ_MAX_HEAD_BYTES, default 64KiB)",
+    )
+    p.add_argument(
+        "--max-streams",
+        help=f"large responses under way at once, 1..{MAX_STREAMS}; beyond, 503"
+        f" (env PPJ_MAX_STREAMS, default {DEFAULT_MAX_STREAMS})",
+    )
     return p
 
 
@@ -218,10 +260,19 @@ def load_settings(argv: Sequence[str] | None = None, env: Mapping[str, str] | No
         ("max_connections", 1, MAX_CONNECTIONS),
         ("keep_alive_timeout", 1, MAX_TIMEOUT),
         ("request_timeout", 1, MAX_TIMEOUT),
+        ("send_timeout", 1, MAX_TIMEOUT),
+        ("shutdown_timeout", 1, MAX_TIMEOUT),
+        ("max_streams", 1, MAX_STREAMS),
     ):
         text, src = pick(getattr(args, name), "PPJ_" + name.upper())
         if text is not None:
             values[name] = parse_int(text, src, low, high)
+    text, src = pick(args.max_head_bytes, "PPJ_MAX_HEAD_BYTES")
+    if text is not None:
+        value = parse_bytes(text, src)
+        if not MIN_HEAD_BYTES <= value <= MAX_HEAD_BYTES:
+            raise SettingsError(f"{src}={text!r}: out of range; allowed: {MIN_HEAD_BYTES}..{MAX_HEAD_BYTES} bytes")
+        values["max_head_bytes"] = value
     return Settings(**values)  # type: ignore[arg-type]
 
 

@@ -1,0 +1,582 @@
+"""An HTTP/1.1 connection (RFC 9112) that runs an ASGI app, over asyncio's Protocol and httptools' parser.
+
+The service owns this layer so that every bound it keeps is its own code over public APIs, not a subclass of a
+server's internals. One connection serves its requests one at a time, in order (pipelined requests wait in a short
+queue), and keeps these bounds:
+
+- request timeout: a request must arrive whole within `request_timeout` of the connection or of its first byte
+  (408 if a head was begun, then closed); a response being sent is never timed by it;
+- head size: a head longer than `max_head_bytes` is answered 431 and the connection closed, counted as it arrives,
+  so the parser never holds more than the bound plus one read;
+- send timeout: a response whose client accepts no byte for `send_timeout` is abandoned and the connection aborted;
+- keep-alive: an idle connection is closed after `keep_alive_timeout`;
+- connection bound: requests on connections beyond `max_connections` are answered 503.
+
+Framing follows the request: Content-Length when the app gives it or sends one piece; otherwise chunked for
+HTTP/1.1 and close-delimited for HTTP/1.0. A client that half-closes after its request still gets its answer.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import collections
+import dataclasses
+import logging
+import time
+import urllib.parse
+from collections.abc import Callable
+from email.utils import formatdate
+from http import HTTPStatus
+from typing import Any
+
+import httptools
+
+logger = logging.getLogger("ppj.http")
+access_logger = logging.getLogger("ppj.access")
+
+#: Pieces a read is fed to the parser in while a head is open, so a head is measured within this many bytes.
+HEAD_PIECE = 8192
+#: Request bodies (this service reads none) are refused beyond this many bytes.
+MAX_BODY_BYTES = 65536
+#: Complete pipelined requests queued on one connection before it stops reading.
+MAX_QUEUED = 16
+
+_STATUS_LINES = {s.value: b"HTTP/1.1 %d %s\r\n" % (s.value, s.phrase.encode()) for s in HTTPStatus}
+
+
+class ClientDisconnected(OSError):
+    """Raised by `send` once the client is gone (ASGI 2.4): the app stops making a body nobody reads."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Limits:
+    request_timeout: float = 15.0
+    keep_alive_timeout: float = 5.0
+    send_timeout: float = 30.0
+    max_head_bytes: int = 65536
+    max_connections: int = 1000
+
+
+@dataclasses.dataclass(frozen=True)
+class Refusal:
+    """An answer the HTTP layer writes itself (no request reached the app, or none could)."""
+
+    status: int
+    body: bytes
+    content_type: bytes = b"application/problem+json"
+    headers: tuple[tuple[bytes, bytes], ...] = ()
+
+
+class ServerState:
+    """What the connections of one server share: the app, the bounds, the refusals, who is connected."""
+
+    def __init__(
+        self,
+        app: Any,
+        limits: Limits,
+        refusals: dict[str, Refusal],
+        *,
+        count: Callable[[int], None] | None = None,
+        access_log: bool = False,
+        server: tuple[str, int] | None = None,
+    ) -> None:
+        self.app = app
+        self.limits = limits
+        self.refusals = refusals
+        self.count = count or (lambda status: None)
+        self.access_log = access_log
+        self.server = server
+        self.connections: set[HttpConnection] = set()
+        self.tasks: set[asyncio.Task[None]] = set()
+        self.stopping = False
+        self._date = b""
+        self._date_at = 0
+
+    def date_header(self) -> bytes:
+        now = int(time.time())
+        if now != self._date_at:
+            self._date_at = now
+            self._date = b"date: " + formatdate(now, usegmt=True).encode() + b"\r\n"
+        return self._date
+
+
+class _Request:
+    __slots__ = ("body", "keep_alive", "refuse", "scope")
+
+    def __init__(self, scope: dict[str, Any], body: bytes, keep_alive: bool, refuse: str | None) -> None:
+        self.scope = scope
+        self.body = body
+        self.keep_alive = keep_alive
+        self.refuse = refuse
+
+
+class HttpConnection(asyncio.Protocol):
+    def __init__(self, state: ServerState) -> None:
+        self.state = state
+        self.limits = state.limits
+        self.loop = asyncio.get_running_loop()
+        self.parser = httptools.HttpRequestParser(self)
+        self.transport: asyncio.Transport = None  # type: ignore[assignment]
+        self.client: tuple[str, int] | None = None
+        self.server: tuple[str, int] | None = state.server
+        self.over_bound = False
+        self.gone = False  # the transport is closed (by either side)
+        self.closing = False  # no further request is read or served
+        self.eof = False  # the client shut down its sending side
+        self.queue: collections.deque[_Request] = collections.deque()
+        self.cycle: Cycle | None = None
+        self.paused_reading = False
+        self.write_paused = False
+        self.drained: asyncio.Future[None] | None = None
+        self._request_timer: asyncio.TimerHandle | None = None
+        self._idle_timer: asyncio.TimerHandle | None = None
+        self._close_timer: asyncio.TimerHandle | None = None
+        self._pending_refusal: str | None = None
+        # The request being parsed.
+        self.in_message = False
+        self.in_head = False
+        self.head_bytes = 0
+        self._url: list[bytes] = []
+        self._headers: list[tuple[bytes, bytes]] = []
+        self._body: list[bytes] = []
+        self._body_bytes = 0
+        self._scope: dict[str, Any] | None = None
+        self._refuse: str | None = None
+        self._upgrade = False
+
+    # ---- connection ------------------------------------------------------------------------------------------
+
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        self.transport = transport  # type: ignore[assignment]
+        peer = transport.get_extra_info("peername")
+        self.client = (str(peer[0]), int(peer[1])) if isinstance(peer, tuple) else None
+        if self.server is None:
+            sock = transport.get_extra_info("sockname")
+            self.server = (str(sock[0]), int(sock[1])) if isinstance(sock, tuple) else None
+        self.over_bound = len(self.state.connections) >= self.limits.max_connections
+        self.state.connections.add(self)
+        self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self.gone = self.closing = True
+        self.state.connections.discard(self)
+        for timer in (self._request_timer, self._idle_timer, self._close_timer):
+            if timer is not None:
+                timer.cancel()
+        self.queue.clear()
+        if self.cycle is not None:
+            self.cycle.disconnected()
+        if self.drained is not None and not self.drained.done():
+            self.drained.set_result(None)
+
+    def eof_received(self) -> bool:
+        self.eof = True
+        if self.in_message or (self.cycle is None and not self.queue):
+            return False  # a request that can never complete, or nothing to answer: close
+        return True  # keep the sending side open for the answers
+
+    def pause_writing(self) -> None:
+        self.write_paused = True
+
+    def resume_writing(self) -> None:
+        self.write_paused = False
+        if self.drained is not None and not self.drained.done():
+            self.drained.set_result(None)
+
+    async def drain(self) -> None:
+        """Waits until the client takes bytes again; a client that takes none for send_timeout is cut off."""
+        while self.write_paused and not self.gone:
+            self.drained = self.loop.create_future()
+            try:
+                async with asyncio.timeout(self.limits.send_timeout):
+                    await self.drained
+            except TimeoutError:
+                logger.info("Closed a connection whose client read nothing for %g s.", self.limits.send_timeout)
+                self.transport.abort()
+                self.gone = True
+        if self.gone:
+            raise ClientDisconnected("the client is gone")
+
+    def close(self) -> None:
+        """Closes after what was written; a client that reads none of it is aborted after send_timeout."""
+        self.closing = True
+        if self.gone or self.transport.is_closing():
+            return
+        self.transport.close()
+        if self._close_timer is None:
+            self._close_timer = self.loop.call_later(self.limits.send_timeout, self.transport.abort)
+
+    def shutdown(self) -> None:
+        """The server is stopping: an idle connection closes now, a busy one after its current response."""
+        if self.cycle is None:
+            self.close()
+        else:
+            self.queue.clear()
+            self.cycle.keep_alive = False
+            self.closing = True
+
+    # ---- reading ---------------------------------------------------------------------------------------------
+
+    def data_received(self, data: bytes) -> None:
+        if self.closing:
+            return
+        if self._idle_timer is not None:
+            self._idle_timer.cancel()
+            self._idle_timer = None
+        completed = len(self.queue) + (self.cycle is not None)
+        view = memoryview(data)
+        try:
+            if len(data) <= HEAD_PIECE:
+                self._feed(view)
+            else:
+                for start in range(0, len(data), HEAD_PIECE):
+                    self._feed(view[start : start + HEAD_PIECE])
+                    if self.closing or self._pending_refusal:
+                        break
+        except httptools.HttpParserUpgrade:
+            pass  # on_message_complete has queued the request, marked to be refused
+        except httptools.HttpParserError:
+            self._refuse_connection("malformed")
+            return
+        if self._pending_refusal or self.closing:
+            return
+        if self.in_message and self._request_timer is None:
+            self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
+        elif not self.in_message and len(self.queue) + (self.cycle is not None) == completed:
+            # Bytes that began no request (stray line ends): the client still has request_timeout.
+            if self._request_timer is None and self.cycle is None:
+                self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
+        if len(self.queue) >= MAX_QUEUED and not self.paused_reading:
+            self.transport.pause_reading()
+            self.paused_reading = True
+
+    def _feed(self, piece: memoryview) -> None:
+        was_in_head = self.in_head
+        self.parser.feed_data(piece)
+        if was_in_head and self.in_head:
+            self.head_bytes += len(piece)
+            if self.head_bytes > self.limits.max_head_bytes:
+                self._refuse_connection("head-too-large")
+
+    def on_message_begin(self) -> None:
+        self.in_message = self.in_head = True
+        self.head_bytes = 0
+        self._url = []
+        self._headers = []
+        self._body = []
+        self._body_bytes = 0
+        self._refuse = None
+        self._upgrade = False
+
+    def on_url(self, url: bytes) -> None:
+        self._url.append(url)
+
+    def on_header(self, name: bytes, value: bytes) -> None:
+        self._headers.append((name.lower(), value))
+
+    def on_headers_complete(self) -> None:
+        self.in_head = False
+        parser = self.parser
+        raw = b"".join(self._url)
+        if raw[:1] == b"/" or raw == b"*":
+            raw_path, _, query = raw.partition(b"?")
+        else:  # absolute form
+            parsed = httptools.parse_url(raw)
+            raw_path, query = parsed.path or b"/", parsed.query or b""
+        method = parser.get_method().decode("ascii")
+        self._scope = {
+            "type": "http",
+            "asgi": {"version": "3.0", "spec_version": "2.4"},
+            "http_version": parser.get_http_version(),
+            "server": self.server,
+            "client": self.client,
+            "scheme": "http",
+            "method": method,
+            "root_path": "",
+            "path": urllib.parse.unquote(raw_path.decode("latin-1")) if b"%" in raw_path else raw_path.decode(),
+            "raw_path": raw_path,
+            "query_string": query,
+            "headers": self._headers,
+        }
+        if parser.should_upgrade():
+            # This service speaks HTTP/1.1 only: a WebSocket handshake is refused, any other upgrade ignored
+            # (RFC 9110 7.8), and the connection closed after the answer since what follows is not HTTP.
+            self._upgrade = True
+            if any(n == b"upgrade" and b"websocket" in v.lower() for n, v in self._headers):
+                self._refuse = "websocket"
+
+    def on_body(self, body: bytes) -> None:
+        self._body_bytes += len(body)
+        if self._body_bytes > MAX_BODY_BYTES:
+            self._refuse = "body-too-large"
+        elif self._refuse is None:
+            self._body.append(body)
+
+    def on_message_complete(self) -> None:
+        self.in_message = False
+        if self._request_timer is not None:
+            self._request_timer.cancel()
+            self._request_timer = None
+        scope, self._scope = self._scope, None
+        assert scope is not None
+        keep_alive = self.parser.should_keep_alive() and not self._upgrade
+        request = _Request(scope, b"".join(self._body), keep_alive, self._refuse)
+        self.queue.append(request)
+        if self.cycle is None:
+            self._next()
+
+    # ---- serving ---------------------------------------------------------------------------------------------
+
+    def _next(self) -> None:
+        """Starts the next queued request, or settles the connection when none is left."""
+        if self.paused_reading and len(self.queue) < MAX_QUEUED // 2 and not self.closing:
+            self.paused_reading = False
+            self.transport.resume_reading()
+        if self.gone:
+            return
+        if not self.queue:
+            if self._pending_refusal:
+                self._write_refusal(self._pending_refusal)
+            elif self.closing or self.eof:
+                self.close()
+            elif not self.in_message:
+                self._idle_timer = self.loop.call_later(self.limits.keep_alive_timeout, self._idle_timed_out)
+            elif self._request_timer is None:
+                # A pipelined request still incomplete: its period starts now that the connection is its own.
+                self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
+            return
+        request = self.queue.popleft()
+        refuse = request.refuse or ("overloaded" if self.over_bound else None)
+        if refuse is not None:
+            self.queue.clear()
+            self._write_refusal(refuse, request.scope)
+            return
+        cycle = Cycle(self, request)
+        self.cycle = cycle
+        task = self.loop.create_task(cycle.run(self.state.app))
+        self.state.tasks.add(task)
+        task.add_done_callback(self.state.tasks.discard)
+
+    def response_done(self, cycle: Cycle) -> None:
+        if self.cycle is not cycle:
+            return
+        self.cycle = None
+        if self.state.access_log:
+            scope = cycle.scope
+            client = f"{self.client[0]}:{self.client[1]}" if self.client else "-"
+            query = "?" + scope["query_string"].decode("latin-1") if scope["query_string"] else ""
+            access_logger.info(
+                '%s - "%s %s%s HTTP/%s" %d', client, scope["method"], scope["path"], query,
+                scope["http_version"], cycle.status,
+            )  # fmt: skip
+        if not cycle.keep_alive or not cycle.complete:
+            self.closing = True
+            self.queue.clear()
+        self._next()
+
+    # ---- refusals and timers ---------------------------------------------------------------------------------
+
+    def _refuse_connection(self, reason: str) -> None:
+        """Refuses what is being read: now if no response is under way, else once the queued ones are sent."""
+        if self.paused_reading is False:
+            self.transport.pause_reading()
+            self.paused_reading = True
+        if self._request_timer is not None:
+            self._request_timer.cancel()
+            self._request_timer = None
+        if self.cycle is None and not self.queue:
+            self._write_refusal(reason)
+        else:
+            self._pending_refusal = reason
+
+    def _write_refusal(self, reason: str, scope: dict[str, Any] | None = None) -> None:
+        refusal = self.state.refusals[reason]
+        status_line = _STATUS_LINES.get(refusal.status, b"HTTP/1.1 %d \r\n" % refusal.status)
+        head = [status_line, self.state.date_header()]
+        head += [name + b": " + value + b"\r\n" for name, value in refusal.headers]
+        head += [
+            b"content-type: " + refusal.content_type + b"\r\n",
+            b"content-length: %d\r\n" % len(refusal.body),
+            b"cache-control: no-store\r\nconnection: close\r\n\r\n",
+        ]
+        method = scope["method"] if scope else ""
+        self.transport.write(b"".join(head) + (b"" if method == "HEAD" else refusal.body))
+        self.state.count(refusal.status)
+        logger.info("Refused a request: %s (%d).", reason, refusal.status)
+        self.close()
+
+    def _request_timed_out(self) -> None:
+        self._request_timer = None
+        if self.gone or self.closing:
+            return
+        if self.cycle is not None:
+            # A pipelined request incomplete while a response is being sent: the response is not cut.
+            self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
+            return
+        logger.info("Closed a connection whose request was not complete within %g s.", self.limits.request_timeout)
+        if self.in_head:
+            self._write_refusal("timeout")
+        else:
+            self.close()
+
+    def _idle_timed_out(self) -> None:
+        self._idle_timer = None
+        if self.cycle is None and not self.queue and not self.in_message:
+            self.close()
+
+
+class Cycle:
+    """One request and its response: the ASGI `receive` and `send` of one app call."""
+
+    __slots__ = (
+        "_event", "_request_sent", "chunked", "complete", "conn", "head", "head_sent", "headers", "keep_alive",
+        "length", "request", "scope", "status",
+    )  # fmt: skip
+
+    def __init__(self, conn: HttpConnection, request: _Request) -> None:
+        self.conn = conn
+        self.request = request
+        self.scope = request.scope
+        self.keep_alive = request.keep_alive and not conn.state.stopping
+        self.head = request.scope["method"] == "HEAD"
+        self.status = 0
+        self.headers: list[tuple[bytes, bytes]] = []
+        self.head_sent = False
+        self.chunked = False
+        self.complete = False
+        self.length: int | None = None
+        self._request_sent = False
+        self._event: asyncio.Event | None = None
+
+    def disconnected(self) -> None:
+        if self._event is not None:
+            self._event.set()
+
+    async def run(self, app: Any) -> None:
+        conn = self.conn
+        try:
+            await app(self.scope, self.receive, self.send)
+        except ClientDisconnected:
+            pass
+        except Exception as exc:
+            if conn.gone:
+                logger.debug("The client left during a response: %r", exc)
+            elif not self.status:
+                logger.error("Exception in the app", exc_info=exc)
+                self._fail()
+            else:
+                logger.error("Exception in the app after its response began", exc_info=exc)
+                conn.transport.abort()
+        else:
+            if not self.complete and not conn.gone:
+                logger.error("The app returned without completing its response")
+                if self.head_sent:
+                    conn.transport.abort()
+                else:
+                    self._fail()
+        finally:
+            conn.response_done(self)
+
+    def _fail(self) -> None:
+        refusal = self.conn.state.refusals["error"]
+        self.status, self.keep_alive = refusal.status, False
+        self.headers = [(b"content-type", refusal.content_type), (b"cache-control", b"no-store")]
+        self._write(refusal.body, False)
+        self.conn.state.count(refusal.status)
+
+    async def receive(self) -> dict[str, Any]:
+        if not self._request_sent:
+            self._request_sent = True
+            return {"type": "http.request", "body": self.request.body, "more_body": False}
+        if not (self.complete or self.conn.gone):
+            if self._event is None:
+                self._event = asyncio.Event()
+            await self._event.wait()
+        return {"type": "http.disconnect"}
+
+    async def send(self, message: dict[str, Any]) -> None:
+        kind = message["type"]
+        if kind == "http.response.start":
+            if self.status:
+                raise RuntimeError("http.response.start sent twice")
+            self.status = message["status"]
+            self.headers = list(message.get("headers", ()))
+            return
+        if kind != "http.response.body":
+            raise RuntimeError(f"unexpected ASGI message {kind!r}")
+        if not self.status or self.complete:
+            raise RuntimeError("http.response.body without a response under way")
+        conn = self.conn
+        if conn.write_paused or conn.gone:
+            await conn.drain()
+        self._write(message.get("body", b""), message.get("more_body", False))
+
+    def _write(self, body: bytes | memoryview, more: bool) -> None:
+        transport = self.conn.transport
+        if not self.head_sent:
+            self.head_sent = True
+            head = self._head(body, more)
+            if self.head or self.length == 0 and not body:
+                transport.write(head)
+            elif self.chunked:
+                if body:
+                    transport.write(head + b"%x\r\n" % len(body))
+                    transport.write(body)
+                    transport.write(b"\r\n")
+                else:
+                    transport.write(head)
+            elif len(body) <= 65536:
+                transport.write(head + body)
+            else:
+                transport.write(head)
+                transport.write(body)
+        elif body and not self.head:
+            if self.chunked:
+                transport.write(b"%x\r\n" % len(body))
+                transport.write(body)
+                transport.write(b"\r\n")
+            else:
+                transport.write(body)
+        if not more:
+            if self.chunked and not self.head:
+                transport.write(b"0\r\n\r\n")
+            self.complete = True
+            if self._event is not None:
+                self._event.set()
+
+    def _head(self, body: bytes | memoryview, more: bool) -> bytes:
+        status = self.status
+        length: int | None = None
+        parts = [_STATUS_LINES.get(status, b"HTTP/1.1 %d \r\n" % status), self.conn.state.date_header()]
+        for name, value in self.headers:
+            if name == b"content-length":
+                length = int(value)
+            elif name == b"connection":
+                if value.lower() == b"close":
+                    self.keep_alive = False
+                continue
+            elif name == b"transfer-encoding":
+                continue  # framing is this layer's choice
+            parts += (name, b": ", value, b"\r\n")
+        if length is not None:
+            parts.append(b"content-length: %d\r\n" % length)
+        elif status < 200 or status in (204, 304):
+            pass
+        elif not more:
+            if not self.head:
+                length = len(body)
+                parts.append(b"content-length: %d\r\n" % length)
+        elif self.head:
+            pass  # RFC 9110 9.3.2: a HEAD answer may leave out the length a GET would send
+        elif self.scope["http_version"] == "1.1":
+            self.chunked = True
+            parts.append(b"transfer-encoding: chunked\r\n")
+        else:
+            self.keep_alive = False  # HTTP/1.0 has no chunked coding: the close ends the body
+        self.length = length
+        if not self.keep_alive:
+            parts.append(b"connection: close\r\n")
+        elif self.scope["http_version"] == "1.0":
+            parts.append(b"connection: keep-alive\r\n")
+        parts.append(b"\r\n")
+        return b"".join(parts)
