@@ -40,6 +40,9 @@ HEAD_PIECE = 8192
 MAX_BODY_BYTES = 65536
 #: Complete pipelined requests queued on one connection before it stops reading.
 MAX_QUEUED = 16
+#: Seconds a refused connection goes on reading (and dropping) what the client still sends, so that closing it does
+#: not reset the connection before the client has read the refusal.
+LINGER = 2.0
 
 _STATUS_LINES = {s.value: b"HTTP/1.1 %d %s\r\n" % (s.value, s.phrase.encode()) for s in HTTPStatus}
 
@@ -132,6 +135,7 @@ class HttpConnection(asyncio.Protocol):
         self._idle_timer: asyncio.TimerHandle | None = None
         self._close_timer: asyncio.TimerHandle | None = None
         self._pending_refusal: str | None = None
+        self.lingering = False
         # The request being parsed.
         self.in_message = False
         self.in_head = False
@@ -171,6 +175,8 @@ class HttpConnection(asyncio.Protocol):
 
     def eof_received(self) -> bool:
         self.eof = True
+        if self.lingering:
+            return False
         if self.in_message or (self.cycle is None and not self.queue):
             return False  # a request that can never complete, or nothing to answer: close
         return True  # keep the sending side open for the answers
@@ -403,7 +409,16 @@ class HttpConnection(asyncio.Protocol):
         self.transport.write(b"".join(head) + (b"" if method == "HEAD" else refusal.body))
         self.state.count(refusal.status)
         logger.info("Refused a request: %s (%d).", reason, refusal.status)
-        self.close()
+        self.closing = True
+        if self.transport.can_write_eof():
+            self.transport.write_eof()
+            self.lingering = True
+            if self.paused_reading:
+                self.paused_reading = False
+                self.transport.resume_reading()
+            self._close_timer = self.loop.call_later(LINGER, self.transport.abort)
+        else:
+            self.close()
 
     def _request_timed_out(self) -> None:
         self._request_timer = None
