@@ -66,7 +66,9 @@ class Service:
         if isinstance(exc, Problem):
             return exc
         if isinstance(exc, MemoryError):
-            return Problem(503, f"out of memory making {count} samples; try a smaller count", kind="backend-unavailable")
+            return Problem(
+                503, f"out of memory making {count} samples; try a smaller count", kind="backend-unavailable"
+            )
         # The core's BackendUnavailableError and any other failure to generate.
         return Problem(
             503,

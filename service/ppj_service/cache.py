@@ -249,10 +249,8 @@ class SampleCache:
 
     def _make(self, seed: int, dtype: str, start: int, end: int, blocks: list[np.ndarray]) -> list[np.ndarray]:
         """In a worker thread: blocks of rows [start, end), reusing `blocks` (rows from `start` on)."""
-        if blocks and len(blocks[-1]) < BLOCK_ROWS:
-            partial = blocks.pop()  # completed below, its rows copied
-        else:
-            partial = None
+        # A short last block is completed below, its rows copied.
+        partial = blocks.pop() if blocks and len(blocks[-1]) < BLOCK_ROWS else None
         pos = start + len(blocks) * BLOCK_ROWS
         while pos < end:
             n = min(BLOCK_ROWS, end - pos)

@@ -13,6 +13,7 @@ window (no copy), text ones TEXT_ROWS rows at a time, so a response holds a wind
 from __future__ import annotations
 
 import sys
+
 import numpy as np
 import orjson
 
@@ -27,7 +28,7 @@ MEDIA_TYPES = {
 }
 
 #: Rows per piece of a streamed text body.
-TEXT_ROWS = 1 << 15
+TEXT_ROWS = 1 << 14
 
 _OPT = orjson.OPT_SERIALIZE_NUMPY
 _LITTLE = sys.byteorder == "little"

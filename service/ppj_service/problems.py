@@ -96,20 +96,21 @@ def http_refusals(
         "timeout": Refusal(
             408,
             problem_bytes(
-                408, f"the request was not complete within {request_timeout:g} s (PPJ_REQUEST_TIMEOUT)",
+                408,
+                f"the request was not complete within {request_timeout:g} s (PPJ_REQUEST_TIMEOUT)",
                 "request-timeout",
             ),
         ),
         "head-too-large": Refusal(
             431,
             problem_bytes(
-                431, f"the request line and headers exceed {max_head_bytes} bytes (PPJ_MAX_HEAD_BYTES)",
-                "head-too-large", limit=max_head_bytes,
+                431,
+                f"the request line and headers exceed {max_head_bytes} bytes (PPJ_MAX_HEAD_BYTES)",
+                "head-too-large",
+                limit=max_head_bytes,
             ),
         ),
-        "malformed": Refusal(
-            400, problem_bytes(400, "the request is not valid HTTP/1.1", "malformed-request")
-        ),
+        "malformed": Refusal(400, problem_bytes(400, "the request is not valid HTTP/1.1", "malformed-request")),
         "overloaded": Refusal(
             503,
             problem_bytes(

@@ -175,11 +175,9 @@ class HttpConnection(asyncio.Protocol):
 
     def eof_received(self) -> bool:
         self.eof = True
-        if self.lingering:
-            return False
-        if self.in_message or (self.cycle is None and not self.queue):
-            return False  # a request that can never complete, or nothing to answer: close
-        return True  # keep the sending side open for the answers
+        # Closed when refusing, on a request that can never complete, or with nothing to answer; otherwise the
+        # sending side stays open for the answers.
+        return not (self.lingering or self.in_message or (self.cycle is None and not self.queue))
 
     def pause_writing(self) -> None:
         self.write_paused = True
@@ -248,10 +246,14 @@ class HttpConnection(asyncio.Protocol):
             return
         if self.in_message and self._request_timer is None:
             self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
-        elif not self.in_message and len(self.queue) + (self.cycle is not None) == completed:
+        elif (
+            not self.in_message
+            and len(self.queue) + (self.cycle is not None) == completed
+            and self._request_timer is None
+            and self.cycle is None
+        ):
             # Bytes that began no request (stray line ends): the client still has request_timeout.
-            if self._request_timer is None and self.cycle is None:
-                self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
+            self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
         if len(self.queue) >= MAX_QUEUED and not self.paused_reading:
             self.transport.pause_reading()
             self.paused_reading = True
@@ -531,7 +533,7 @@ class Cycle:
         if not self.head_sent:
             self.head_sent = True
             head = self._head(body, more)
-            if self.head or self.length == 0 and not body:
+            if self.head or (self.length == 0 and not body):
                 transport.write(head)
             elif self.chunked:
                 if body:

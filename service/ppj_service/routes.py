@@ -156,11 +156,9 @@ async def samples(request: Request) -> BodyResponse | LargeResponse:
             return BodyResponse(200, headers, npy + bytes(encoders.binary_view(array)))
         return LargeResponse(headers, svc.streams, svc.busy, pieces=lambda: _binary_pieces(svc, q, npy))
 
-    text: encoders.JsonText | encoders.CsvText
-    if fmt == "json":
-        text = encoders.JsonText(q.seed, q.offset, q.count, q.dtype, svc.algorithm)
-    else:
-        text = encoders.CsvText()
+    text: encoders.JsonText | encoders.CsvText = (
+        encoders.JsonText(q.seed, q.offset, q.count, q.dtype, svc.algorithm) if fmt == "json" else encoders.CsvText()
+    )
     if q.count <= TEXT_ONE_PIECE and (body := svc.bodies.get(etag)) is not None:
         headers.append((b"content-length", str(len(body)).encode()))
         return BodyResponse(200, headers, b"" if head else body)
@@ -212,7 +210,9 @@ async def _binary_pieces(svc: Service, q: SampleQuery, npy: bytes) -> AsyncItera
         yield view
 
 
-async def _text_pieces(svc: Service, q: SampleQuery, text: encoders.JsonText | encoders.CsvText) -> AsyncIterator[bytes]:
+async def _text_pieces(
+    svc: Service, q: SampleQuery, text: encoders.JsonText | encoders.CsvText
+) -> AsyncIterator[bytes]:
     loop = asyncio.get_running_loop()
     opened = False
     async for rows in _windows(svc, q):

@@ -31,14 +31,18 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
         print(f"ppj serve: error: {exc}", file=sys.stderr)
         return 2
 
-    from . import serving
     from .app import create_app
+
+    logging.basicConfig(level=settings.log_level.upper(), format="%(levelname)s: %(message)s", stream=sys.stderr)
+    return run_app(create_app(settings), settings)
+
+
+def run_app(app, settings: Settings) -> int:  # app: the Starlette app of create_app
+    """Serves `app` with the bounds of `settings` until SIGTERM or SIGINT; the exit status."""
+    from . import serving
     from .problems import http_refusals
     from .protocol import MAX_BODY_BYTES
 
-    logging.basicConfig(level=settings.log_level.upper(), format="%(levelname)s: %(message)s", stream=sys.stderr)
-    app = create_app(settings)
-    service = app.state.service
     refusals = http_refusals(
         settings.request_timeout, settings.max_head_bytes, settings.max_connections, MAX_BODY_BYTES
     )
@@ -49,6 +53,6 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
         limits_of(settings),
         refusals,
         shutdown_timeout=settings.shutdown_timeout,
-        count=service.count_response,
+        count=app.state.service.count_response,
         access_log=settings.access_log,
     )

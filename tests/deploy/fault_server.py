@@ -2,8 +2,8 @@
 
     python fault_server.py PORT
 
-It is the service's own app (ppj_service.app.create_app) on uvicorn on 127.0.0.1:PORT, with create_app's `generate`
-hook set to the core's generator wrapped so that:
+It is the service's own app (ppj_service.app.create_app) on its own HTTP layer on 127.0.0.1:PORT, with
+create_app's `generate` hook set to the core's generator wrapped so that:
 - seed 666 fails on its first two generations, then works;
 - seed 668 fails once after 0.5 s (while concurrent identical requests wait for it), then works;
 - seed 669 always raises MemoryError;
@@ -20,10 +20,9 @@ import numpy as np
 
 
 def main() -> None:
-    import uvicorn
-
     import ppj
     from ppj_service.app import create_app
+    from ppj_service.server import run_app
     from ppj_service.settings import Settings
 
     failures_left = {666: 2, 668: 1}
@@ -45,7 +44,7 @@ def main() -> None:
     port = int(sys.argv[1])
     settings = Settings(host="127.0.0.1", port=port, cache_bytes=64 << 20, access_log=False)
     app = create_app(settings, generate=generate)
-    uvicorn.run(app, host="127.0.0.1", port=port, log_level="warning", access_log=False)
+    run_app(app, settings)
 
 
 if __name__ == "__main__":

@@ -232,7 +232,7 @@ def test_head_of_a_huge_text_body_makes_nothing(server) -> None:
     assert after["misses"] == before["misses"] and after["hits"] == before["hits"]
 
 
-@pytest.mark.parametrize("template", [', {e}', '"x", , {e}', ' ,\t, W/{e} ,'])
+@pytest.mark.parametrize("template", [", {e}", '"x", , {e}', " ,\t, W/{e} ,"])
 def test_if_none_match_lists_with_empty_elements(server, template) -> None:
     url = "/v1/samples?count=10&seed=11&format=bin"
     etag = server.get(url)[1]["etag"]
@@ -282,7 +282,7 @@ def test_huge_headers_are_refused_and_the_server_answers_meanwhile(server, megab
             sender.join(30)
     assert not sender.is_alive()
     if answer[0]:  # refused with 431, or closed
-        status, headers, body = _split(answer[0])
+        status, _, body = _split(answer[0])
         assert status == 431 and json.loads(body)["status"] == 431
     assert server.get("/healthz")[0] == 200
 
@@ -360,4 +360,3 @@ def test_metrics_count_the_answers_of_the_http_layer(server) -> None:
         assert _split(_read_all(s))[0] == 431
     text = server.get("/metrics")[2].decode()
     assert 'ppj_http_responses_total{code="431"}' in text
-

@@ -9,6 +9,7 @@ from __future__ import annotations
 import asyncio
 import tracemalloc
 
+import numpy as np
 import pytest
 
 from ppj_service import Settings, create_app
@@ -72,3 +73,26 @@ def test_a_large_response_needs_about_its_array_not_several_times_its_size(fmt, 
     assert status == 200
     assert sent >= least_body
     assert peak <= ARRAY_BYTES + SLACK, f"{fmt}: peak {peak} bytes for a {sent}-byte body"
+
+
+#: What one response may hold at a time besides the cache: a window of rows and a piece of text made from it.
+WINDOW_SLACK = 8 << 20
+
+
+@pytest.mark.parametrize("fmt", ["bin", "npy", "json", "csv"])
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+def test_a_response_too_large_to_cache_holds_a_window_not_its_array(fmt, dtype):
+    """With a cache far smaller than the array, the body is made a window at a time: the response's peak is a few
+    MiB whatever the count (the array here is 32 or 64 MiB)."""
+    app = create_app(Settings(max_count=COUNT, cache_bytes=1 << 20))
+    tracemalloc.start()
+    try:
+        status, sent = asyncio.run(_drive(app, f"count={COUNT}&seed=6&dtype={dtype}&format={fmt}"))
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+        app.state.service.close()
+    assert status == 200
+    assert sent >= COUNT * 2 * np.dtype(dtype).itemsize
+    assert peak <= WINDOW_SLACK, f"{fmt} {dtype}: peak {peak} bytes for a {sent}-byte body"
+    assert app.state.service.cache.figures()["uncached"] == 1
