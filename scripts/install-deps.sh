@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # install-deps.sh - the Debian 12 packages ppj needs, installed only when missing.
 #
-#   scripts/install-deps.sh [GROUP ...]     groups: build runtime test deploy all (default: build test)
+#   scripts/install-deps.sh [GROUP ...]     groups: build runtime test deploy bench all (default: build test)
 #
 # build:   compilers, CMake, Vulkan headers and loader, glslang, GLM, pybind11, Python headers
 # runtime: what a running service needs (Vulkan loader, Mesa lavapipe, Python)
 # test:    build + runtime + GoogleTest, the Khronos validation layer, vulkaninfo
 # deploy:  nginx, buildah, podman, runc, debootstrap (the container and cache-tier tests)
+# bench:   wrk (the HTTP load benchmark, bench/http; without it the benchmark falls back to a slower Python client)
 # The README's make targets, .ci/run and the Dockerfile all call this one script.
 set -euo pipefail
 
@@ -18,6 +19,7 @@ build=(g++ make cmake ninja-build pkg-config git libvulkan-dev glslang-tools lib
 runtime=(libvulkan1 mesa-vulkan-drivers python3 python3-venv ca-certificates)
 test=("${build[@]}" "${runtime[@]}" googletest libgtest-dev vulkan-validationlayers vulkan-tools curl)
 deploy=(nginx-light buildah podman runc debootstrap uidmap slirp4netns fuse-overlayfs)
+bench=(wrk)
 
 wanted=()
 for group in "${groups[@]}"; do
@@ -26,8 +28,9 @@ for group in "${groups[@]}"; do
         runtime) wanted+=("${runtime[@]}") ;;
         test) wanted+=("${test[@]}") ;;
         deploy) wanted+=("${deploy[@]}") ;;
-        all) wanted+=("${test[@]}" "${deploy[@]}") ;;
-        *) echo "install-deps.sh: unknown group '$group' (build, runtime, test, deploy, all)" >&2; exit 2 ;;
+        bench) wanted+=("${bench[@]}") ;;
+        all) wanted+=("${test[@]}" "${deploy[@]}" "${bench[@]}") ;;
+        *) echo "install-deps.sh: unknown group '$group' (build, runtime, test, deploy, bench, all)" >&2; exit 2 ;;
     esac
 done
 

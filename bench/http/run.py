@@ -1,15 +1,19 @@
 """HTTP load benchmark of `ppj serve` on loopback (a program, not a test).
 
-Starts a server on a free 127.0.0.1 port, then measures, each for a bounded time:
+Starts `ppj serve` and the bare calibration app (bench/http/bare.py: Starlette alone, on the same server stack) on
+free 127.0.0.1 ports, then measures in interleaved rounds, each scenario for a bounded time:
   - requests/s and p50/p99 latency of /healthz, of a cached count=1024 request in json and in bin,
   - a cached 2^22-sample bin response (32 MiB) in MB/s,
-  - cache misses (new seeds, one at a time) against the core's own time for the same count, in-process,
-and prints a table and writes JSON (bench/results/http-<machine>.json by default).
+  - the bare app's /healthz and its 32 MiB bytes body,
+then cache misses (new seeds, one at a time) against the core's own time for the same count, in-process. It prints
+the medians over the rounds, the two ratios that say what the service costs over the framework (cached json
+count=1024 / bare /healthz, and bulk bin / bare 32 MiB body), and writes JSON (bench/results/http-<machine>.json).
 
-Load comes from wrk when it is installed, else from a small asyncio client in this file (which is itself slower than
-the server on a small machine, so its figures are a lower bound).
+Load comes from wrk when it is installed (scripts/install-deps.sh bench), else from a small asyncio client in this
+file (itself slower than the server on a small machine, so its figures are a lower bound).
 
-    python bench/http/run.py [--duration S] [--connections N] [--quick] [--json FILE] [--client auto|wrk|python]
+    python bench/http/run.py [--duration S] [--rounds N] [--connections N] [--quick] [--json FILE]
+                             [--client auto|wrk|python] [--compare-uvicorn]
 """
 
 from __future__ import annotations
@@ -51,7 +55,21 @@ def free_port() -> int:
 @contextlib.contextmanager
 def server(backend: str, cache_bytes: str) -> Iterator[str]:
     port = free_port()
-    cmd = [
+    with process(_serve_command(port, backend, cache_bytes), port) as base:
+        yield base
+
+
+@contextlib.contextmanager
+def bare(server_kind: str = "ppj") -> Iterator[str]:
+    port = free_port()
+    with process(
+        [sys.executable, str(Path(__file__).with_name("bare.py")), str(port), "--server", server_kind], port
+    ) as b:
+        yield b
+
+
+def _serve_command(port: int, backend: str, cache_bytes: str) -> list[str]:
+    return [
         sys.executable,
         "-m",
         "ppj_service",
@@ -69,6 +87,10 @@ def server(backend: str, cache_bytes: str) -> Iterator[str]:
         "--max-count",
         str(BIG),
     ]
+
+
+@contextlib.contextmanager
+def process(cmd: list[str], port: int) -> Iterator[str]:
     # The server's warnings go to a file: a pipe nobody reads could fill and stall it.
     log = tempfile.TemporaryFile()  # noqa: SIM115 (closed in the finally below)
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log)
@@ -268,25 +290,61 @@ def describe_machine() -> tuple[dict[str, Any], str]:
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="bench/http/run.py", description=__doc__.split("\n\n")[0])
-    p.add_argument("--duration", type=float, default=5.0, help="seconds per load scenario (default 5)")
+    p.add_argument("--duration", type=float, default=5.0, help="seconds per load scenario and round (default 5)")
+    p.add_argument("--rounds", type=int, default=3, help="interleaved rounds; medians are reported (default 3)")
     p.add_argument("--connections", type=int, default=32, help="concurrent connections (default 32)")
     p.add_argument("--threads", type=int, default=1, help="wrk threads (default 1)")
     p.add_argument("--client", choices=("auto", "wrk", "python"), default="auto", help="load generator")
     p.add_argument("--backend", default="auto", help="the server's and the core's backend (default auto)")
     p.add_argument("--miss-runs", type=int, default=7, help="new seeds per miss measurement (default 7)")
-    p.add_argument("--quick", action="store_true", help="1 s per scenario, 3 misses: a smoke run")
+    p.add_argument("--quick", action="store_true", help="1 s per scenario, 1 round, 3 misses: a smoke run")
+    p.add_argument(
+        "--compare-uvicorn", action="store_true", help="also run the bare app on uvicorn (if installed) for comparison"
+    )
     p.add_argument("--machine", metavar="LABEL", help="file-name label of this machine (default: CPU model + CPUs)")
     p.add_argument("--json", metavar="FILE", help="where to write the results (default bench/results/http-LABEL.json)")
     return p
 
 
+#: (name, which server, path, whether the body is large): measured in this order in every round.
+SCENARIOS = [
+    ("bare /healthz", "bare", "/healthz", False),
+    ("json count=1024 (cached)", "ppj", "/v1/samples?count=1024&seed=1", False),
+    ("bare 32 MiB body", "bare", "/body", True),
+    (f"bin count={BIG} (cached)", "ppj", f"/v1/samples?count={BIG}&seed=1&format=bin", True),
+    ("healthz", "ppj", "/healthz", False),
+    ("bin count=1024 (cached)", "ppj", "/v1/samples?count=1024&seed=1&format=bin", False),
+]
+UVICORN_SCENARIOS = [
+    ("uvicorn bare /healthz", "uvicorn", "/healthz", False),
+    ("uvicorn bare 32 MiB body", "uvicorn", "/body", True),
+]
+LARGE_CONNECTIONS = 4
+
+
+def _median_row(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    row = dict(runs[0])
+    for key in ("requests_per_s", "p50_ms", "p99_ms", "MB_per_s"):
+        if key in row:
+            row[key] = statistics.median(r[key] for r in runs)
+    row["non_2xx"] = sum(r["non_2xx"] for r in runs)
+    row["rounds"] = [{k: r[k] for k in ("requests_per_s", "p50_ms", "p99_ms") if k in r} for r in runs]
+    return row
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.quick:
-        args.duration, args.miss_runs = 1.0, 3
-    if not (0.5 <= args.duration <= 120 and 1 <= args.connections <= 1024 and 1 <= args.miss_runs <= 100):
+        args.duration, args.miss_runs, args.rounds = 1.0, 3, 1
+    if not (
+        0.5 <= args.duration <= 120
+        and 1 <= args.connections <= 1024
+        and 1 <= args.miss_runs <= 100
+        and 1 <= args.rounds <= 20
+    ):
         print(
-            "bench/http: --duration must be in 0.5..120 s, --connections in 1..1024, --miss-runs in 1..100",
+            "bench/http: --duration must be in 0.5..120 s, --rounds in 1..20, --connections in 1..1024,"
+            " --miss-runs in 1..100",
             file=sys.stderr,
         )
         return 2
@@ -304,24 +362,35 @@ def main(argv: list[str] | None = None) -> int:
 
     info, label = describe_machine()
     label = args.machine or label
-    scenarios = [
-        ("healthz", "/healthz", args.connections, None),
-        ("json count=1024 (cached)", "/v1/samples?count=1024&seed=1", args.connections, None),
-        ("bin count=1024 (cached)", "/v1/samples?count=1024&seed=1&format=bin", args.connections, None),
-        (f"bin count={BIG} (cached)", f"/v1/samples?count={BIG}&seed=1&format=bin", min(4, args.connections), BIG * 8),
-    ]
-    rows: list[dict[str, Any]] = []
-    with server(args.backend, "1GiB") as base:
-        for _, path, _, _ in scenarios:
-            fetch(base, path)  # fill the cache: these are hits from now on
-        for name, path, connections, body_bytes in scenarios:
-            print(f"  {name} ...", file=sys.stderr, flush=True)
-            r = load(base + path, connections)
-            r.update(name=name, path=path, connections=connections)
-            if body_bytes:
-                r["body_bytes"] = body_bytes
-                r["MB_per_s"] = r["requests_per_s"] * body_bytes / 1e6
-            rows.append(r)
+    scenarios = list(SCENARIOS)
+    uvicorn_ok = False
+    if args.compare_uvicorn:
+        try:
+            import uvicorn  # noqa: F401
+
+            uvicorn_ok = True
+            scenarios += UVICORN_SCENARIOS
+        except ImportError:
+            print("bench/http: --compare-uvicorn, but uvicorn is not installed; skipped", file=sys.stderr)
+    runs: dict[str, list[dict[str, Any]]] = {name: [] for name, *_ in scenarios}
+    with contextlib.ExitStack() as stack:
+        bases = {"ppj": stack.enter_context(server(args.backend, "1GiB")), "bare": stack.enter_context(bare())}
+        if uvicorn_ok:
+            bases["uvicorn"] = stack.enter_context(bare("uvicorn"))
+        for _, which, path, _ in scenarios:
+            fetch(bases[which], path)  # fill the cache: these are hits from now on
+        for round_no in range(args.rounds):
+            for name, which, path, large in scenarios:
+                print(f"  round {round_no + 1}/{args.rounds}: {name} ...", file=sys.stderr, flush=True)
+                connections = min(LARGE_CONNECTIONS, args.connections) if large else args.connections
+                r = load(bases[which] + path, connections)
+                r.update(name=name, server=which, path=path, connections=connections)
+                if large:
+                    body_bytes = BIG * 8 if which == "ppj" else 32 << 20
+                    r["body_bytes"] = body_bytes
+                    r["MB_per_s"] = r["requests_per_s"] * body_bytes / 1e6
+                runs[name].append(r)
+        base = bases["ppj"]
         seed0 = int(time.time()) * 1000
         print("  misses ...", file=sys.stderr, flush=True)
         miss_rows = [
@@ -329,14 +398,41 @@ def main(argv: list[str] | None = None) -> int:
             for i, count in enumerate((1024, 1 << 20))
         ]
         server_info = json.loads(fetch(base, "/v1/info"))
+    rows = [_median_row(runs[name]) for name, *_ in scenarios]
+    by_name = {r["name"]: r for r in rows}
+    ratios = {
+        "json_1024_over_bare_healthz": by_name["json count=1024 (cached)"]["requests_per_s"]
+        / by_name["bare /healthz"]["requests_per_s"],
+        "bulk_bin_over_bare_body": by_name[f"bin count={BIG} (cached)"]["MB_per_s"]
+        / by_name["bare 32 MiB body"]["MB_per_s"],
+    }
+    if uvicorn_ok:
+        ratios["bare_healthz_ppj_layer_over_uvicorn"] = (
+            by_name["bare /healthz"]["requests_per_s"] / by_name["uvicorn bare /healthz"]["requests_per_s"]
+        )
+        ratios["bare_body_ppj_layer_over_uvicorn"] = (
+            by_name["bare 32 MiB body"]["MB_per_s"] / by_name["uvicorn bare 32 MiB body"]["MB_per_s"]
+        )
 
-    print(f"\nppj serve on loopback, {label}; load from {rows[0]['client']}; {args.duration:g} s per scenario")
+    print(
+        f"\nppj serve on loopback, {label}; load from {rows[0]['client']}; {args.duration:g} s per scenario,"
+        f" medians of {args.rounds} interleaved round(s)"
+    )
     print("(a shared 2-core machine: the client, the server and other work compete for the CPUs; indicative only)\n")
     print(f"{'scenario':34} {'req/s':>10} {'p50 ms':>9} {'p99 ms':>9} {'MB/s':>9} {'errors':>7}")
     for r in rows:
         mbs = f"{r['MB_per_s']:9.0f}" if "MB_per_s" in r else f"{'':9}"
         print(
             f"{r['name']:34} {r['requests_per_s']:10.0f} {r['p50_ms']:9.2f} {r['p99_ms']:9.2f} {mbs} {r['non_2xx']:7d}"
+        )
+    print(
+        f"\nratios: cached json count=1024 / bare /healthz = {ratios['json_1024_over_bare_healthz']:.2f}x;"
+        f" bulk bin / bare 32 MiB body = {ratios['bulk_bin_over_bare_body']:.2f}x"
+    )
+    if uvicorn_ok:
+        print(
+            f"server stack, bare app: this layer / uvicorn = {ratios['bare_healthz_ppj_layer_over_uvicorn']:.2f}x"
+            f" (/healthz), {ratios['bare_body_ppj_layer_over_uvicorn']:.2f}x (32 MiB body)"
         )
     print(
         f"\n{'miss (new seed, bin), median of':34} {'miss ms':>9} {'hit ms':>9} {'miss-hit':>9} "
@@ -360,6 +456,7 @@ def main(argv: list[str] | None = None) -> int:
         "command": " ".join(["python", "bench/http/run.py", *(argv if argv is not None else sys.argv[1:])]),
         "settings": {
             "duration_s": args.duration,
+            "rounds": args.rounds,
             "connections": args.connections,
             "client": client,
             "backend": args.backend,
@@ -368,6 +465,7 @@ def main(argv: list[str] | None = None) -> int:
         "machine": info,
         "server": {k: server_info[k] for k in ("version", "algorithm", "backend", "limits")},
         "load": rows,
+        "ratios": ratios,
         "misses": miss_rows,
     }
     out = Path(args.json) if args.json else ROOT / "bench" / "results" / f"http-{label}.json"

@@ -568,11 +568,12 @@ class Cycle:
         for name, value in self.headers:
             if name == b"content-length":
                 length = int(value)
-            elif name == b"connection":
+                continue
+            if name == b"connection":
                 if value.lower() == b"close":
                     self.keep_alive = False
                 continue
-            elif name == b"transfer-encoding":
+            if name == b"transfer-encoding":
                 continue  # framing is this layer's choice
             parts += (name, b": ", value, b"\r\n")
         if length is not None:
