@@ -136,7 +136,17 @@ def _ms(text: str) -> float:
 
 
 def load_wrk(url: str, duration: float, connections: int, threads: int) -> dict[str, Any]:
-    cmd = ["wrk", f"-t{threads}", f"-c{connections}", f"-d{max(1, round(duration))}s", "--latency", url]
+    # A long timeout: a 32 MiB body on a busy 2-core machine can take longer than wrk's default 2 s.
+    cmd = [
+        "wrk",
+        f"-t{threads}",
+        f"-c{connections}",
+        f"-d{max(1, round(duration))}s",
+        "--timeout",
+        "30s",
+        "--latency",
+        url,
+    ]
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=duration + 60, check=True).stdout
     pct = dict(re.findall(r"^\s+(50|75|90|99)%\s+(\S+)$", out, re.MULTILINE))
     total = re.search(r"^\s+(\d+) requests in ([0-9.]+)(\w+),", out, re.MULTILINE)
@@ -144,8 +154,8 @@ def load_wrk(url: str, duration: float, connections: int, threads: int) -> dict[
     errors = re.search(r"Socket errors: (.*)$", out, re.MULTILINE)
     return {
         "requests_per_s": float(re.search(r"Requests/sec:\s+([0-9.]+)", out).group(1)),  # type: ignore[union-attr]
-        "p50_ms": _ms(pct["50"]),
-        "p99_ms": _ms(pct["99"]),
+        "p50_ms": _ms(pct["50"]) if "50" in pct else float("nan"),
+        "p99_ms": _ms(pct["99"]) if "99" in pct else float("nan"),
         "requests": int(total.group(1)) if total else None,
         "non_2xx": int(bad.group(1)) if bad else 0,
         "socket_errors": errors.group(1).strip() if errors else None,

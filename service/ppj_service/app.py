@@ -51,6 +51,8 @@ class Service:
         self.cache = SampleCache(settings.cache_bytes - body_bytes, generate or ppj_generator(settings.backend))
         self.responses: Counter[int] = Counter()
         self.streams = Slots(settings.max_streams)
+        #: (query string, Accept) -> what they resolve to (routes.samples); bounded there.
+        self.resolved: dict[tuple[bytes, bytes | None], Any] = {}
         spec = openapi.document(self)
         self.openapi_bytes = orjson.dumps(spec)
         self.docs_html = openapi.docs_page(spec)
@@ -180,4 +182,5 @@ def create_app(settings: Settings | None = None, *, generate: Generator | None =
     )
     app.router.redirect_slashes = False
     app.state.service = service
+    app.service = service  # type: ignore[attr-defined]  # the same, without State's lookup on every request
     return app

@@ -35,6 +35,7 @@ OFFERS: list[tuple[str, list[str]]] = [
     ("csv", ["text/csv"]),
 ]
 ACCEPTABLE = ", ".join(m[0] for _, m in OFFERS)
+MEDIA_TYPES = {name: media.encode() for name, media in encoders.MEDIA_TYPES.items()}
 
 #: Binary bodies up to this many bytes are made and sent in one piece; larger ones are streamed window by window.
 SMALL_BINARY = 1 << 16
@@ -119,31 +120,63 @@ def _service(request: Request) -> Service:
     return request.app.state.service  # type: ignore[no-any-return]
 
 
-async def samples(request: Request) -> BodyResponse | LargeResponse:
-    svc = _service(request)
-    q = parse_sample_query(request.scope["query_string"], svc.settings.max_count)
+@dataclasses.dataclass(frozen=True)
+class _Resolved:
+    """What a query string and Accept header come to: kept per service, so a repeated URL skips the parsing."""
+
+    q: SampleQuery
+    fmt: str
+    etag: str
+    headers: tuple[tuple[bytes, bytes], ...]  # ETag, Cache-Control, Vary where it applies
+
+
+#: Resolved (query string, Accept) pairs a service keeps; the table starts afresh when full.
+MAX_RESOLVED = 4096
+
+
+def _resolve(svc: Service, query_string: bytes, accept: bytes | None) -> _Resolved:
+    q = parse_sample_query(query_string, svc.settings.max_count)
     fmt = q.format
-    vary = fmt is None
     if fmt is None:
-        fmt = choose(request.headers.get("accept"), OFFERS)
+        header = accept.decode("latin-1") if accept is not None else None
+        fmt = choose(header, OFFERS)
         if fmt is None:
             raise Problem(
                 406,
-                f"no format matches Accept {request.headers.get('accept')!r}; acceptable: "
-                f"{ACCEPTABLE} (or give ?format=json|npy|bin|csv)",
+                f"no format matches Accept {header!r}; acceptable: {ACCEPTABLE} (or give ?format=json|npy|bin|csv)",
                 kind="not-acceptable",
                 headers={"Vary": "Accept"},
                 allowed=ACCEPTABLE,
             )
     etag = etag_for(svc.algorithm, q, fmt)
     headers = [(b"etag", etag.encode()), (b"cache-control", CACHE_CONTROL)]
-    if vary:
+    if q.format is None:
         headers.append((b"vary", b"Accept"))
-    inm = request.headers.get("if-none-match")
-    if inm is not None and none_match(inm, etag):
+    return _Resolved(q, fmt, etag, tuple(headers))
+
+
+async def samples(request: Request) -> BodyResponse | LargeResponse:
+    scope = request.scope
+    svc: Service = scope["app"].service
+    accept = inm = None
+    for name, value in scope["headers"]:
+        if name == b"accept":
+            accept = value
+        elif name == b"if-none-match":
+            inm = value
+    key = (scope["query_string"], accept)
+    resolved = svc.resolved.get(key)
+    if resolved is None:
+        resolved = _resolve(svc, *key)
+        if len(svc.resolved) >= MAX_RESOLVED:
+            svc.resolved.clear()
+        svc.resolved[key] = resolved
+    q, fmt, etag = resolved.q, resolved.fmt, resolved.etag
+    headers = list(resolved.headers)
+    if inm is not None and none_match(inm.decode("latin-1"), etag):
         return BodyResponse(304, headers)
-    headers.append((b"content-type", encoders.MEDIA_TYPES[fmt].encode()))
-    head = request.method == "HEAD"
+    head = scope["method"] == "HEAD"
+    headers.append((b"content-type", MEDIA_TYPES[fmt]))
 
     if fmt in ("bin", "npy"):
         length = encoders.binary_length(fmt, q.dtype, q.count)
@@ -156,12 +189,12 @@ async def samples(request: Request) -> BodyResponse | LargeResponse:
             return BodyResponse(200, headers, npy + bytes(encoders.binary_view(array)))
         return LargeResponse(headers, svc.streams, svc.busy, pieces=lambda: _binary_pieces(svc, q, npy))
 
+    if q.count <= TEXT_ONE_PIECE and (body := svc.bodies.get(etag)) is not None:
+        headers.append((b"content-length", b"%d" % len(body)))
+        return BodyResponse(200, headers, b"" if head else body)
     text: encoders.JsonText | encoders.CsvText = (
         encoders.JsonText(q.seed, q.offset, q.count, q.dtype, svc.algorithm) if fmt == "json" else encoders.CsvText()
     )
-    if q.count <= TEXT_ONE_PIECE and (body := svc.bodies.get(etag)) is not None:
-        headers.append((b"content-length", str(len(body)).encode()))
-        return BodyResponse(200, headers, b"" if head else body)
     if q.count <= TEXT_ON_LOOP:
         array = await svc.samples(q)
         body = text.opening + text.rows(array) + text.closing

@@ -360,3 +360,16 @@ def test_metrics_count_the_answers_of_the_http_layer(server) -> None:
         assert _split(_read_all(s))[0] == 431
     text = server.get("/metrics")[2].decode()
     assert 'ppj_http_responses_total{code="431"}' in text
+
+
+@pytest.mark.parametrize(
+    "target", ["/healthz", "/v1/samples?count=1024&seed=1", "/v1/samples?count=300000&format=bin", "/nowhere"]
+)
+def test_every_header_is_sent_once(server, target) -> None:
+    with _connect(server.port) as s:
+        s.sendall(f"GET {target} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n".encode())
+        answer = _read_all(s)
+    head = answer.partition(b"\r\n\r\n")[0].decode("latin-1").split("\r\n")[1:]
+    names = [line.partition(":")[0].strip().lower() for line in head]
+    assert len(names) == len(set(names)), head
+    assert "date" in names and ("content-length" in names) != ("transfer-encoding" in names)
