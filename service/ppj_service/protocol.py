@@ -38,8 +38,8 @@ access_logger = logging.getLogger("ppj.access")
 HEAD_PIECE = 8192
 #: Request bodies (this service reads none) are refused beyond this many bytes.
 MAX_BODY_BYTES = 65536
-#: Complete pipelined requests queued on one connection before it stops reading.
-MAX_QUEUED = 16
+#: Complete pipelined requests queued on one connection before it stops parsing and reading.
+MAX_QUEUED = 8
 #: Seconds a refused connection goes on reading (and dropping) what the client still sends, so that closing it does
 #: not reset the connection before the client has read the refusal.
 LINGER = 2.0
@@ -136,6 +136,7 @@ class HttpConnection(asyncio.Protocol):
         self._close_timer: asyncio.TimerHandle | None = None
         self._pending_refusal: str | None = None
         self.lingering = False
+        self._backlog: memoryview | None = None  # bytes read but not yet parsed (see _consume)
         # The request being parsed.
         self.in_message = False
         self.in_head = False
@@ -227,22 +228,27 @@ class HttpConnection(asyncio.Protocol):
         if self._idle_timer is not None:
             self._idle_timer.cancel()
             self._idle_timer = None
+        self._consume(memoryview(data))
+
+    def _consume(self, view: memoryview) -> None:
+        """Feeds the parser, HEAD_PIECE bytes at a time; with MAX_QUEUED requests waiting, the rest is kept and
+        reading paused, so a client that pipelines without reading holds a bounded number of parsed requests."""
         completed = len(self.queue) + (self.cycle is not None)
-        view = memoryview(data)
         try:
-            if len(data) <= HEAD_PIECE:
-                self._feed(view)
-            else:
-                for start in range(0, len(data), HEAD_PIECE):
-                    self._feed(view[start : start + HEAD_PIECE])
-                    if self.closing or self._pending_refusal:
-                        break
+            pos = 0
+            while pos < len(view):
+                piece = view[pos : pos + HEAD_PIECE]
+                self._feed(piece)
+                pos += len(piece)
+                if self.closing or self._pending_refusal:
+                    return
+                if len(self.queue) >= MAX_QUEUED and pos < len(view):
+                    self._backlog = view[pos:]
+                    break
         except httptools.HttpParserUpgrade:
-            pass  # on_message_complete has queued the request, marked to be refused
+            return  # on_message_complete has queued the request, marked to be refused or to close after it
         except httptools.HttpParserError:
             self._refuse_connection("malformed")
-            return
-        if self._pending_refusal or self.closing:
             return
         if self.in_message and self._request_timer is None:
             self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
@@ -254,7 +260,7 @@ class HttpConnection(asyncio.Protocol):
         ):
             # Bytes that began no request (stray line ends): the client still has request_timeout.
             self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
-        if len(self.queue) >= MAX_QUEUED and not self.paused_reading:
+        if (len(self.queue) >= MAX_QUEUED or self._backlog is not None) and not self.paused_reading:
             self.transport.pause_reading()
             self.paused_reading = True
 
@@ -337,11 +343,18 @@ class HttpConnection(asyncio.Protocol):
 
     def _next(self) -> None:
         """Starts the next queued request, or settles the connection when none is left."""
-        if self.paused_reading and len(self.queue) < MAX_QUEUED // 2 and not self.closing:
-            self.paused_reading = False
-            self.transport.resume_reading()
         if self.gone:
             return
+        if self._backlog is not None and not self.queue and not self.closing and self.cycle is None:
+            backlog, self._backlog = self._backlog, None
+            self._consume(backlog)  # may start the next request itself
+            if self._backlog is None and len(self.queue) < MAX_QUEUED and self.paused_reading and not self.closing:
+                self.paused_reading = False
+                self.transport.resume_reading()
+            return
+        if self.paused_reading and self._backlog is None and len(self.queue) < MAX_QUEUED and not self.closing:
+            self.paused_reading = False
+            self.transport.resume_reading()
         if not self.queue:
             if self._pending_refusal:
                 self._write_refusal(self._pending_refusal)

@@ -373,3 +373,18 @@ def test_every_header_is_sent_once(server, target) -> None:
     names = [line.partition(":")[0].strip().lower() for line in head]
     assert len(names) == len(set(names)), head
     assert "date" in names and ("content-length" in names) != ("transfer-encoding" in names)
+
+
+def test_many_pipelined_requests_are_all_answered_in_order(server) -> None:
+    n = 300  # far more than the connection queues at once: the rest waits unparsed, reading paused
+    requests = b"".join(
+        f"GET /v1/samples?count=2&seed={i}&format=bin HTTP/1.1\r\nHost: x\r\n\r\n".encode() for i in range(n)
+    )
+    with _connect(server.port) as s:
+        s.sendall(requests + b"GET /healthz HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+        answer = _read_all(s)
+    pieces = answer.split(b"HTTP/1.1 200 OK\r\n")[1:]
+    assert len(pieces) == n + 1
+    for i, piece in enumerate(pieces[:n]):
+        body = piece.partition(b"\r\n\r\n")[2]
+        assert np.array_equal(decode("bin", "float32", body), ppj.generate(2, i)), i
