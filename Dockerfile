@@ -55,7 +55,7 @@ EXPOSE 8000
 # No curl in the image: the health check is the image's own Python.
 HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
     CMD ["python3", "-c", "import os, sys, urllib.request; r = urllib.request.urlopen('http://127.0.0.1:%s/healthz' % os.environ.get('PPJ_PORT', '8000'), timeout=4); sys.exit(0 if r.status == 200 else 1)"]
-# Exec form: ppj (uvicorn) is the process that gets SIGTERM and stops at once, finishing in-flight requests.
+# Exec form: ppj is the process that gets SIGTERM: it finishes what it can within PPJ_SHUTDOWN_TIMEOUT and exits 0.
 # Run with --init (docker/podman) so a minimal init reaps children and forwards signals.
 STOPSIGNAL SIGTERM
 CMD ["ppj", "serve", "--host", "0.0.0.0"]

@@ -409,19 +409,26 @@ def main(argv: list[str] | None = None) -> int:
         ]
         server_info = json.loads(fetch(base, "/v1/info"))
     rows = [_median_row(runs[name]) for name, *_ in scenarios]
-    by_name = {r["name"]: r for r in rows}
+
+    def paired(top: str, bottom: str) -> float:
+        """The median over rounds of each round's ratio: the two were measured one after the other, so a slow
+        stretch of the shared machine weighs on both."""
+        return statistics.median(
+            a["requests_per_s"]
+            * (BIG * 8 if "MB_per_s" in a else 1)
+            / (b["requests_per_s"] * (32 << 20 if "MB_per_s" in b else 1))
+            for a, b in zip(runs[top], runs[bottom], strict=True)
+        )
+
     ratios = {
-        "json_1024_over_bare_healthz": by_name["json count=1024 (cached)"]["requests_per_s"]
-        / by_name["bare /healthz"]["requests_per_s"],
-        "bulk_bin_over_bare_body": by_name[f"bin count={BIG} (cached)"]["MB_per_s"]
-        / by_name["bare 32 MiB body"]["MB_per_s"],
+        "json_1024_over_bare_healthz": paired("json count=1024 (cached)", "bare /healthz"),
+        "bulk_bin_over_bare_body": paired(f"bin count={BIG} (cached)", "bare 32 MiB body"),
     }
     if uvicorn_ok:
-        ratios["bare_healthz_ppj_layer_over_uvicorn"] = (
-            by_name["bare /healthz"]["requests_per_s"] / by_name["uvicorn bare /healthz"]["requests_per_s"]
-        )
-        ratios["bare_body_ppj_layer_over_uvicorn"] = (
-            by_name["bare 32 MiB body"]["MB_per_s"] / by_name["uvicorn bare 32 MiB body"]["MB_per_s"]
+        ratios["bare_healthz_ppj_layer_over_uvicorn"] = paired("bare /healthz", "uvicorn bare /healthz")
+        ratios["bare_body_ppj_layer_over_uvicorn"] = statistics.median(
+            a["requests_per_s"] / b["requests_per_s"]
+            for a, b in zip(runs["bare 32 MiB body"], runs["uvicorn bare 32 MiB body"], strict=True)
         )
 
     print(
@@ -436,7 +443,8 @@ def main(argv: list[str] | None = None) -> int:
             f"{r['name']:34} {r['requests_per_s']:10.0f} {r['p50_ms']:9.2f} {r['p99_ms']:9.2f} {mbs} {r['non_2xx']:7d}"
         )
     print(
-        f"\nratios: cached json count=1024 / bare /healthz = {ratios['json_1024_over_bare_healthz']:.2f}x;"
+        "\nratios (median of the rounds' own ratios): cached json count=1024 / bare /healthz ="
+        f" {ratios['json_1024_over_bare_healthz']:.2f}x;"
         f" bulk bin / bare 32 MiB body = {ratios['bulk_bin_over_bare_body']:.2f}x"
     )
     if uvicorn_ok:

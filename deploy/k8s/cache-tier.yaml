@@ -30,8 +30,8 @@ data:
         # Requests are small GETs: a long URI or a large header is refused by nginx before it reaches a replica.
         client_max_body_size 1k;
         large_client_header_buffers 4 16k;
-        # Slow or stalled clients are cut off here, so they cannot hold replica connections (uvicorn has no
-        # timeout for a request head that never completes).
+        # Slow or stalled clients are cut off here, before they reach a replica (which also has its own
+        # PPJ_REQUEST_TIMEOUT, PPJ_SEND_TIMEOUT and PPJ_MAX_HEAD_BYTES).
         client_header_timeout 10s;
         client_body_timeout 10s;
         send_timeout 60s;

@@ -18,7 +18,8 @@ spec:
     metadata:
       labels: {app.kubernetes.io/name: ppj, app.kubernetes.io/component: service, app.kubernetes.io/part-of: ppj}
     spec:
-      # SIGTERM drains in-flight requests and exits 0; preStop first gives the endpoints a moment to drop the pod.
+      # SIGTERM: responses under way finish, stalled ones are closed at PPJ_SHUTDOWN_TIMEOUT, exit 0. preStop's
+      # 5 s sleep comes first (the endpoints drop the pod meanwhile): 5 + 20 s ends inside the 30 s grace period.
       terminationGracePeriodSeconds: 30
       securityContext:
         runAsNonRoot: true
@@ -34,9 +35,12 @@ spec:
           env:
             - {name: PPJ_PORT, value: "8000"}
             - {name: PPJ_BACKEND, value: auto}
-            # The in-process cache; the memory limit below is this plus about 256 MiB for the rest of the process.
+            # The in-process cache. Memory (docs/HTTP.md, Bounds): idle ~115 MiB + this + PPJ_MAX_STREAMS x 8 MiB
+            # (16 x 8 = 128 MiB here) + 1 MiB a connection (a few, behind the cache tier): under the 1 Gi limit.
             - {name: PPJ_CACHE_BYTES, value: 512MiB}
             - {name: PPJ_MAX_COUNT, value: "16777216"}
+            - {name: PPJ_MAX_STREAMS, value: "16"}
+            - {name: PPJ_SHUTDOWN_TIMEOUT, value: "20"}
             - {name: PPJ_ACCESS_LOG, value: "0"}
           args: []  # the image's CMD: ppj serve --host 0.0.0.0
           startupProbe:
