@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
-from collections.abc import Iterator
+from collections.abc import AsyncIterator
 from typing import TYPE_CHECKING
 from urllib.parse import parse_qsl
 
+import numpy as np
 import orjson
 from starlette.requests import Request
 from starlette.responses import HTMLResponse, Response
@@ -16,7 +17,7 @@ from starlette.routing import Route
 from . import encoders, metrics, openapi
 from .negotiation import choose, none_match
 from .problems import Problem, invalid_parameter
-from .responses import BodyResponse
+from .responses import BodyResponse, LargeResponse
 from .settings import INDEX_SPACE
 
 if TYPE_CHECKING:
@@ -34,13 +35,15 @@ OFFERS: list[tuple[str, list[str]]] = [
     ("csv", ["text/csv"]),
 ]
 ACCEPTABLE = ", ".join(m[0] for _, m in OFFERS)
+MEDIA_TYPES = {name: media.encode() for name, media in encoders.MEDIA_TYPES.items()}
 
-#: Binary bodies up to this many bytes are sent as one bytes message, larger ones as views of the cached array.
+#: Binary bodies up to this many bytes are made and sent in one piece; larger ones are streamed window by window.
 SMALL_BINARY = 1 << 16
 #: Text bodies up to this many samples are encoded on the event loop in one piece (well under a millisecond).
 TEXT_ON_LOOP = 4096
-#: Up to this many, in one piece in a worker thread (sent with Content-Length); beyond, streamed in blocks.
-TEXT_ONE_PIECE = 1 << 16
+#: Up to this many, in one piece in a worker thread (sent with Content-Length, which HEAD repeats); beyond, streamed
+#: window by window, and HEAD leaves the length out (RFC 9110 9.3.2) rather than encode the body to count it.
+TEXT_ONE_PIECE = 1 << 17
 
 
 @dataclasses.dataclass(frozen=True)
@@ -117,78 +120,141 @@ def _service(request: Request) -> Service:
     return request.app.state.service  # type: ignore[no-any-return]
 
 
-async def samples(request: Request) -> BodyResponse:
-    svc = _service(request)
-    q = parse_sample_query(request.scope["query_string"], svc.settings.max_count)
+@dataclasses.dataclass(frozen=True)
+class _Resolved:
+    """What a query string and Accept header come to: kept per service, so a repeated URL skips the parsing."""
+
+    q: SampleQuery
+    fmt: str
+    etag: str
+    headers: tuple[tuple[bytes, bytes], ...]  # ETag, Cache-Control, Vary where it applies
+
+
+#: Resolved (query string, Accept) pairs a service keeps; the table starts afresh when full.
+MAX_RESOLVED = 4096
+
+
+def _resolve(svc: Service, query_string: bytes, accept: bytes | None) -> _Resolved:
+    q = parse_sample_query(query_string, svc.settings.max_count)
     fmt = q.format
-    vary = fmt is None
     if fmt is None:
-        fmt = choose(request.headers.get("accept"), OFFERS)
+        header = accept.decode("latin-1") if accept is not None else None
+        fmt = choose(header, OFFERS)
         if fmt is None:
             raise Problem(
                 406,
-                f"no format matches Accept {request.headers.get('accept')!r}; acceptable: "
-                f"{ACCEPTABLE} (or give ?format=json|npy|bin|csv)",
+                f"no format matches Accept {header!r}; acceptable: {ACCEPTABLE} (or give ?format=json|npy|bin|csv)",
                 kind="not-acceptable",
                 headers={"Vary": "Accept"},
                 allowed=ACCEPTABLE,
             )
     etag = etag_for(svc.algorithm, q, fmt)
     headers = [(b"etag", etag.encode()), (b"cache-control", CACHE_CONTROL)]
-    if vary:
+    if q.format is None:
         headers.append((b"vary", b"Accept"))
-    inm = request.headers.get("if-none-match")
-    if inm is not None and none_match(inm, etag):
+    return _Resolved(q, fmt, etag, tuple(headers))
+
+
+async def samples(request: Request) -> BodyResponse | LargeResponse:
+    scope = request.scope
+    svc: Service = scope["app"].service
+    accept = inm = None
+    for name, value in scope["headers"]:
+        if name == b"accept":
+            accept = value
+        elif name == b"if-none-match":
+            inm = value
+    key = (scope["query_string"], accept)
+    resolved = svc.resolved.get(key)
+    if resolved is None:
+        resolved = _resolve(svc, *key)
+        if len(svc.resolved) >= MAX_RESOLVED:
+            svc.resolved.clear()
+        svc.resolved[key] = resolved
+    q, fmt, etag = resolved.q, resolved.fmt, resolved.etag
+    headers = list(resolved.headers)
+    if inm is not None and none_match(inm.decode("latin-1"), etag):
         return BodyResponse(304, headers)
-    headers.append((b"content-type", encoders.MEDIA_TYPES[fmt].encode()))
-    head = request.method == "HEAD"
+    head = scope["method"] == "HEAD"
+    headers.append((b"content-type", MEDIA_TYPES[fmt]))
 
     if fmt in ("bin", "npy"):
         length = encoders.binary_length(fmt, q.dtype, q.count)
         headers.append((b"content-length", str(length).encode()))
         if head:  # the length follows from the parameters: nothing to generate
             return BodyResponse(200, headers)
-        array = await svc.samples(q)
-        blocks: list[bytes | memoryview] = list(encoders.binary_chunks(array)) if len(array) else []
-        if fmt == "npy":
-            blocks.insert(0, encoders.npy_header(q.dtype, q.count))
+        npy = encoders.npy_header(q.dtype, q.count) if fmt == "npy" else b""
         if length <= SMALL_BINARY:  # one message; copying a few KiB costs less than streaming them
-            return BodyResponse(200, headers, b"".join(blocks))
-        return BodyResponse(200, headers, blocks=blocks)
+            array = await svc.samples(q)
+            return BodyResponse(200, headers, npy + bytes(encoders.binary_view(array)))
+        return LargeResponse(headers, svc.streams, svc.busy, pieces=lambda: _binary_pieces(svc, q, npy))
 
-    small = q.count <= TEXT_ONE_PIECE
-    if small and (body := svc.bodies.get(etag)) is not None:
+    if q.count <= TEXT_ONE_PIECE and (body := svc.bodies.get(etag)) is not None:
+        headers.append((b"content-length", b"%d" % len(body)))
+        return BodyResponse(200, headers, b"" if head else body)
+    text: encoders.JsonText | encoders.CsvText = (
+        encoders.JsonText(q.seed, q.offset, q.count, q.dtype, svc.algorithm) if fmt == "json" else encoders.CsvText()
+    )
+    if q.count <= TEXT_ON_LOOP:
+        array = await svc.samples(q)
+        body = text.opening + text.rows(array) + text.closing
+        svc.bodies.put(etag, body)
         headers.append((b"content-length", str(len(body)).encode()))
         return BodyResponse(200, headers, b"" if head else body)
-    array = await svc.samples(q)
-    if fmt == "json":
+    if q.count <= TEXT_ONE_PIECE:
 
-        def one_piece() -> bytes:
-            return encoders.json_body(array, q.seed, q.offset, q.dtype, svc.algorithm)
+        async def make() -> bytes:
+            array = await svc.samples(q)
+            loop = asyncio.get_running_loop()
+            body = await loop.run_in_executor(None, lambda: text.opening + text.rows(array) + text.closing)
+            svc.bodies.put(etag, body)
+            return body
 
-        def text_blocks() -> Iterator[bytes]:
-            return encoders.json_blocks(array, q.seed, q.offset, q.dtype, svc.algorithm)
-    else:
+        return LargeResponse(headers, svc.streams, svc.busy, make=make)
+    if head:
+        return BodyResponse(200, headers)
+    return LargeResponse(headers, svc.streams, svc.busy, pieces=lambda: _text_pieces(svc, q, text))
 
-        def one_piece() -> bytes:
-            return encoders.csv_body(array)
 
-        def text_blocks() -> Iterator[bytes]:
-            return encoders.csv_blocks(array)
+async def _windows(svc: Service, q: SampleQuery) -> AsyncIterator[np.ndarray]:
+    """The rows of the response for index window [offset, offset + count), a cache block at a time: from the cache
+    where the window is kept (made first, once, if it fits), made block by block where it is not."""
+    cache = svc.cache
+    start, end = q.offset, q.offset + q.count
+    try:
+        if cache.keeps(q.seed, q.offset, q.count, q.dtype):
+            await cache.ensure(q.seed, q.offset, q.count, q.dtype)
+        else:
+            cache.count_uncached()
+        async for rows in cache.windows(q.seed, q.dtype, start, end):
+            yield rows
+    except Exception as exc:
+        raise svc.generation_failed(exc, q.count) from None
 
-    if q.count <= TEXT_ON_LOOP:
-        body = one_piece()
-    elif q.count <= TEXT_ONE_PIECE:
-        body = await asyncio.get_running_loop().run_in_executor(None, one_piece)
-    else:
-        if head:  # the length of a streamed text body is only known by encoding it (block by block, in a thread)
-            length = await asyncio.get_running_loop().run_in_executor(None, lambda: sum(map(len, text_blocks())))
-            headers.append((b"content-length", str(length).encode()))
-            return BodyResponse(200, headers)
-        return BodyResponse(200, headers, blocks=text_blocks(), encode_in_thread=True)
-    svc.bodies.put(etag, body)
-    headers.append((b"content-length", str(len(body)).encode()))
-    return BodyResponse(200, headers, b"" if head else body)
+
+async def _binary_pieces(svc: Service, q: SampleQuery, npy: bytes) -> AsyncIterator[bytes | memoryview]:
+    first = True
+    async for rows in _windows(svc, q):
+        view = encoders.binary_view(rows)
+        if first and npy:
+            # Yielded once the first window is made, so a failure to make it is still a clean 503.
+            yield npy
+        first = False
+        yield view
+
+
+async def _text_pieces(
+    svc: Service, q: SampleQuery, text: encoders.JsonText | encoders.CsvText
+) -> AsyncIterator[bytes]:
+    loop = asyncio.get_running_loop()
+    opened = False
+    async for rows in _windows(svc, q):
+        for at in range(0, len(rows), encoders.TEXT_ROWS):
+            piece = await loop.run_in_executor(None, text.rows, rows[at : at + encoders.TEXT_ROWS])
+            if not opened:
+                piece, opened = text.opening + piece, True
+            yield piece
+    yield text.closing
 
 
 _HEALTH = orjson.dumps({"status": "ok"})
