@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import ast
+import inspect
+import pydoc
 import shutil
 import subprocess
 import sys
@@ -49,6 +51,53 @@ def test_package_exports() -> None:
         assert getattr(ppj, name) is getattr(_core, name)
 
 
+def stub_signatures() -> dict[str, list[tuple[str, str, str | None]]]:
+    """name -> [(parameter, kind, default source)] of each function in the stub."""
+    tree = ast.parse((PACKAGE / "_core.pyi").read_text())
+    found = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            a = node.args
+            positional = [(p.arg, "POSITIONAL_OR_KEYWORD") for p in a.args]
+            defaults = [None] * (len(a.args) - len(a.defaults)) + [ast.unparse(d) for d in a.defaults]
+            rows = [(name, kind, d) for (name, kind), d in zip(positional, defaults, strict=True)]
+            rows += [
+                (p.arg, "KEYWORD_ONLY", None if d is None else ast.unparse(d))
+                for p, d in zip(a.kwonlyargs, a.kw_defaults, strict=True)
+            ]
+            found[node.name] = rows
+    return found
+
+
+@pytest.mark.parametrize("name", ["generate", "generate_many", "backends"])
+def test_signatures_match_the_stub(name) -> None:
+    signature = inspect.signature(getattr(ppj, name))
+    got = [
+        (p.name, p.kind.name, None if p.default is inspect.Parameter.empty else repr(p.default))
+        for p in signature.parameters.values()
+    ]
+    expected = [(n, k, None if d is None else repr(ast.literal_eval(d))) for n, k, d in stub_signatures()[name]]
+    assert got == expected
+
+
+@pytest.mark.parametrize("name", ["generate", "generate_many", "backends"])
+def test_help_opens_with_the_signature(name) -> None:
+    function = getattr(ppj, name)
+    text = pydoc.render_doc(function, renderer=pydoc.plaintext)
+    lines = text.splitlines()
+    assert lines[0] == f"Python Library Documentation: built-in function {name} in module ppj"
+    assert lines[2] == f"{name}{inspect.signature(function)}"  # nothing of the binding's internals
+    assert "pybind11" not in text
+    assert function.__module__ == "ppj"
+    assert len(function.__doc__.splitlines()) > 5  # a docstring, not only a signature
+
+
+def test_generate_docstring_names_the_rules() -> None:
+    doc = ppj.generate.__doc__
+    for phrase in ("keyword", "numpy.dtype()", "'f4'", "first vulkan call", "shader cache"):
+        assert phrase in doc
+
+
 @pytest.mark.parametrize("command", [["check"], ["format", "--check"]])
 def test_ruff_clean(command) -> None:
     ruff = Path(sys.executable).with_name("ruff")
@@ -56,3 +105,33 @@ def test_ruff_clean(command) -> None:
     assert ruff_path, "ruff is not installed (it is in the dev extra)"
     result = subprocess.run([ruff_path, *command, *OWN_SOURCES], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def _readme_section(title: str) -> str:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    start = text.index(f"\n## {title}\n")
+    end = text.find("\n## ", start + 1)
+    return text[start : end if end != -1 else None]
+
+
+def test_readme_python_example_runs(clean_env) -> None:
+    section = _readme_section("Use it")
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    assert len(code.strip().splitlines()) <= 12
+    result = subprocess.run([sys.executable, "-c", code], env=clean_env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    mean, names = result.stdout.splitlines()
+    assert abs(float(mean) - 0.25) < 0.01
+    assert "cpu" in names
+
+
+def test_readme_picture_is_made_by_ppj_plot() -> None:
+    from PIL import Image
+
+    section = _readme_section("Use it")
+    assert "](docs/images/progression.png)" in section
+    assert "`ppj plot 256 --seed 7 --levels --grid 4 --size 640 -o progression.png`" in section
+    with Image.open(ROOT / "docs" / "images" / "progression.png") as image:
+        assert image.size == (640, 640)
+        assert image.text["Title"] == "pj-1, seed 7, count 256, offset 0, grid 16x16"
+        assert image.text["Software"] == "ppj plot"

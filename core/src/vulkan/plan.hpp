@@ -19,6 +19,10 @@ namespace ppj::vk {
 
 constexpr std::uint32_t kWorkgroup = 64;  // local_size_x of ppj_generate.comp (specialization constant 1)
 
+// The most samples of one seed in one pass: the shader's count and width are uint32, so the
+// whole index space (2^32 samples) is always cut into pieces.
+constexpr std::uint64_t kMaxPassSamples = 0xffffffffu;
+
 inline std::uint64_t ceil_div(std::uint64_t a, std::uint64_t b) { return (a + b - 1) / b; }
 
 inline std::uint64_t round_up(std::uint64_t value, std::uint64_t alignment) {
@@ -76,9 +80,9 @@ struct Pass {
 };
 
 // Whether the request runs on the level kernel: a pj-1 prefix (offset 0) without padding whose
-// seed fits in one pass's chunk slots, unless the index kernel is asked for. Every other pj-1
-// request takes the index kernel, which gives the same bits; pmj02-1 and padded pairs have
-// kernels of their own, all sample by sample.
+// seed fits in one pass (its chunk slots, kMaxPassSamples), unless the index kernel is asked
+// for. Every other pj-1 request takes the index kernel, which gives the same bits; pmj02-1 and
+// padded pairs have kernels of their own, all sample by sample.
 bool uses_level_kernel(const Request& request, const Shape& shape);
 
 // The shape of a request whose rows are `pairs` samples (8 * pairs bytes): the same chunk bytes,
