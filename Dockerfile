@@ -10,8 +10,8 @@ ARG BASE=debian:bookworm-slim
 
 FROM ${BASE} AS build
 ENV DEBIAN_FRONTEND=noninteractive PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_CACHE_DIR=1
-# System packages through the same script the README and CI use.
-COPY scripts/install-deps.sh /src/scripts/install-deps.sh
+# System packages through the same script the README and CI use (check-deps.sh: it checks them after installing).
+COPY scripts/install-deps.sh scripts/check-deps.sh /src/scripts/
 RUN bash /src/scripts/install-deps.sh build && rm -rf /var/lib/apt/lists/*
 COPY . /src
 WORKDIR /src
@@ -26,8 +26,8 @@ RUN --mount=type=secret,id=ca_bundle,required=false \
 
 FROM ${BASE} AS runtime
 ENV DEBIAN_FRONTEND=noninteractive PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_CACHE_DIR=1
-COPY scripts/install-deps.sh /tmp/install-deps.sh
-RUN bash /tmp/install-deps.sh runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh
+COPY scripts/install-deps.sh scripts/check-deps.sh /tmp/deps/
+RUN bash /tmp/deps/install-deps.sh runtime && rm -rf /var/lib/apt/lists/* /tmp/deps
 COPY --from=build /wheels /wheels
 RUN --mount=type=secret,id=ca_bundle,required=false \
     if [ -f /run/secrets/ca_bundle ]; then export PIP_CERT=/run/secrets/ca_bundle; fi \

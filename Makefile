@@ -21,7 +21,7 @@ all: build venv
 deps:
 	@bash scripts/install-deps.sh build test
 
-# nginx, buildah, podman, runc, debootstrap: the cache-tier and container tests (tests/deploy).
+# nginx, buildah, podman, runc, catatonit, debootstrap: the cache-tier and container tests (tests/deploy).
 deps-deploy:
 	@bash scripts/install-deps.sh deploy
 
@@ -48,9 +48,10 @@ test-cpp: build
 test-python: venv deps-deploy
 	$(VPY) -m pytest
 
-# The Dockerfile built with buildah and run with podman and runc (minutes: it compiles the core in the image).
+# install-deps.sh in a fresh Debian 12 container (under a minute once the base image exists), then the Dockerfile
+# built with buildah and run with podman and runc (minutes: it compiles the core in the image).
 test-container: venv deps-deploy
-	PPJ_TEST_CONTAINER=1 $(VPY) -m pytest tests/deploy/test_container.py
+	PPJ_TEST_CONTAINER=1 $(VPY) -m pytest tests/deploy/test_fresh_install.py tests/deploy/test_container.py
 	@cat build-deploy/container-build.json
 
 # Only the deployment and reliability tests (nginx cache tier, load, bad input, faults, security).

@@ -6,9 +6,12 @@
 # build:   compilers, CMake, Vulkan headers and loader, glslang, GLM, pybind11, Python headers
 # runtime: what a running service needs (Vulkan loader, Mesa lavapipe, Python)
 # test:    build + runtime + GoogleTest, the Khronos validation layer, vulkaninfo
-# deploy:  nginx, buildah, podman, runc, debootstrap (the container and cache-tier tests)
-# The README's make targets, .ci/run and the Dockerfile all call this one script.
+# deploy:  nginx, buildah, podman, runc, catatonit, debootstrap (the container and cache-tier tests)
+# The README's make targets, .ci/run and the Dockerfile all call this one script. Packages go in with
+# --no-install-recommends, so a Recommends that a tool needs at run time is listed here itself (catatonit: podman
+# run --init). After installing, scripts/check-deps.sh checks that every program and file the groups stand for is there.
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 
 groups=("$@")
 [ ${#groups[@]} -gt 0 ] || groups=(build test)
@@ -17,7 +20,7 @@ build=(g++ make cmake ninja-build pkg-config git libvulkan-dev glslang-tools lib
        python3 python3-dev python3-venv python3-pip)
 runtime=(libvulkan1 mesa-vulkan-drivers python3 python3-venv ca-certificates)
 test=("${build[@]}" "${runtime[@]}" googletest libgtest-dev vulkan-validationlayers vulkan-tools curl)
-deploy=(nginx-light buildah podman runc debootstrap uidmap slirp4netns fuse-overlayfs)
+deploy=(nginx-light buildah podman runc catatonit debootstrap uidmap slirp4netns fuse-overlayfs)
 
 wanted=()
 for group in "${groups[@]}"; do
@@ -45,8 +48,15 @@ fi
 echo "install-deps.sh: installing ${missing[*]}"
 sudo=()
 if [ "$(id -u)" -ne 0 ]; then
+    if ! command -v sudo >/dev/null; then
+        echo "install-deps.sh: installing packages needs root: run this as root, or install sudo" >&2
+        exit 1
+    fi
     sudo=(sudo)
 fi
-export DEBIAN_FRONTEND=noninteractive
-"${sudo[@]}" apt-get update -qq
-"${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+"${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+"${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The Dockerfile copies check-deps.sh next to this script; a copy of this script alone skips the check.
+if [ -f "$here/check-deps.sh" ]; then
+    bash "$here/check-deps.sh" "${groups[@]}"
+fi

@@ -1,24 +1,21 @@
 """The Dockerfile built and run for real, with buildah, podman and runc (no Docker engine needed).
 
-The base image is Debian 12 made locally by deploy/make-base-image.sh (debootstrap from this machine's apt mirror),
-cached as build-deploy/base.tar between runs; all container storage lives in a temporary folder that is removed at the
-end, also when a step fails. Run with `make test-container` (it sets PPJ_TEST_CONTAINER=1); a plain pytest run skips
-this module because the image build takes minutes.
+The base image is Debian 12 made locally with debootstrap and cached (container_support.py). Run with
+`make test-container` (it sets PPJ_TEST_CONTAINER=1); a plain pytest run skips this module because the image build
+takes minutes.
 """
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import shutil
 import subprocess
-import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from container_support import BUILD_DIR, Engine, engine_in_temp_dir
 from deploy_support import LOOPBACK, REPO, assert_problem, assert_same, expected, free_port, get
 
 pytestmark = [
@@ -28,100 +25,26 @@ pytestmark = [
     ),
 ]
 
-BUILD_DIR = REPO / "build-deploy"
-BASE_TAR = Path(os.environ.get("PPJ_BASE_TAR", BUILD_DIR / "base.tar"))
-BASE_IMAGE = "localhost/ppj-base:bookworm"
 IMAGE = "localhost/ppj:test"
-CONTAINERS_CONF = """\
-[containers]
-# podman's defaults exceed this machine's limits (ulimit -n 20000).
-default_ulimits = ["nofile=20000:20000", "nproc=32768:32768"]
-
-[engine]
-# crun fails on this cgroup set-up; runc works.
-runtime = "runc"
-cgroup_manager = "cgroupfs"
-events_logger = "file"
-"""
-
-
-class Engine:
-    """podman and buildah with a configuration and a storage of their own under `root`."""
-
-    def __init__(self, root: Path):
-        self.root = root
-        (root / "containers.conf").write_text(CONTAINERS_CONF)
-        (root / "storage.conf").write_text(
-            f'[storage]\ndriver = "overlay"\ngraphroot = "{root}/storage"\nrunroot = "{root}/run"\n'
-        )
-        self.env = dict(os.environ)
-        self.env.update(
-            CONTAINERS_CONF=str(root / "containers.conf"),
-            CONTAINERS_STORAGE_CONF=str(root / "storage.conf"),
-            TMPDIR=str(root / "tmp"),
-        )
-        (root / "tmp").mkdir()
-
-    def run(self, *cmd: str, check: bool = True, timeout: float = 120, **kw) -> subprocess.CompletedProcess[str]:
-        result = subprocess.run(
-            list(cmd), env=self.env, capture_output=True, text=True, timeout=timeout, check=False, **kw
-        )
-        if check and result.returncode != 0:
-            raise AssertionError(
-                f"{' '.join(cmd)} -> {result.returncode}\n{result.stdout[-4000:]}\n{result.stderr[-4000:]}"
-            )
-        return result
-
-    def cleanup(self) -> None:
-        for cmd in (
-            ("podman", "rm", "--all", "--force", "--time", "0"),
-            ("buildah", "rm", "--all"),
-            ("podman", "system", "reset", "--force"),
-        ):
-            with contextlib.suppress(Exception):
-                self.run(*cmd, check=False, timeout=120)
-        # Anything still mounted under the storage folder would keep rmtree from finishing.
-        with contextlib.suppress(Exception):
-            mounts = Path("/proc/self/mounts").read_text().splitlines()
-            for target in sorted((m.split()[1] for m in mounts if str(self.root) in m.split()[1]), reverse=True):
-                subprocess.run(["umount", "-l", target], check=False, capture_output=True)
-        shutil.rmtree(self.root, ignore_errors=True)
-
-
-def _require_tools() -> None:
-    missing = [t for t in ("podman", "buildah", "runc", "debootstrap") if shutil.which(t) is None]
-    if missing:
-        pytest.fail(f"missing {', '.join(missing)}: run scripts/install-deps.sh deploy (make test-container does)")
 
 
 @pytest.fixture(scope="module")
 def engine() -> Iterator[Engine]:
-    _require_tools()
-    eng = Engine(Path(tempfile.mkdtemp(prefix="ppj-containers-", dir="/var/tmp")))
-    try:
+    with engine_in_temp_dir() as eng:
         yield eng
-    finally:
-        eng.cleanup()
 
 
 @pytest.fixture(scope="module")
 def image(engine: Engine) -> str:
     timings: dict[str, float] = {}
-    BUILD_DIR.mkdir(exist_ok=True)
-    if not BASE_TAR.exists():
-        t0 = time.monotonic()
-        subprocess.run([str(REPO / "deploy" / "make-base-image.sh"), str(BASE_TAR)], check=True, timeout=1200)
-        timings["base_debootstrap_s"] = round(time.monotonic() - t0, 1)
-    t0 = time.monotonic()
-    engine.run("podman", "import", str(BASE_TAR), BASE_IMAGE, timeout=300)
-    timings["base_import_s"] = round(time.monotonic() - t0, 1)
+    base = engine.import_base(timings)
     # pip inside the build trusts what pip here trusts (a TLS-intercepting proxy's CA, where there is one).
     ca = os.environ.get("PIP_CERT") or "/etc/ssl/certs/ca-certificates.crt"
     secret = ["--secret", f"id=ca_bundle,src={ca}"] if os.path.isfile(ca) else []
     t0 = time.monotonic()
     build = engine.run(
         "buildah", "bud", "--format", "docker", "--network=host", "--runtime", "runc", "--pull=never", *secret,
-        "--build-arg", f"BASE={BASE_IMAGE}", "-t", IMAGE, "-f", str(REPO / "Dockerfile"), str(REPO),
+        "--build-arg", f"BASE={base}", "-t", IMAGE, "-f", str(REPO / "Dockerfile"), str(REPO),
         timeout=2400,
     )  # fmt: skip
     timings["image_build_s"] = round(time.monotonic() - t0, 1)
