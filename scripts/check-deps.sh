@@ -31,7 +31,7 @@ need_cmd() {
     shift 2
     checked=$((checked + 1))
     if ! command -v "$name" >/dev/null 2>&1; then
-        problem "missing program $name ($why)"
+        problem "missing program $name: $why"
     elif [ $# -gt 0 ] && ! out=$("$name" "$@" 2>&1); then
         problem "$name $* failed ($why): $(printf '%s' "$out" | tail -n 3)"
     fi
@@ -44,7 +44,7 @@ need_file() {
     for f in $pattern; do
         [ -e "$f" ] && return 0
     done
-    problem "missing file $pattern ($why)"
+    problem "missing file $pattern: $why"
 }
 
 # need_run WHY CMD...: CMD exits 0.
@@ -114,7 +114,7 @@ check_deploy() {
     need_cmd podman "runs the image in the container tests" --version
     need_cmd runc "the OCI runtime of the container tests" --version
     need_cmd conmon "podman's container monitor" --version
-    need_cmd /usr/libexec/podman/catatonit "podman run --init (catatonit)" --version
+    need_cmd /usr/libexec/podman/catatonit "the init of podman run --init (catatonit)" --version
     need_cmd debootstrap "makes the container tests' base image" --version
     need_cmd slirp4netns "podman's user-mode network" --version
     need_cmd fuse-overlayfs "overlay storage without kernel overlayfs" --version
@@ -139,7 +139,8 @@ for group in build runtime test deploy; do
 done
 
 if [ "$problems" -gt 0 ]; then
-    echo "check-deps.sh: $problems of $checked checks failed for ${groups[*]}: scripts/install-deps.sh ${groups[*]} installs what ppj needs" >&2
+    echo "check-deps.sh: $problems of $checked checks failed for ${groups[*]} (scripts/install-deps.sh ${groups[*]} installs" \
+        "them; if it just ran, its package lists lack what is named above)" >&2
     exit 1
 fi
 echo "check-deps.sh: all $checked checks passed for ${groups[*]}"

@@ -41,8 +41,11 @@ def base(engine: Engine) -> str:
     return engine.import_base({})
 
 
-def tail(r: subprocess.CompletedProcess[str], n: int = 6000) -> str:
-    return f"-> {r.returncode}\n{(r.stdout + r.stderr)[-n:]}"
+def tail(r: subprocess.CompletedProcess[str], n: int = 3000) -> str:
+    """The exit status, the scripts' own lines and apt's errors first, then the end of the output."""
+    out = r.stdout + r.stderr
+    ours = [ln for ln in out.splitlines() if ln.startswith(("check-deps.sh:", "install-deps.sh:", "E:"))]
+    return f"-> {r.returncode}\n" + "\n".join(ours[-40:]) + f"\n--- output tail ---\n{out[-n:]}"
 
 
 def test_non_root_without_sudo_is_told_what_to_do(engine: Engine, base: str) -> None:
