@@ -184,7 +184,7 @@ std::vector<std::string> split(const std::string& text, char sep) {
     return parts;
 }
 
-const char* kHelp = R"(ppj_core_bench - time the pj-1 backends against the published PJ loop and memset
+const char* kHelp = R"(ppj_core_bench - time the pj-1 and pmj02-1 backends against the published PJ loop and memset
 
 Timing (default mode):
   --quick             counts 4^2..4^11, 7 runs (default: 4^2..4^12, 9 runs)
@@ -194,22 +194,29 @@ Timing (default mode):
   --counts A,B,...    explicit counts instead of 4^min..4^max, each 1..67108864
   --dtype D           output dtype of the backends and memset: float32 (default), float64, uint32
   --methods A,B,...   subset of: paper-cpu-pj, cpu-reference, cpu, cpu-index, vulkan-level,
-                      vulkan-index, memset, memset-nt (default: all)
+                      vulkan-index, cpu-reference-pmj02, cpu-pmj02, vulkan-pmj02, cpu-d4,
+                      cpu-pmj02-d4, memset, memset-nt (default: all); *-pmj02: pmj02-1,
+                      *-d4: 4 padded pairs per sample (the time is per sample of 4 pairs)
   --seed S            sequence seed, 0..2^64-1 (default 1)
   --target-ms T       repeat calls inside one timed run until it lasts about T ms (default 1)
   --no-e2e            skip the end-to-end (fresh buffer per call) figures
   --no-one-time       skip the Vulkan one-time costs (child processes)
-  --no-verify         skip the check that every pj-1 method equals cpu-reference
+  --no-verify         skip the check that every ppj method equals cpu-reference (same algorithm
+                      and dimensions)
   --json FILE         write the results as JSON
   --progress          print "progress DONE TOTAL" lines on stderr (for a driver's progress bar)
-  Exit status 3 when a pj-1 method's output differs from cpu-reference's.
+  Exit status 3 when a method's output differs from cpu-reference's.
 
 Exactness:
   --exactness         count cells of the 2^k x 2^k grid not holding exactly one sample in the
                       prefixes 4^k (k = 8..12, --max-level to change) for pj-1 (each available
                       backend, uint32 and float32 output), the double PJ listing and the same
-                      listing in float32; --seeds N (1..64, default 4) sequences each; --json FILE.
-                      Exit status 3 when any pj-1 prefix is not exactly stratified.
+                      listing in float32; for pmj02-1 (each available backend, uint32 and float32)
+                      the (0,2k,2)-net test: elementary intervals of every shape 2^a x 2^(2k-a)
+                      not holding exactly one of the first 4^k samples; --seeds N (1..64, default
+                      4) sequences each; --json FILE.
+                      Exit status 3 when any pj-1 prefix is not exactly stratified or any pmj02-1
+                      prefix is not a net.
 
 Points:
   --points METHOD     write samples as raw little-endian float64 (x, y) pairs to stdout (or --out
@@ -242,8 +249,9 @@ struct Options {
 };
 
 const std::vector<std::string>& all_methods() {
-    static const std::vector<std::string> names = {"paper-cpu-pj", "cpu-reference", "cpu",    "cpu-index",
-                                                   "vulkan-level", "vulkan-index",  "memset", "memset-nt"};
+    static const std::vector<std::string> names = {
+        "paper-cpu-pj", "cpu-reference",       "cpu",       "cpu-index",    "vulkan-level", "vulkan-index",
+        "cpu-reference-pmj02", "cpu-pmj02", "vulkan-pmj02", "cpu-d4", "cpu-pmj02-d4", "memset", "memset-nt"};
     return names;
 }
 
@@ -282,7 +290,8 @@ Options parse(int argc, char** argv) {
             for (const auto& m : split(value(i), ',')) {
                 if (std::find(all_methods().begin(), all_methods().end(), m) == all_methods().end()) {
                     usage_error("--methods must be a comma list of paper-cpu-pj, cpu-reference, cpu, cpu-index, "
-                                "vulkan-level, vulkan-index, memset, memset-nt; got '" + m + "'");
+                                "vulkan-level, vulkan-index, cpu-reference-pmj02, cpu-pmj02, vulkan-pmj02, cpu-d4, "
+                                "cpu-pmj02-d4, memset, memset-nt; got '" + m + "'");
                 }
                 o.methods.push_back(m);
             }
@@ -408,31 +417,44 @@ struct Method {
     std::string what;  // one line for the JSON and the README
     std::size_t bytes_per_sample = 0;
     bool available = true;
-    bool pj1 = false;  // output must equal cpu-reference's
+    bool pj1 = false;    // pj-1 output: must equal cpu-reference's (same dimensions)
+    bool pmj02 = false;  // pmj02-1 output: the same
+    std::uint32_t dimensions = 0;  // the Request's: 0 (plain rows) or padded pairs per sample
     std::string reason;
     std::function<void(void* out, std::uint64_t count, std::uint64_t seed)> run;
 };
 
-ppj::Request make_request(std::uint64_t count, ppj::DType dtype, ppj::Kernel kernel) {
+ppj::Request make_request(std::uint64_t count, ppj::DType dtype, ppj::Kernel kernel,
+                          ppj::Algorithm algorithm = ppj::Algorithm::pj1, std::uint32_t dimensions = 0) {
     ppj::Request r;
     r.count = count;
     r.dtype = dtype;
     r.kernel = kernel;
+    r.algorithm = algorithm;
+    r.dimensions = dimensions;
     return r;
 }
 
+ppj::Algorithm algorithm_of(const Method& m) {
+    return m.pmj02 ? ppj::Algorithm::pmj02 : ppj::Algorithm::pj1;
+}
+
 Method backend_method(const std::string& name, const std::string& backend, ppj::Kernel kernel, ppj::DType dtype,
-                      const std::string& what) {
+                      const std::string& what, ppj::Algorithm algorithm = ppj::Algorithm::pj1,
+                      std::uint32_t dimensions = 0) {
     Method m;
     m.name = name;
     m.what = what;
-    m.pj1 = true;
-    m.bytes_per_sample = 2 * ppj::dtype_size(dtype);
+    m.pj1 = algorithm == ppj::Algorithm::pj1;
+    m.pmj02 = algorithm == ppj::Algorithm::pmj02;
+    m.dimensions = dimensions;
+    m.bytes_per_sample = std::max<std::size_t>(1, dimensions) * 2 * ppj::dtype_size(dtype);
     try {
         ppj::Backend& b = ppj::backend(backend);
         m.what += " [" + b.device() + "]";
-        m.run = [&b, kernel, dtype, bytes = m.bytes_per_sample](void* out, std::uint64_t count, std::uint64_t seed) {
-            const ppj::Request r = make_request(count, dtype, kernel);
+        m.run = [&b, kernel, dtype, algorithm, dimensions, bytes = m.bytes_per_sample](void* out, std::uint64_t count,
+                                                                                      std::uint64_t seed) {
+            const ppj::Request r = make_request(count, dtype, kernel, algorithm, dimensions);
             ppj::generate_into(b.name(), &seed, 1, r, out, static_cast<std::size_t>(count) * bytes);
         };
     } catch (const std::exception& e) {
@@ -485,6 +507,22 @@ std::vector<Method> make_methods(const Options& o) {
         } else if (name == "vulkan-index") {
             methods.push_back(
                 backend_method(name, "vulkan", ppj::Kernel::index, o.dtype, "backend vulkan, index kernel"));
+        } else if (name == "cpu-reference-pmj02") {
+            methods.push_back(backend_method(name, "cpu-reference", ppj::Kernel::automatic, o.dtype,
+                                             "pmj02-1, backend cpu-reference (the readable loops)",
+                                             ppj::Algorithm::pmj02));
+        } else if (name == "cpu-pmj02") {
+            methods.push_back(backend_method(name, "cpu", ppj::Kernel::automatic, o.dtype, "pmj02-1, backend cpu",
+                                             ppj::Algorithm::pmj02));
+        } else if (name == "vulkan-pmj02") {
+            methods.push_back(backend_method(name, "vulkan", ppj::Kernel::automatic, o.dtype,
+                                             "pmj02-1, backend vulkan", ppj::Algorithm::pmj02));
+        } else if (name == "cpu-d4" || name == "cpu-pmj02-d4") {
+            const bool pmj02 = name == "cpu-pmj02-d4";
+            methods.push_back(backend_method(
+                name, "cpu", ppj::Kernel::automatic, o.dtype,
+                std::string(pmj02 ? "pmj02-1" : "pj-1") + ", 4 padded pairs per sample (dimensions=4), backend cpu",
+                pmj02 ? ppj::Algorithm::pmj02 : ppj::Algorithm::pj1, 4));
         } else if (name == "memset") {
             Method m;
             m.name = name;
@@ -989,7 +1027,7 @@ void print_table(const std::string& title, const std::vector<Method>& methods, c
     std::printf("\n%s\n", title.c_str());
     std::printf("%-18s", "samples");
     for (const auto& m : methods) {
-        std::printf(" %13s", m.name.c_str());
+        std::printf(" %*s", std::max(13, static_cast<int>(m.name.size())), m.name.c_str());
     }
     std::printf("\n");
     for (const auto c : counts) {
@@ -1008,7 +1046,7 @@ void print_table(const std::string& title, const std::vector<Method>& methods, c
                     cell = fmt_ms(use_min ? s.min : s.median);
                 }
             }
-            std::printf(" %13s", cell.c_str());
+            std::printf(" %*s", std::max(13, static_cast<int>(m.name.size())), cell.c_str());
         }
         std::printf("\n");
     }
@@ -1039,10 +1077,10 @@ int time_mode(const Options& o) {
         }
     };
 
-    std::printf("ppj_core_bench: pj-1 %s, %s, dtype %s, %llu runs per point\n", ppj::kVersion, ppj::cpu_model().c_str(),
+    std::printf("ppj_core_bench: ppj %s, %s, dtype %s, %llu runs per point\n", ppj::kVersion, ppj::cpu_model().c_str(),
                 ppj::dtype_name(o.dtype), static_cast<unsigned long long>(o.runs));
     for (const auto& m : methods) {
-        std::printf("  %-14s %s%s\n", m.name.c_str(), m.available ? "" : "UNAVAILABLE: ",
+        std::printf("  %-19s %s%s\n", m.name.c_str(), m.available ? "" : "UNAVAILABLE: ",
                     m.available ? m.what.c_str() : m.reason.c_str());
     }
     std::fflush(stdout);
@@ -1050,13 +1088,18 @@ int time_mode(const Options& o) {
     std::map<std::pair<std::string, std::uint64_t>, Point> points;
     std::map<std::uint64_t, bool> verified;
     for (const auto c : o.counts) {
-        // Verification: every pj-1 method gives cpu-reference's bits for this count.
-        std::vector<unsigned char> reference;
-        if (o.verify) {
-            ppj::Request r = make_request(c, o.dtype, ppj::Kernel::level);
-            reference.resize(ppj::output_bytes(r, 1));
-            ppj::generate_into("cpu-reference", &o.seed, 1, r, reference.data(), reference.size());
-        }
+        // Verification: every ppj method gives cpu-reference's bits (same algorithm and dimensions)
+        // for this count; each reference made once, when a method needs it.
+        std::map<std::pair<ppj::Algorithm, std::uint32_t>, std::vector<unsigned char>> references;
+        auto reference_of = [&](const Method& m) -> const std::vector<unsigned char>& {
+            std::vector<unsigned char>& ref = references[{algorithm_of(m), m.dimensions}];
+            if (ref.empty()) {
+                const ppj::Request r = make_request(c, o.dtype, ppj::Kernel::level, algorithm_of(m), m.dimensions);
+                ref.resize(ppj::output_bytes(r, 1));
+                ppj::generate_into("cpu-reference", &o.seed, 1, r, ref.data(), ref.size());
+            }
+            return ref;
+        };
         bool all_equal = true;
         for (auto& m : methods) {
             Point& p = points[{m.name, c}];
@@ -1067,8 +1110,8 @@ int time_mode(const Options& o) {
             }
             try {
                 m.run(buffer.data, c, o.seed);  // warm-up
-                if (o.verify && m.pj1 &&
-                    std::memcmp(buffer.data, reference.data(), reference.size()) != 0) {
+                if (o.verify && (m.pj1 || m.pmj02) &&
+                    std::memcmp(buffer.data, reference_of(m).data(), reference_of(m).size()) != 0) {
                     p.error = "output differs from cpu-reference";
                     all_equal = false;
                     std::fprintf(stderr, "ppj_core_bench: %s at count %llu differs from cpu-reference\n",
@@ -1151,6 +1194,8 @@ int time_mode(const Options& o) {
                                   .boolean("available", m.available)
                                   .str("reason", m.reason)
                                   .integer("bytes_per_sample", m.bytes_per_sample)
+                                  .str("algorithm", m.pmj02 ? "pmj02-1" : (m.pj1 ? "pj-1" : ""))
+                                  .integer("dimensions", m.dimensions)
                                   .text());
         }
         Json results = Json::array();
@@ -1274,6 +1319,36 @@ bool real_cell(const Real* xy, std::uint64_t i, std::uint64_t level, std::uint64
     return true;
 }
 
+// Elementary intervals of area 2^-m, of every shape 2^a x 2^(m-a), not holding exactly one of the
+// first 2^m samples, summed over the m + 1 shapes: a (0,m,2)-net has none. coord(i, bits, axis)
+// gives floor(coordinate * 2^bits) of sample i (false when it is outside [0, 1)).
+template <typename Coord>
+CellCount count_net(std::uint64_t m, Coord coord) {
+    const std::uint64_t n = std::uint64_t{1} << m;
+    std::vector<std::uint8_t> hits(n);
+    CellCount c;
+    for (std::uint64_t a = 0; a <= m; ++a) {
+        std::fill(hits.begin(), hits.end(), 0);
+        for (std::uint64_t i = 0; i < n; ++i) {
+            std::uint64_t cx = 0;
+            std::uint64_t cy = 0;
+            if (!coord(i, a, 0, &cx) || !coord(i, m - a, 1, &cy) || cx >> a != 0 || cy >> (m - a) != 0) {
+                ++c.outside;
+                continue;
+            }
+            std::uint8_t& h = hits[(cx << (m - a)) | cy];
+            if (h < 255) {
+                ++h;
+            }
+        }
+        for (const auto h : hits) {
+            c.empty += h == 0;
+            c.duplicated += h >= 2;
+        }
+    }
+    return c;
+}
+
 int exactness_mode(const Options& o) {
     const std::uint64_t min_level = 8;
     const std::uint64_t max_level = o.max_level;
@@ -1333,6 +1408,54 @@ int exactness_mode(const Options& o) {
             subjects.push_back(s);
         }
     }
+    // pmj02-1: the net test at 4^k = 2^(2k) samples (the 2^k x 2^k grid is one of its shapes); the
+    // last entry runs the same test on pj-1, which is no net (its failures are information).
+    const std::pair<const char*, ppj::DType> net_methods[] = {{"cpu-reference", ppj::DType::uint32},
+                                                              {"cpu", ppj::DType::uint32},
+                                                              {"cpu", ppj::DType::float32},
+                                                              {"vulkan", ppj::DType::uint32},
+                                                              {"vulkan", ppj::DType::float32},
+                                                              {"cpu", ppj::DType::uint32}};
+    for (const auto& pm : net_methods) {
+        const std::string backend = pm.first;
+        const ppj::DType dtype = pm.second;
+        const bool pmj02 = &pm != &net_methods[std::size(net_methods) - 1];
+        Subject s;
+        s.name = pmj02 ? "pmj02-1 " + backend + " " + ppj::dtype_name(dtype) + " (net)"
+                       : "(net test of pj-1 " + backend + " " + ppj::dtype_name(dtype) + ")";
+        s.what = std::string(pmj02 ? "pmj02-1" : "pj-1, not a net") + ", backend " + backend + ", " +
+                 ppj::dtype_name(dtype) +
+                 " output; elementary intervals of every shape 2^a x 2^(2k-a) not holding exactly one of the first "
+                 "4^k samples, summed over the 2k + 1 shapes; interval = top bits (uint32) or floor(x * 2^a) "
+                 "(float32)";
+        try {
+            ppj::backend(backend);
+        } catch (const std::exception& e) {
+            s.reason = e.what();
+        }
+        s.run = [&levels_of, backend, dtype, count, pmj02](std::uint64_t seed) {
+            const ppj::Request r = make_request(count, dtype, ppj::Kernel::automatic,
+                                                pmj02 ? ppj::Algorithm::pmj02 : ppj::Algorithm::pj1);
+            std::vector<std::uint32_t> xy(static_cast<std::size_t>(count) * 2);
+            ppj::generate_into(backend, &seed, 1, r, xy.data(), xy.size() * sizeof(std::uint32_t));
+            const auto* f = reinterpret_cast<const float*>(xy.data());
+            return levels_of([&](std::uint64_t k) {
+                return count_net(2 * k, [&](std::uint64_t i, std::uint64_t bits, int axis, std::uint64_t* cell) {
+                    if (dtype == ppj::DType::uint32) {
+                        *cell = bits == 0 ? 0 : xy[2 * i + axis] >> (32 - bits);
+                        return true;
+                    }
+                    const float v = f[2 * i + axis] * static_cast<float>(std::uint64_t{1} << bits);
+                    if (!(v >= 0)) {
+                        return false;
+                    }
+                    *cell = static_cast<std::uint64_t>(std::floor(v));
+                    return true;
+                });
+            });
+        };
+        subjects.push_back(s);
+    }
     {
         Subject s;
         s.name = "paper-cpu-pj double";
@@ -1366,10 +1489,11 @@ int exactness_mode(const Options& o) {
     }
 
     std::printf("Stratification at the prefixes 4^k: cells of the 2^k x 2^k grid not holding exactly one sample\n"
-                "(failures = empty + duplicated cells), summed over %llu seeds (seeds %llu..%llu)\n\n",
+                "(failures = empty + duplicated cells), summed over %llu seeds (seeds %llu..%llu); pmj02-1 (net):\n"
+                "elementary intervals of every shape 2^a x 2^(2k-a), summed over the 2k + 1 shapes\n\n",
                 static_cast<unsigned long long>(o.seeds), static_cast<unsigned long long>(o.seed),
                 static_cast<unsigned long long>(o.seed + o.seeds - 1));
-    std::printf("%-28s", "method");
+    std::printf("%-36s", "method");
     for (std::uint64_t k = min_level; k <= max_level; ++k) {
         std::printf(" %16s", ("4^" + std::to_string(k) + " fail/dup").c_str());
     }
@@ -1382,7 +1506,7 @@ int exactness_mode(const Options& o) {
         if (!s.reason.empty()) {
             js.boolean("available", false).str("reason", s.reason);
             list.push(js.text());
-            std::printf("%-28s unavailable: %s\n", s.name.c_str(), s.reason.c_str());
+            std::printf("%-36s unavailable: %s\n", s.name.c_str(), s.reason.c_str());
             continue;
         }
         std::vector<std::vector<CellCount>> per_seed;
@@ -1391,7 +1515,7 @@ int exactness_mode(const Options& o) {
         }
         js.boolean("available", true);
         Json levels = Json::array();
-        std::printf("%-28s", s.name.c_str());
+        std::printf("%-36s", s.name.c_str());
         for (std::uint64_t k = min_level; k <= max_level; ++k) {
             const std::size_t li = static_cast<std::size_t>(k - min_level);
             CellCount sum;
@@ -1415,7 +1539,8 @@ int exactness_mode(const Options& o) {
                             .add("failures_by_seed", failures.text())
                             .add("duplicated_by_seed", duplicated.text())
                             .text());
-            if (s.name.rfind("pj-1", 0) == 0 && (sum.failures() != 0 || sum.outside != 0)) {
+            if ((s.name.rfind("pj-1", 0) == 0 || s.name.rfind("pmj02-1", 0) == 0) &&
+                (sum.failures() != 0 || sum.outside != 0)) {
                 pj1_failed = true;
             }
             const std::string cell = std::to_string(sum.failures()) + "/" + std::to_string(sum.duplicated);
@@ -1445,7 +1570,8 @@ int exactness_mode(const Options& o) {
         std::printf("\nwrote %s\n", o.json_path.c_str());
     }
     if (pj1_failed) {
-        std::printf("\nERROR: pj-1 output is not stratified at some prefix 4^k; exit status 3\n");
+        std::printf("\nERROR: pj-1 output is not stratified at some prefix 4^k, or pmj02-1 output is not a net; "
+                    "exit status 3\n");
         return 3;
     }
     return 0;
