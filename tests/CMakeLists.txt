@@ -17,8 +17,23 @@ gtest_discover_tests(ppj_core_tests
   PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
   TIMEOUT 900)
 
+# The pmj02-1 definition and the padded dimensions (no backend yet): their own executable, its
+# tests named "pmj02." first (ctest -R pmj02).
+add_executable(ppj_pmj02_tests cpp/test_pmj02.cpp)
+target_link_libraries(ppj_pmj02_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
+target_compile_options(ppj_pmj02_tests PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wno-sign-conversion)
+target_compile_definitions(ppj_pmj02_tests PRIVATE PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(ppj_pmj02_tests TEST_PREFIX "pmj02." DISCOVERY_TIMEOUT 60 TIMEOUT 600)
 if(PPJ_VULKAN)
-  target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp)
+  # The shader includes compile on their own, as a shader that includes them would use them.
+  add_test(NAME pmj02.Shader.IncludesCompileOnTheirOwn
+           COMMAND ${PPJ_GLSLANG_VALIDATOR} --quiet -V --target-env vulkan1.1 -I${PROJECT_SOURCE_DIR}/core/shaders
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/pmj02_standalone.spv ${CMAKE_CURRENT_SOURCE_DIR}/shaders/pmj02_standalone.comp)
+endif()
+
+if(PPJ_VULKAN)
+  # test_vulkan_plan.cpp: the plan arithmetic, no driver needed.
+  target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp cpp/test_vulkan_plan.cpp)
   # The Vulkan backend in broken environments: its own executable (test_vulkan.cpp built with
   # PPJ_TEST_ENVIRONMENTS), one ctest entry per environment: no driver, no validation layer.
   add_executable(ppj_vulkan_environment_tests cpp/test_vulkan.cpp)
