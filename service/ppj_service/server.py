@@ -24,7 +24,7 @@ def limits_of(settings: Settings):  # -> protocol.Limits
 def _cannot_listen(host: str, port: int) -> str | None:
     """Why the server could not listen on host:port (e.g. the port is in use), or None.
 
-    Checked before the app starts: uvicorn binds only after the app's startup, then exits with its own status 3.
+    Checked before the app starts, so a taken port is one line and exit 1.
     """
     import socket
 
@@ -84,14 +84,3 @@ def run_app(app, settings: Settings) -> int:  # app: the Starlette app of create
         count=app.state.service.count_response,
         access_log=settings.access_log,
     )
-<<<<<<< HEAD
-=======
-    server = _server_class()(config)
-    try:
-        server.run()
-    except SystemExit:
-        if server.started:
-            raise
-    # A start that failed all the same (the port taken since the check, the app's startup) is 1, not uvicorn's 3.
-    return 0 if server.started else 1
->>>>>>> main
