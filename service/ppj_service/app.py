@@ -12,7 +12,7 @@ import orjson
 from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
 
-from . import openapi, problems
+from . import docs, openapi, problems
 from .cache import BodyCache, Generator, SampleCache
 from .limits import RateLimit
 from .problems import Problem
@@ -55,7 +55,7 @@ class Service:
         self.resolved: dict[tuple[bytes, bytes | None], Any] = {}
         spec = openapi.document(self)
         self.openapi_bytes = orjson.dumps(spec)
-        self.docs_html = openapi.docs_page(spec)
+        self.docs = docs.for_service(spec, self.algorithm, settings.max_count)
 
     async def samples(self, q: SampleQuery) -> np.ndarray:
         """The rows asked for, from the cache or newly made; 503 when no backend can make them."""

@@ -11,10 +11,11 @@ from urllib.parse import parse_qsl
 import numpy as np
 import orjson
 from starlette.requests import Request
-from starlette.responses import HTMLResponse, Response
+from starlette.responses import Response
 from starlette.routing import Route
 
-from . import encoders, metrics, openapi
+from . import docs as docs_page
+from . import encoders, explorer, metrics, openapi
 from .negotiation import choose, none_match
 from .problems import Problem, invalid_parameter
 from .responses import BodyResponse, LargeResponse
@@ -279,9 +280,22 @@ async def openapi_json(request: Request) -> Response:
     return Response(svc.openapi_bytes, media_type="application/json")
 
 
-async def docs(request: Request) -> HTMLResponse:
-    svc = _service(request)
-    return HTMLResponse(svc.docs_html)
+_DOCS_HEADERS = (
+    (b"content-type", b"text/html; charset=utf-8"),
+    (b"cache-control", b"no-cache"),  # made for the origin asked for: revalidated each time (nginx does not keep it)
+    (b"content-security-policy", docs_page.POLICY.encode()),
+    (b"x-content-type-options", b"nosniff"),
+)
+
+
+async def docs(request: Request) -> BodyResponse:
+    body, etag = _service(request).docs.render(docs_page.request_origin(request.scope))
+    headers = [*_DOCS_HEADERS, (b"etag", etag.encode())]
+    inm = request.headers.get("if-none-match")
+    if inm is not None and none_match(inm, etag):
+        return BodyResponse(304, headers)
+    headers.append((b"content-length", str(len(body)).encode()))
+    return BodyResponse(200, headers, body)
 
 
 def routes() -> list[Route]:
@@ -292,6 +306,7 @@ def routes() -> list[Route]:
         Route("/metrics", prometheus, methods=["GET", "HEAD"], name="metrics"),
         Route("/openapi.json", openapi_json, methods=["GET", "HEAD"], name="openapi"),
         Route("/docs", docs, methods=["GET", "HEAD"], name="docs"),
+        *explorer.routes(),
     ]
 
 
