@@ -45,8 +45,9 @@ test: lint test-cpp test-python test-container
 test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j 1
 
+# PPJ_REQUIRE_BROWSER: the explorer page's test fails, rather than skips, without chromium (the test group has it).
 test-python: venv deps-deploy
-	$(VPY) -m pytest
+	PPJ_REQUIRE_BROWSER=1 $(VPY) -m pytest
 
 # The Dockerfile built with buildah and run with podman and runc (minutes: it compiles the core in the image).
 test-container: venv deps-deploy

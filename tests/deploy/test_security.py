@@ -93,7 +93,9 @@ def test_the_endpoints_are_exactly_the_documented_read_only_ones(server: Server)
     status, _, body = get(server.port, "/openapi.json")
     assert status == 200
     paths = json.loads(body)["paths"]
-    assert set(paths) == {"/v1/samples", "/healthz", "/v1/info", "/metrics", "/openapi.json", "/docs"}, set(paths)
+    documented = {"/v1/samples", "/healthz", "/v1/info", "/metrics", "/openapi.json", "/docs"}
+    documented |= {"/", "/explorer.js", "/explorer.css"}  # the explorer page and its two files
+    assert set(paths) == documented, set(paths)
     for path, ops in paths.items():
         methods = {m for m in ops if m in ("get", "head", "post", "put", "patch", "delete", "options", "trace")}
         assert methods <= {"get", "head"}, (path, methods)

@@ -302,3 +302,33 @@ def test_the_copy_buttons_put_the_text_on_the_clipboard(page, server):
         copied = page.evaluate("navigator.clipboard.readText()")
         shown = page.evaluate(f"document.getElementById({name!r}).href") if name == "url" else _text(page, name)
         assert copied == shown, name
+
+
+def _key(page: browser.DevTools, key: str, code: int) -> None:
+    for kind in ("rawKeyDown", "keyUp"):
+        page.call("Input.dispatchKeyEvent", session=True, type=kind, key=key, code=key, windowsVirtualKeyCode=code)
+
+
+def test_the_keys_step_the_prefix(page, server):
+    _open(page, server, "count=256&seed=7&show=64")
+    page.evaluate("document.activeElement.blur()")
+    for key, code, expected in [
+        ("PageDown", 34, "first 16 of 256"),
+        ("ArrowRight", 39, "first 17 of 256"),
+        ("ArrowLeft", 37, "first 16 of 256"),
+        ("PageUp", 33, "first 64 of 256"),
+    ]:
+        _key(page, key, code)
+        assert expected in _text(page, "level-text"), (key, _text(page, "level-text"))
+
+
+def test_the_random_button_draws_a_new_seed(page, server):
+    _open(page, server, "count=64&seed=7")
+    page.evaluate("document.getElementById('random-seed').click()")
+    page.wait_for(
+        "document.body.dataset.state === 'drawn' && !document.getElementById('status').textContent.includes('seed 7 ')"
+    )
+    seed = int(page.evaluate("document.getElementById('seed').value"))
+    assert 0 <= seed < 2**64
+    assert _text(page, "status") == f"drew 64 points of pj-1 seed {seed} (float32, 512 bytes fetched)"
+    assert_points_drawn(_canvas(page), ppj.generate(64, seed))
