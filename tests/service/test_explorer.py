@@ -209,15 +209,17 @@ def test_the_prefix_steps_through_its_levels(page, server):
         assert expected in _text(page, "level-text"), (button, _text(page, "level-text"))
     page.evaluate("document.querySelector('#levels [data-show=\"4\"]').click()")
     assert _text(page, "cells-text") == "2 \u00d7 2 = 4 cells: each holds exactly 1 sample."
-    page.evaluate("const s = document.getElementById('show'); s.value = '100'; s.dispatchEvent(new Event('input'))")
-    assert "first 100 of 256" in _text(page, "level-text")
+    page.evaluate("{ const s = document.getElementById('show'); s.value = '100'; s.dispatchEvent(new Event('input')) }")
+    page.wait_for("document.getElementById('level-text').textContent.includes('first 100 of 256')")
     assert page.evaluate("location.search") == "?count=256&seed=7&show=100"  # the view can be linked
 
 
 def test_elementary_intervals_can_replace_the_square_grid(page, server):
     _open(page, server, "count=256&seed=7&show=64&grid=elementary&a=1")
     assert _text(page, "cells-text").startswith("2 \u00d7 32 = 64 cells")
-    page.evaluate("const g = document.getElementById('grid'); g.value = 'none'; g.dispatchEvent(new Event('change'))")
+    page.evaluate(
+        "{ const g = document.getElementById('grid'); g.value = 'none'; g.dispatchEvent(new Event('change')) }"
+    )
     assert _text(page, "cells-text") == ""
     canvas = _canvas(page)
     assert ((np.abs(canvas - GRID).max(axis=2) <= 8).mean(axis=0) < 0.5).all()  # no grid line left
@@ -252,6 +254,8 @@ def test_the_servers_refusal_is_shown(page, server):
     status = _open(page, server, "count=16&seed=0x10")
     assert status == ("error: seed must be an integer in 0..18446744073709551615 (decimal digits only), got '0x10'")
     assert page.evaluate("document.body.dataset.state") == "error"
+    assert not inked(_canvas(page)).any()  # no picture under an error
+    assert _text(page, "curl") == f"curl '{server.base}/v1/samples?count=16&seed=0x10'"  # to try it elsewhere
     status = _open(page, server, "count=0")
     assert status.startswith("error: count must be an integer in 1..1048576 on this page")
 
@@ -259,13 +263,39 @@ def test_the_servers_refusal_is_shown(page, server):
 def test_the_choices_come_from_the_servers_info(page, server):
     _open(page, server, "count=16")
     info = server.info()
-    listed = info.get("algorithms") or [info["algorithm"]]
-    names = [a if isinstance(a, str) else a["name"] for a in listed]
+    names = _algorithms(info)
     options = page.evaluate("[...document.getElementById('algorithm').options].map((o) => o.value)")
     assert options == names
     advertised = bool((info.get("limits") or {}).get("max_dimensions") or info.get("max_dimensions"))
     assert page.evaluate("document.getElementById('dimensions-field').hidden") is (not advertised)
     assert page.evaluate("document.getElementById('pair-field').hidden") is True
+
+
+def _algorithms(info: dict[str, object]) -> list[str]:
+    listed = info.get("algorithms") or [info["algorithm"]]
+    return [a if isinstance(a, str) else a["name"] for a in listed]  # type: ignore[union-attr, index]
+
+
+def test_each_algorithm_the_server_lists_is_drawn(page, server):
+    for name in _algorithms(server.info()):
+        status = _open(page, server, f"count=256&seed=7&algorithm={name}")
+        assert status == f"drew 256 points of {name} seed 7 (float32, 2048 bytes fetched)"
+        expected = ppj.generate(256, 7) if name == "pj-1" else ppj.generate(256, 7, algorithm=name)
+        assert_points_drawn(_canvas(page), expected)
+        assert ("algorithm=" in _text(page, "curl")) is (name != "pj-1")  # the default is left out
+
+
+def test_a_chosen_pair_of_padded_dimensions_is_drawn(page, server):
+    limits = server.info().get("limits") or {}
+    if not limits.get("max_dimensions"):  # type: ignore[union-attr]
+        pytest.skip("this server does not serve dimensions= (its /v1/info states no limits.max_dimensions)")
+    status = _open(page, server, "count=256&seed=7&dimensions=4&pair=2")
+    assert status == "drew 256 points of pj-1 seed 7, pair 2 of 4 (float32, 8192 bytes fetched)"
+    rows = ppj.generate(256, 7, dimensions=4)  # type: ignore[call-arg]
+    assert_points_drawn(_canvas(page), rows[:, 2])
+    page.evaluate("{ const p = document.getElementById('pair'); p.value = '3'; p.dispatchEvent(new Event('change')) }")
+    page.wait_for("document.getElementById('status').textContent.includes('pair 3 of 4')")
+    assert_points_drawn(_canvas(page), rows[:, 3])
 
 
 def test_the_copied_commands_give_the_drawn_samples(page, server):

@@ -126,17 +126,28 @@
     document.body.dataset.state = kind;
   }
 
+  // A request refused or failed: no picture, the reason, and the copy texts of the request (to try it elsewhere).
+  function fail(reason) {
+    drawn = null;
+    const canvas = $("plot");
+    canvas.getContext("2d").clearRect(0, 0, canvas.width, canvas.height);
+    for (const id of ["level-text", "cells-text"]) $(id).textContent = "";
+    $("levels").replaceChildren();
+    setStatus(`error: ${reason}`, "error");
+    copyTexts();
+    markRect();
+  }
+
   async function load() {
     const problem = refusal();
     if (problem) {
-      setStatus(`error: ${problem}`, "error");
+      fail(problem);
       return;
     }
     const query = apiQuery();
     const dimensions = Number(state.dimensions);
-    const pair = Number(state.pair);
-    const key = `${query}#${pair}`;
-    if (drawn && drawn.key === key) {
+    if (drawn && drawn.key === query) {
+      choosePair();
       render();
       return;
     }
@@ -152,31 +163,38 @@
         } catch (error) {
           // not problem+json: the status line says enough
         }
-        if (token === loads) setStatus(`error: ${detail}`, "error");
+        if (token === loads) fail(detail);
         return;
       }
       buffer = await response.arrayBuffer();
     } catch (error) {
-      if (token === loads) setStatus(`error: the server did not answer (${error.message})`, "error");
+      if (token === loads) fail(`the server did not answer (${error.message})`);
       return;
     }
     if (token !== loads) return;
     const count = Number(state.count);
     const expected = count * dimensions * 2 * BYTES[state.dtype];
     if (buffer.byteLength !== expected) {
-      setStatus(`error: expected ${expected} bytes, got ${buffer.byteLength}`, "error");
+      fail(`expected ${expected} bytes, got ${buffer.byteLength}`);
       return;
     }
-    const values = decode(buffer, state.dtype);
-    const xs = new Float64Array(count);
-    const ys = new Float64Array(count);
-    for (let i = 0; i < count; i++) {
-      const at = (i * dimensions + pair) * 2; // rows are (count, dimensions, 2), C order
-      xs[i] = values[at];
-      ys[i] = values[at + 1];
-    }
-    drawn = { key, xs, ys, count, bytes: buffer.byteLength };
+    drawn = { key: query, values: decode(buffer, state.dtype), count, dimensions, bytes: buffer.byteLength };
+    choosePair();
     render();
+  }
+
+  // The chosen pair's (x, y) of every sample, from the rows (count, dimensions, 2) in C order.
+  function choosePair() {
+    const pair = Math.min(Number(state.pair) || 0, drawn.dimensions - 1);
+    if (drawn.pair === pair) return;
+    const xs = new Float64Array(drawn.count);
+    const ys = new Float64Array(drawn.count);
+    for (let i = 0; i < drawn.count; i++) {
+      const at = (i * drawn.dimensions + pair) * 2;
+      xs[i] = drawn.values[at];
+      ys[i] = drawn.values[at + 1];
+    }
+    Object.assign(drawn, { pair, xs, ys });
   }
 
   // How many samples are shown (the prefix), and the grid that goes with it.
@@ -231,10 +249,14 @@
       ctx.stroke();
     }
     const radius = Math.max(ratio, Math.min(6 * ratio, (0.22 * size) / Math.sqrt(p.show)));
+    const squares = radius * 2 < 2.5 * ratio; // many points: squares cost far less than arcs and look the same
+    const side = Math.max(1, Math.round(radius * 2));
+    // Dots that would cover more than 40% of the square are made fainter, so 2^20 samples are grey, not a block.
+    const area = p.show * (squares ? side * side : Math.PI * radius * radius);
+    ctx.globalAlpha = Math.min(1, (0.4 * size * size) / area);
     const dots = (from, to, color) => {
       ctx.fillStyle = color;
-      if (radius * 2 < 2.5 * ratio) { // many points: squares cost far less than arcs and look the same
-        const side = Math.max(1, Math.round(radius * 2));
+      if (squares) {
         for (let i = from; i < to; i++) {
           ctx.fillRect(Math.floor(drawn.xs[i] * size), Math.floor((1 - drawn.ys[i]) * size), side, side);
         }
@@ -251,6 +273,7 @@
     };
     dots(0, p.fresh, COLORS.ink);
     dots(p.fresh, p.show, COLORS.fresh);
+    ctx.globalAlpha = 1;
   }
 
   // Where the drawing is on the page (CSS pixels, inside the border), once the page around it is laid out.
@@ -401,7 +424,18 @@
       $("seed").value = ((BigInt(words[0]) << 32n) | BigInt(words[1])).toString();
       $("controls").requestSubmit();
     });
-    $("show").addEventListener("input", () => showCount(Number($("show").value)));
+    // A dragged slider fires faster than 2^20 points draw: one drawing a frame, of its latest value.
+    let frame = 0;
+    $("show").addEventListener("input", () => {
+      if (!drawn) return;
+      state.show = $("show").value;
+      if (!frame) {
+        frame = requestAnimationFrame(() => {
+          frame = 0;
+          if (drawn) render();
+        });
+      }
+    });
     $("step-down").addEventListener("click", () => drawn && showCount(prefix().show - 1));
     $("step-up").addEventListener("click", () => drawn && showCount(prefix().show + 1));
     $("level-down").addEventListener("click", () => stepLevel(false));
