@@ -255,7 +255,14 @@ def test_the_servers_refusal_is_shown(page, server):
     assert status == ("error: seed must be an integer in 0..18446744073709551615 (decimal digits only), got '0x10'")
     assert page.evaluate("document.body.dataset.state") == "error"
     assert not inked(_canvas(page)).any()  # no picture under an error
-    assert _text(page, "curl") == f"curl '{server.base}/v1/samples?count=16&seed=0x10'"  # to try it elsewhere
+    status = _open(page, server, "count=16&seed=18446744073709551616")
+    assert status == "error: seed must be an integer in 0..18446744073709551615, got 18446744073709551616"
+    assert _text(page, "curl") == f"curl '{server.base}/v1/samples?count=16&seed=18446744073709551616'"  # to retry
+    # A link's settings never become a command to copy unless they are digits and names.
+    status = _open(page, server, "count=16&seed=1%22)%3B%20import%20os%3B%20os.system(%22id")
+    assert status.startswith("error: seed must be an integer") and "import os" in status
+    assert "import" not in _text(page, "python") and "import" not in _text(page, "curl")
+    assert page.evaluate("document.getElementById('url').hasAttribute('href')") is False
     status = _open(page, server, "count=0")
     assert status.startswith("error: count must be an integer in 1..1048576 on this page")
 

@@ -317,8 +317,20 @@
     }));
   }
 
+  // Settings from a link can be anything: commands to copy are only made of digits and known names.
+  function plainSettings() {
+    return [state.count, state.seed, state.offset, state.dimensions].every(digits) && state.dtype in BYTES &&
+      /^[A-Za-z0-9._-]{1,40}$/.test(state.algorithm);
+  }
+
   function copyTexts() {
     const origin = location.origin;
+    if (!plainSettings()) {
+      for (const id of ["url", "curl", "python"]) $(id).textContent = "";
+      $("url").removeAttribute("href");
+      $("curl").textContent = "(no command for these settings: count, seed and offset are decimal digits)";
+      return;
+    }
     const query = apiQuery();
     const url = `${origin}/v1/samples?${query}`;
     $("url").href = url;
