@@ -183,8 +183,14 @@ class DevTools:
         )
 
     def goto(self, url: str) -> None:
+        """Loads `url` and waits until the new page has drawn or failed (the old page is marked, so its state is
+        never taken for the new one's)."""
+        self.evaluate("window.previousPage = true")
         self.call("Page.navigate", session=True, url=url)
-        self.wait_for("document.body && document.body.dataset.state && document.body.dataset.state !== 'loading'")
+        self.wait_for(
+            "!window.previousPage && document.body && document.body.dataset.state"
+            " && document.body.dataset.state !== 'loading'"
+        )
 
     def screenshot(self) -> np.ndarray:
         data = self.call("Page.captureScreenshot", session=True, format="png")["data"]
