@@ -99,6 +99,17 @@ check_runtime() {
     [ -n "${want[build]:-}" ] || need_run "python3 -m venv with pip (python3-venv)" venv_probe
 }
 
+chromium_probe() {
+    # Headless, as tests/service/test_explorer.py runs it: a page loads and its DOM comes back.
+    local out
+    out=$(HOME="$scratch" timeout 60 chromium --headless=new --no-sandbox --disable-gpu \
+        --user-data-dir="$scratch/chromium" --dump-dom 'data:text/html,<p id=ok>ok</p>' 2>&1) || {
+        printf '%s\n' "$out" | tail -n 3
+        return 1
+    }
+    grep -q 'id="ok"' <<<"$out" || { echo "chromium --dump-dom gave no page"; return 1; }
+}
+
 check_test() {
     need_file "/usr/lib/*/cmake/GTest/GTestConfig.cmake" "GoogleTest for the C++ tests (libgtest-dev)"
     need_file /usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json \
@@ -106,6 +117,8 @@ check_test() {
     need_cmd vulkaninfo "lists the Vulkan devices and layers (vulkan-tools)"
     need_cmd curl "the README's and docs' examples" --version
     need_run "lavapipe and the validation layer seen by the Vulkan loader" vulkan_probe
+    need_cmd chromium "the explorer page's headless-browser test (chromium)" --version
+    need_run "chromium loads a page headless (the explorer page's test)" chromium_probe
 }
 
 check_deploy() {
