@@ -1,17 +1,19 @@
 """``ppj bench --accuracy``: what the samples are worth, and what they cost.
 
 - integration error: RMSE over many seeds of the five integrands of the design's section 7, at
-  N = 4^1..4^8, with the fitted log-log slope, for pj-1, the published double/drand48 PJ loop,
-  numpy random, plain jittered sampling (one sample per cell, a new set for each N) and scrambled
-  Sobol;
+  N = 4^1..4^8, with the fitted log-log slope, for pj-1, pmj02-1, the published double/drand48 PJ
+  loop, numpy random, plain jittered sampling (one sample per cell, a new set for each N) and
+  scrambled Sobol;
+- padded dimensions (padded.py): 4D integrands on two pairs per sample, pj-1 and pmj02-1 padded as
+  built against naive padding (another seed at the same index), random and 4D Sobol;
 - discrepancy: L2-star (scipy.stats.qmc.discrepancy) at powers of 4 and at the prefixes between
   them (2 * 4^k, 3 * 4^k, odd counts), where plain jittered sampling, taken in its cell order, has
   no good prefixes;
 - exactness: stratification failures at 4^8..4^12 (the core benchmark's --exactness mode) for pj-1
-  and for the PJ loop in double and in naive float32;
+  and for the PJ loop in double and in naive float32, and the net test of pmj02-1;
 - the trade: time per sample against error at N = 4^8 for every method, backend and dtype;
-- pictures: 256 samples of pj-1 beside the published loop's with the 16 x 16 grid, and the radially
-  averaged power spectrum of pj-1 against random (and the others).
+- pictures: 256 samples of pj-1 and pmj02-1 beside the published loop's with the 16 x 16 grid, and
+  the radially averaged power spectrum of pj-1 and pmj02-1 against random (and the others).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ppj_bench import core, machine, report, timing
+from ppj_bench import core, machine, padded, report, timing
 from ppj_bench.cli import import_ppj, results_dir, write_json
 
 # The design's section 7: integrands on [0, 1)^2 and their exact integrals.
@@ -50,6 +52,8 @@ FIRST_SEED = 1
 METHOD_LABELS = {
     "pj-1": "pj-1 (ppj, float64)",
     "pj-1-f32": "pj-1 (ppj, float32)",
+    "pmj02-1": "pmj02-1 (ppj, float64)",
+    "pmj02-1-f32": "pmj02-1 (ppj, float32)",
     "paper-cpu-pj": "PJ loop, double + drand48 (paper baseline)",
     "random": "numpy random (float64)",
     "random-f32": "numpy random (float32)",
@@ -87,6 +91,8 @@ class Sources:
         names = []
         if self.ppj is not None:
             names += ["pj-1", "pj-1-f32"]
+            if "pmj02-1" in getattr(self.ppj, "ALGORITHMS", ()):
+                names += ["pmj02-1", "pmj02-1-f32"]
         if self.binary is not None:
             names.append("paper-cpu-pj")
         return [*names, "random", "random-f32", "sobol"]
@@ -98,6 +104,14 @@ class Sources:
             out = self.ppj.generate_many(count, np.arange(first, first + seeds, dtype=np.uint64), dtype=dtype)
             points = np.asarray(out, dtype=np.float64)
             check_stratified(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype})")
+            return points
+        if name in ("pmj02-1", "pmj02-1-f32"):
+            dtype = "float64" if name == "pmj02-1" else "float32"
+            out = self.ppj.generate_many(
+                count, np.arange(first, first + seeds, dtype=np.uint64), dtype=dtype, algorithm="pmj02-1"
+            )
+            points = np.asarray(out, dtype=np.float64)
+            check_net(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype}, pmj02-1)")
             return points
         if name == "paper-cpu-pj":
             return core.points(self.binary, "paper-cpu-pj", count, first, seeds)
@@ -135,6 +149,23 @@ def check_stratified(points: np.ndarray, what: str) -> None:
                 raise NotStratifiedError(
                     f"{what}: set {row} is not stratified at its prefix 4^{level}; the ppj build under test is "
                     "broken, so no error figures are computed"
+                )
+
+
+def check_net(points: np.ndarray, what: str) -> None:
+    """The largest power-of-two prefix 2^m (m <= 16) of every set is a (0,m,2)-net: each elementary
+    interval of every shape 2^a x 2^(m-a) holds one sample (pmj02-1's property)."""
+    m = min(16, int(math.log2(points.shape[1])))
+    n = 2**m
+    for a in range(m + 1):
+        cells = np.floor(points[:, :n, 0] * 2**a).astype(np.int64) * 2 ** (m - a) + np.floor(
+            points[:, :n, 1] * 2 ** (m - a)
+        ).astype(np.int64)
+        for row, c in enumerate(cells):
+            if not np.array_equal(np.sort(c), np.arange(n)):
+                raise NotStratifiedError(
+                    f"{what}: set {row} is not a net at its prefix 2^{m} (intervals 2^{a} x 2^{m - a}); the ppj "
+                    "build under test is broken, so no error figures are computed"
                 )
 
 
@@ -187,6 +218,7 @@ def integration(sources: Sources, seeds: int, tick: Callable[[], None]) -> dict[
             per[integrand] = {
                 "rmse_at_powers": dict(zip([str(n) for n in powers], power_errors, strict=True)),
                 "slope_4^1..4^8": slope(powers, power_errors),
+                "slope_4^1..4^7": slope(powers[:7], power_errors[:7]),
                 "slope_4^4..4^8": slope(powers[3:], power_errors[3:]),
             }
             if name != "jittered":
@@ -207,7 +239,7 @@ def discrepancy(sources: Sources, seeds: int, tick: Callable[[], None]) -> dict[
     top = max(DISCREPANCY_COUNTS)
     pool = 4 ** math.ceil(math.log(top, 4))
     out: dict[str, Any] = {}
-    names = [n for n in sources.names() if n not in ("pj-1-f32", "random-f32")] + ["jittered-prefix"]
+    names = [n for n in sources.names() if n not in ("pj-1-f32", "pmj02-1-f32", "random-f32")] + ["jittered-prefix"]
     for name in names:
         values = np.zeros((seeds, len(DISCREPANCY_COUNTS)))
         if name == "jittered-prefix":
@@ -254,7 +286,8 @@ def trade_timings(ppj: Any, binary: Path | None, runs: int, tick: Callable[[], N
                     dtype,
                     "--no-one-time",
                     "--methods",
-                    "paper-cpu-pj,cpu-reference,cpu,cpu-index,vulkan-level,vulkan-index",
+                    "paper-cpu-pj,cpu-reference,cpu,cpu-index,vulkan-level,vulkan-index,cpu-reference-pmj02,"
+                    "cpu-pmj02,vulkan-pmj02",
                 ],
             )
             for row in result["results"]:
@@ -278,6 +311,10 @@ def trade_timings(ppj: Any, binary: Path | None, runs: int, tick: Callable[[], N
                     methods[f"ppj.generate {backend} {dtype}"] = lambda b=backend, d=dtype: ppj.generate(
                         n, dtype=d, backend=b
                     )
+                    if "pmj02-1" in getattr(ppj, "ALGORITHMS", ()):
+                        methods[f"ppj.generate pmj02-1 {backend} {dtype}"] = lambda b=backend, d=dtype: ppj.generate(
+                            n, dtype=d, backend=b, algorithm="pmj02-1"
+                        )
     measured = timing.interleaved(methods, runs, 1e-3)
     tick()
     for name, figures in measured.items():
@@ -298,14 +335,16 @@ def trade_points(timings: dict[str, Any], integ: dict[str, Any]) -> list[dict[st
     points = []
     for name, ms in timings["core"].items():
         method, dtype = name.rsplit(" ", 1)
-        source = "paper-cpu-pj" if method == "paper-cpu-pj" else ("pj-1-f32" if dtype == "float32" else "pj-1")
+        family = "pmj02-1" if method.endswith("-pmj02") else "pj-1"
+        source = "paper-cpu-pj" if method == "paper-cpu-pj" else (f"{family}-f32" if dtype == "float32" else family)
         points.append(
             {"label": f"core {name}", "ns_per_sample": ms * 1e6 / n, "error": error_of(source), "origin": "core"}
         )
     for name, ms in timings["python"].items():
         dtype = name.rsplit(" ", 1)[1]
         if name.startswith("ppj.generate"):
-            source = "pj-1-f32" if dtype == "float32" else "pj-1"
+            family = "pmj02-1" if "pmj02-1" in name else "pj-1"
+            source = f"{family}-f32" if dtype == "float32" else family
         elif name.startswith("numpy"):
             source = "random-f32" if dtype == "float32" else "random"
         elif name.startswith("sobol"):
@@ -348,7 +387,7 @@ def radial(spectrum: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def spectra(sources: Sources, count: int, seeds: int, tick: Callable[[], None]) -> dict[str, Any]:
     k_max = 2 * math.isqrt(count)
     out: dict[str, Any] = {"count": count, "seeds": seeds, "k_max": k_max, "methods": {}}
-    names = [n for n in sources.names() if n in ("pj-1", "random", "sobol")] + ["jittered"]
+    names = [n for n in sources.names() if n in ("pj-1", "pmj02-1", "random", "sobol")] + ["jittered"]
     for name in names:
         if name == "jittered":
             pts = np.stack([jittered(math.isqrt(count), np.random.default_rng([s, 7])) for s in range(seeds)])
@@ -377,6 +416,8 @@ def _pyplot() -> Any:
 STYLE = {
     "pj-1": ("tab:blue", "o"),
     "pj-1-f32": ("tab:cyan", "."),
+    "pmj02-1": ("tab:green", "v"),
+    "pmj02-1-f32": ("yellowgreen", "."),
     "paper-cpu-pj": ("tab:red", "s"),
     "random": ("tab:gray", "x"),
     "random-f32": ("silver", "+"),
@@ -392,7 +433,7 @@ def plot_rmse(integ: dict[str, Any], path: Path) -> None:
     powers = integ["powers"]
     for ax, integrand in zip(axes, INTEGRANDS, strict=True):
         for name, per in integ["methods"].items():
-            if name in ("pj-1-f32", "random-f32"):
+            if name in ("pj-1-f32", "pmj02-1-f32", "random-f32"):
                 continue
             color, marker = STYLE.get(name, ("k", "."))
             errs = [per[integrand]["rmse_at_powers"][str(n)] for n in powers]
@@ -445,12 +486,26 @@ def plot_trade(points: list[dict[str, Any]], count: int, path: Path, title: str)
     plt = _pyplot()
     figure, axes = plt.subplots(1, 2, figsize=(15, 6.0), dpi=85)
     ordered = sorted(points, key=lambda q: q["ns_per_sample"])
-    colors = plt.get_cmap("tab20")
     markers = "osD^v<>pPX*hH8d"
+    # One colour family per sequence (pj-1 blue, pmj02-1 green, ...), shades and markers within it.
+    families = {"pmj02": "Greens", "sobol": "Purples", "numpy": "Greys", "jittered": "Oranges", "paper": "Reds"}
+
+    def family(label: str) -> str:
+        return next((f for f in families if f in label), "pj-1")
+
+    members: dict[str, list[str]] = {}
+    for p in ordered:
+        members.setdefault(family(p["label"]), []).append(p["label"])
+
+    def color_of(label: str) -> Any:
+        group = members[family(label)]
+        shade = 0.45 + 0.5 * group.index(label) / max(1, len(group) - 1)
+        return plt.get_cmap(families.get(family(label), "Blues"))(shade)
+
     for ax, integrand in zip(axes, ("disk", "gaussian"), strict=True):
         for i, p in enumerate(ordered):
             hollow = p["origin"] != "core"
-            color = colors(i % 20)
+            color = color_of(p["label"])
             ax.scatter(
                 p["ns_per_sample"],
                 p["error"][integrand],
@@ -474,13 +529,14 @@ def plot_trade(points: list[dict[str, Any]], count: int, path: Path, title: str)
     plt.close(figure)
 
 
-def plot_points(pj1: np.ndarray, paper: np.ndarray, path: Path) -> None:
+def plot_points(pj1: np.ndarray, paper: np.ndarray, path: Path, pmj02: np.ndarray | None = None) -> None:
     plt = _pyplot()
-    figure, axes = plt.subplots(1, 2, figsize=(9, 4.7), dpi=90)
-    for ax, pts, title in (
-        (axes[0], pj1, "pj-1 (ppj), 256 samples, seed 1"),
-        (axes[1], paper, "PJ loop, double + drand48, 256 samples, seed 1"),
-    ):
+    panels = [(pj1, "pj-1 (ppj), 256 samples, seed 1")]
+    if pmj02 is not None:
+        panels.append((pmj02, "pmj02-1 (ppj), 256 samples, seed 1"))
+    panels.append((paper, "PJ loop, double + drand48, 256 samples, seed 1"))
+    figure, axes = plt.subplots(1, len(panels), figsize=(4.5 * len(panels), 4.7), dpi=90)
+    for ax, (pts, title) in zip(axes, panels, strict=True):
         for t in range(17):
             width = 0.8 if t % 4 == 0 else 0.3
             ax.axhline(t / 16, color="0.6", lw=width)
@@ -499,11 +555,10 @@ def plot_points(pj1: np.ndarray, paper: np.ndarray, path: Path) -> None:
 
 def plot_spectrum(spec: dict[str, Any], path: Path) -> None:
     plt = _pyplot()
-    figure, axes = plt.subplots(1, 3, figsize=(15, 4.6), dpi=85)
+    images = [n for n in ("pj-1", "pmj02-1", "random") if n in spec["methods"]]
+    figure, axes = plt.subplots(1, len(images) + 1, figsize=(5 * (len(images) + 1), 4.6), dpi=85)
     k_max = spec["k_max"]
-    for ax, name in zip(axes[:2], ("pj-1", "random"), strict=True):
-        if name not in spec["methods"]:
-            continue
+    for ax, name in zip(axes[:-1], images, strict=True):
         image = np.log10(np.maximum(spec["methods"][name]["_2d"], 1e-3))
         shown = ax.imshow(
             image, extent=(-k_max, k_max, -k_max, k_max), origin="lower", cmap="gray", vmin=-1.5, vmax=0.7
@@ -512,7 +567,7 @@ def plot_spectrum(spec: dict[str, Any], path: Path) -> None:
         ax.set_xlabel("frequency k_x")
         ax.set_ylabel("frequency k_y")
         figure.colorbar(shown, ax=ax, shrink=0.8)
-    ax = axes[2]
+    ax = axes[-1]
     for name, values in spec["methods"].items():
         color, _ = STYLE.get(name, ("k", "."))
         ax.plot(values["radius"], values["power"], color=color, lw=1.4, label=name)
@@ -537,10 +592,66 @@ def fmt(value: float | None) -> str:
     return "-" if value is None else f"{value:.3g}"
 
 
+def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
+    """The quality targets of pmj02-1 and of padded dimensions, as measured by this run."""
+    out: list[dict[str, Any]] = []
+    per = result["integration"]["methods"]
+    for name in ("pmj02-1", "pj-1", "sobol"):
+        if name in per:
+            gaussian = per[name]["gaussian"]
+            out.append(
+                {
+                    "what": f"{name}: gaussian slope over N = 4^1..4^7",
+                    "target": "<= -1.35" if name == "pmj02-1" else "(for comparison)",
+                    "value": gaussian["slope_4^1..4^7"],
+                    "unit": "",
+                    "met": ("yes" if gaussian["slope_4^1..4^7"] <= -1.35 else "no") if name == "pmj02-1" else "",
+                }
+            )
+            out.append(
+                {
+                    "what": f"{name}: gaussian RMSE at N = 4096",
+                    "target": "<= 2.5e-6" if name == "pmj02-1" else "(for comparison)",
+                    "value": gaussian["rmse_at_powers"]["4096"],
+                    "unit": "",
+                    "met": ("yes" if gaussian["rmse_at_powers"]["4096"] <= 2.5e-6 else "no")
+                    if name == "pmj02-1"
+                    else "",
+                }
+            )
+    pad = result.get("padded")
+    if pad:
+        for name in ("pj-1 padded", "pmj02-1 padded", "pj-1 naive", "pmj02-1 naive", "sobol-4d"):
+            if name in pad["methods"]:
+                ratio = pad["methods"][name][padded.PRIMARY]["ratio_to_random"]["4096"]
+                target = name.endswith(" padded")
+                out.append(
+                    {
+                        "what": f"{name}: {padded.PRIMARY} RMSE over random's at N = 4096",
+                        "target": "< 0.4x" if target else "(for comparison)",
+                        "value": ratio,
+                        "unit": "x",
+                        "met": ("yes" if ratio < 0.4 else "no") if target else "",
+                    }
+                )
+    return out
+
+
 def markdown(result: dict[str, Any], stem: str) -> str:
     integ = result["integration"]
     out = [f"# ppj bench --accuracy: {result['label']}", "", report.environment(result), ""]
-    methods = [m for m in ("pj-1", "paper-cpu-pj", "random", "jittered", "sobol") if m in integ["methods"]]
+    methods = [m for m in ("pj-1", "pmj02-1", "paper-cpu-pj", "random", "jittered", "sobol") if m in integ["methods"]]
+    if result.get("targets"):
+        body = [
+            [t["what"], t["target"], fmt(t["value"]) if t["unit"] != "x" else f"{t['value']:.3f}x", t["met"]]
+            for t in result["targets"]
+        ]
+        out += [
+            "## pmj02-1 and padded dimensions against their targets",
+            "",
+            report.table(["figure", "target", "measured", "met"], body),
+            "",
+        ]
     header = ["integrand", "design: PJ @1024", "design: slope"]
     for m in methods:
         header += [f"{m} @1024", f"{m} slope"]
@@ -571,6 +682,8 @@ def markdown(result: dict[str, Any], stem: str) -> str:
         for n in integ["powers"]:
             body.append([str(n)] + [fmt(integ["methods"][m][integrand]["rmse_at_powers"][str(n)]) for m in methods])
         out += [f"### RMSE, {integrand} ({INTEGRANDS[integrand][0]})", "", report.table(header, body), ""]
+    if result.get("padded"):
+        out += padded.markdown(result["padded"], report.table)
     disc = result.get("discrepancy")
     if disc:
         names = list(disc["methods"])
@@ -627,6 +740,8 @@ def markdown(result: dict[str, Any], stem: str) -> str:
         "",
         "![discrepancy of every prefix](accuracy-discrepancy.png)",
         "",
+        "![padded dimensions: 4D error](accuracy-padded.png)",
+        "",
         f"![the trade]({stem}-trade.png)",
         "",
         "![256 samples with the 16x16 grid](accuracy-points.png)",
@@ -659,7 +774,10 @@ def run(args: argparse.Namespace, command: str) -> int:
     spec_seeds = 16 if args.quick else 64
     runs = args.runs or 7
     blocks = math.ceil(seeds / CHUNK)
-    total = (len(sources.names()) + 1) * blocks + (len(sources.names()) - 1) * disc_seeds + 4 + 3 + 1 + 1
+    disc_names = len([n for n in sources.names() if not n.endswith("-f32")]) + 1
+    spec_names = len([n for n in sources.names() if n in ("pj-1", "pmj02-1", "random", "sobol")]) + 1
+    total = (len(sources.names()) + 1) * blocks + disc_names * disc_seeds + padded.steps(ppj, seeds)
+    total += 1 + 3 + spec_names
     bar = None
     if not args.no_progress:
         from tqdm import tqdm
@@ -682,6 +800,9 @@ def run(args: argparse.Namespace, command: str) -> int:
         try:
             phase("integration error")
             result["integration"] = integration(sources, seeds, tick)
+            if padded.available(ppj):
+                phase("padded dimensions")
+                result["padded"] = padded.integration_4d(ppj, seeds, tick)
             phase("discrepancy")
             result["discrepancy"] = discrepancy(sources, disc_seeds, tick)
             if binary is not None:
@@ -697,6 +818,7 @@ def run(args: argparse.Namespace, command: str) -> int:
                 "timings_ms": timings,
                 "points": trade_points(timings, result["integration"]),
             }
+            result["targets"] = targets(result)
             phase("spectra")
             spec = spectra(sources, 1024, spec_seeds, tick)
         finally:
@@ -723,9 +845,17 @@ def run(args: argparse.Namespace, command: str) -> int:
             f"{info['cpu']} ({info['cpu_count']} CPUs)",
         )
         pj1 = np.asarray(ppj.generate(256, seed=FIRST_SEED, dtype="float64"))
+        pmj02 = (
+            np.asarray(ppj.generate(256, seed=FIRST_SEED, dtype="float64", algorithm="pmj02-1"))
+            if "pmj02-1" in sources.names()
+            else None
+        )
         paper = core.points(binary, "paper-cpu-pj", 256, FIRST_SEED, 1)[0] if binary else pj1
-        plot_points(pj1, paper, directory / "accuracy-points.png")
+        plot_points(pj1, paper, directory / "accuracy-points.png", pmj02)
         plot_spectrum(spec, directory / "accuracy-spectrum.png")
+        if result.get("padded"):
+            padded.plot(result["padded"], directory / "accuracy-padded.png")
+            written.append(directory / "accuracy-padded.png")
         written += [
             directory / n
             for n in (

@@ -16,6 +16,11 @@ CORE_STYLE = {
     "vulkan-index": ("tab:olive", "v"),
     "memset": ("black", "x"),
     "memset-nt": ("dimgray", "+"),
+    "cpu-reference-pmj02": ("yellowgreen", "s"),
+    "cpu-pmj02": ("forestgreen", "D"),
+    "vulkan-pmj02": ("lime", "^"),
+    "cpu-d4": ("tab:blue", "1"),
+    "cpu-pmj02-d4": ("forestgreen", "2"),
 }
 PEER_STYLE = {
     "sobol-f64": ("tab:purple", "P"),
@@ -25,6 +30,9 @@ PEER_STYLE = {
     "ppj-cpu-f32": ("slateblue", "."),
     "ppj-vulkan-f32": ("darkgreen", "."),
     "ppj-cpu-f64": ("steelblue", "."),
+    "ppj-cpu-pmj02-f32": ("forestgreen", "."),
+    "ppj-cpu-f32-out": ("slateblue", "|"),
+    "ppj-cpu-pmj02-f32-out": ("forestgreen", "|"),
 }
 
 
@@ -76,7 +84,7 @@ def speed_plots(result: dict[str, Any], directory: Path, stem: str) -> list[Path
         axes.set_xlabel("samples")
         if kind == "time":
             axes.set_ylabel("time to generate (ms, median)")
-            axes.set_title(f"pj-1 generation time ({dtype} output), {title_machine}", fontsize=10)
+            axes.set_title(f"generation time ({dtype} output; pj-1 unless named), {title_machine}", fontsize=10)
         else:
             axes.set_ylabel("ns per sample (median)")
             axes.set_title(f"time per sample ({dtype} output), {title_machine}", fontsize=10)

@@ -17,6 +17,17 @@ CORE_ORDER = [
     "memset",
     "memset-nt",
 ]
+# The second core table: pmj02-1 and padded pairs beside pj-1's fast paths and the floor.
+PMJ02_ORDER = [
+    "cpu",
+    "cpu-pmj02",
+    "cpu-reference-pmj02",
+    "vulkan-level",
+    "vulkan-pmj02",
+    "cpu-d4",
+    "cpu-pmj02-d4",
+    "memset",
+]
 PEER_ORDER = list(PEERS)
 
 
@@ -98,6 +109,25 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
             "The last two columns are the seed paper's own Table 1 (its hardware, not this machine).",
             "",
         ]
+        second = [m for m in PMJ02_ORDER if m in available]
+        if any(m.endswith("pmj02") or m.endswith("-d4") for m in second):
+            body = []
+            for n in core["counts"]:
+                line = [count_label(n)]
+                for m in second:
+                    r = rows.get((m, n))
+                    line.append(f"{ms(r['median_ms'])} ({ms(r['min_ms'])})" if r and "median_ms" in r else "-")
+                body.append(line)
+            out += [
+                "## pmj02-1 and padded pairs: time to generate, ms (median, minimum in parentheses; same runs)",
+                "",
+                table(["samples"] + [m if available[m]["available"] else f"{m} (n/a)" for m in second], body),
+                "",
+                "`*-pmj02`: pmj02-1; `*-d4`: 4 padded pairs per sample (dimensions=4, 4x the bytes of a plain "
+                "sample); the others pj-1.",
+                "",
+            ]
+            methods = methods + [m for m in second if m not in methods]
         unavailable = [m for m in methods if not available[m]["available"]]
         for m in unavailable:
             out.append(f"- `{m}` unavailable: {available[m]['reason']}")

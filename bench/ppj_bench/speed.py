@@ -16,6 +16,9 @@ PEERS = {
     "ppj-cpu-f32": "ppj.generate(n, backend='cpu')",
     "ppj-vulkan-f32": "ppj.generate(n, backend='vulkan')",
     "ppj-cpu-f64": "ppj.generate(n, dtype='float64', backend='cpu')",
+    "ppj-cpu-pmj02-f32": "ppj.generate(n, backend='cpu', algorithm='pmj02-1')",
+    "ppj-cpu-f32-out": "ppj.generate(n, backend='cpu', out=buf)  (buf: a float32 (n, 2) array made once)",
+    "ppj-cpu-pmj02-f32-out": "ppj.generate(n, backend='cpu', algorithm='pmj02-1', out=buf)",
 }
 
 
@@ -41,6 +44,11 @@ def peer_methods(n: int, ppj: Any | None, vulkan: bool) -> dict[str, Callable[[]
         if vulkan:
             methods["ppj-vulkan-f32"] = lambda: ppj.generate(n, backend="vulkan")
         methods["ppj-cpu-f64"] = lambda: ppj.generate(n, dtype="float64", backend="cpu")
+        if "pmj02-1" in getattr(ppj, "ALGORITHMS", ()):
+            buf = np.empty((n, 2), dtype=np.float32)
+            methods["ppj-cpu-pmj02-f32"] = lambda: ppj.generate(n, backend="cpu", algorithm="pmj02-1")
+            methods["ppj-cpu-f32-out"] = lambda: ppj.generate(n, backend="cpu", out=buf)
+            methods["ppj-cpu-pmj02-f32-out"] = lambda: ppj.generate(n, backend="cpu", algorithm="pmj02-1", out=buf)
     return methods
 
 
@@ -100,9 +108,30 @@ def ratios(core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict
     core_rows = core.get("results", []) if core else []
     c = {
         m: _median(core_rows, m, n)
-        for m in ("paper-cpu-pj", "cpu", "memset", "memset-nt", "vulkan-level", "vulkan-index")
+        for m in (
+            "paper-cpu-pj",
+            "cpu",
+            "memset",
+            "memset-nt",
+            "vulkan-level",
+            "vulkan-index",
+            "cpu-pmj02",
+            "vulkan-pmj02",
+            "cpu-d4",
+            "cpu-pmj02-d4",
+        )
     }
-    p = {m: _median(peers, m, n) for m in ("sobol-f64", "numpy-f32", "ppj-auto-f32", "ppj-cpu-f32")}
+    p = {
+        m: _median(peers, m, n)
+        for m in (
+            "sobol-f64",
+            "numpy-f32",
+            "ppj-auto-f32",
+            "ppj-cpu-f32",
+            "ppj-cpu-f32-out",
+            "ppj-cpu-pmj02-f32-out",
+        )
+    }
     out: list[dict[str, Any]] = []
 
     def add(key: str, meaning: str, numerator: float | None, denominator: float | None, unit: str = "x") -> None:
@@ -160,6 +189,48 @@ def ratios(core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict
         "numpy default_rng().random float32 over ppj.generate(2^22) (auto, float32)",
         p["numpy-f32"],
         p["ppj-auto-f32"],
+    )
+    add(
+        "cpu_pmj02/cpu",
+        "pmj02-1 on the cpu backend over pj-1 on it (core, 4^11; target <= 3x)",
+        c["cpu-pmj02"],
+        c["cpu"],
+    )
+    add(
+        "sobol/cpu_pmj02",
+        "scrambled Sobol (scipy, float64) over pmj02-1 on the cpu backend (core, 4^11; target >= 10x)",
+        p["sobol-f64"],
+        c["cpu-pmj02"],
+    )
+    add(
+        "ppj.generate(cpu, pmj02, out)/(cpu, pj-1, out)",
+        "pmj02-1 over pj-1, ppj.generate(backend='cpu', out=buf) from Python (4^11)",
+        p["ppj-cpu-pmj02-f32-out"],
+        p["ppj-cpu-f32-out"],
+    )
+    add(
+        "sobol/ppj.generate(cpu, pmj02, out)",
+        "scrambled Sobol over ppj.generate(backend='cpu', algorithm='pmj02-1', out=buf) from Python (4^11)",
+        p["sobol-f64"],
+        p["ppj-cpu-pmj02-f32-out"],
+    )
+    add(
+        "vulkan_pmj02/vulkan-level",
+        "pmj02-1 on the vulkan backend over pj-1's level kernel (core, 4^11)",
+        c["vulkan-pmj02"],
+        c["vulkan-level"],
+    )
+    add(
+        "cpu_d4/cpu",
+        "pj-1 with 4 padded pairs per sample over plain pj-1, cpu backend (core, 4^11: 4x the bytes)",
+        c["cpu-d4"],
+        c["cpu"],
+    )
+    add(
+        "cpu_pmj02_d4/cpu_pmj02",
+        "pmj02-1 with 4 padded pairs per sample over plain pmj02-1, cpu backend (core, 4^11: 4x the bytes)",
+        c["cpu-pmj02-d4"],
+        c["cpu-pmj02"],
     )
     small = _median(peers, "ppj-auto-f32", 1024)
     out.append(
