@@ -284,6 +284,41 @@ inline ppj::DType to_dtype(py::handle handle) {
     throw py::value_error(kUnknown + given + kSpellings);
 }
 
+// One of the algorithms, by name ("pj-1", "pmj02-1").
+inline ppj::Algorithm to_algorithm(py::handle handle) {
+    return ppj::parse_algorithm(to_str(handle, "algorithm", "'pj-1', 'pmj02-1'"));  // ValueError naming them
+}
+
+// dimensions: None (or not given) for the plain shape, else an integer in 1..64 (not bool).
+inline std::uint32_t to_dimensions(py::handle handle) {
+    if (!handle || handle.is_none()) {
+        return 0;
+    }
+    PyObject* obj = handle.ptr();
+    if (is_bool(obj)) {
+        throw py::type_error("dimensions must be an integer in 1..64 or None, not bool");
+    }
+    PyObject* converted = PyNumber_Index(obj);
+    if (converted == nullptr) {
+        if (!PyErr_ExceptionMatches(PyExc_TypeError)) {
+            throw py::error_already_set();
+        }
+        PyErr_Clear();
+        throw py::type_error(std::string("dimensions must be an integer in 1..64 or None; got ") +
+                             Py_TYPE(obj)->tp_name);
+    }
+    const auto index = py::reinterpret_steal<py::object>(converted);
+    int overflow = 0;
+    const long long value = PyLong_AsLongLongAndOverflow(converted, &overflow);
+    if (value == -1 && PyErr_Occurred() != nullptr) {
+        throw py::error_already_set();
+    }
+    if (overflow != 0) {
+        throw py::value_error("dimensions must be in 1..64; got " + py::str(index).cast<std::string>());
+    }
+    return ppj::check_dimensions(value);  // InvalidArgument (ValueError) naming 1..64
+}
+
 // Checks the name against the registry's list before anything is allocated (the registry
 // would say the same, later).
 inline std::string_view to_backend(py::handle handle) {

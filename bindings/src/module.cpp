@@ -33,7 +33,9 @@ using ppj_python::kIndexRange;
 using ppj_python::kMaxSeed;
 using ppj_python::kSeedRange;
 using ppj_python::Signature;
+using ppj_python::to_algorithm;
 using ppj_python::to_backend;
+using ppj_python::to_dimensions;
 using ppj_python::to_dtype;
 using ppj_python::to_uint;
 
@@ -90,8 +92,32 @@ std::string shape_text(const py::array& array) {
     return text + (array.ndim() == 1 ? ",)" : ")");
 }
 
-// The caller's array for `out=`: exactly `shape` ((count, 2), or (len(seeds), count, 2) where
-// `batch` >= 0) of dtype, C-contiguous, aligned, writeable.
+// The shape of the result: (count, 2), (count, dimensions, 2) with dimensions, and
+// (len(seeds), ...) before either where `batch` >= 0; and its description for messages.
+std::vector<py::ssize_t> result_shape(const ppj::Request& request, Py_ssize_t batch, std::string* text = nullptr) {
+    std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(request.count)};
+    std::string names = "count";
+    if (request.dimensions != 0) {
+        shape.push_back(static_cast<py::ssize_t>(request.dimensions));
+        names += ", dimensions";
+    }
+    shape.push_back(2);
+    if (batch >= 0) {
+        shape.insert(shape.begin(), batch);
+        names = "len(seeds), " + names;
+    }
+    if (text != nullptr) {
+        std::string values;
+        for (py::ssize_t n : shape) {
+            values += (values.empty() ? "" : ", ") + std::to_string(n);
+        }
+        *text = "(" + names + ", 2) = (" + values + ")";
+    }
+    return shape;
+}
+
+// The caller's array for `out=`: exactly the result's shape (result_shape()) and dtype,
+// C-contiguous, aligned, writeable.
 void* check_out(py::handle handle, const ppj::Request& request, Py_ssize_t batch = -1) {
     if (!py::isinstance<py::array>(handle)) {
         throw py::type_error(std::string("out must be a numpy.ndarray or None; got ") + Py_TYPE(handle.ptr())->tp_name);
@@ -103,12 +129,8 @@ void* check_out(py::handle handle, const ppj::Request& request, Py_ssize_t batch
                               " (the dtype argument) in native byte order; got " +
                               py::str(array.dtype()).cast<std::string>());
     }
-    std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(request.count), 2};
-    std::string want = "(count, 2) = (" + std::to_string(request.count) + ", 2)";
-    if (batch >= 0) {
-        shape.insert(shape.begin(), batch);
-        want = "(len(seeds), count, 2) = (" + std::to_string(batch) + ", " + std::to_string(request.count) + ", 2)";
-    }
+    std::string want;
+    const std::vector<py::ssize_t> shape = result_shape(request, batch, &want);
     bool same = array.ndim() == static_cast<py::ssize_t>(shape.size());
     for (std::size_t i = 0; same && i < shape.size(); ++i) {
         same = array.shape(static_cast<py::ssize_t>(i)) == shape[i];
@@ -130,12 +152,16 @@ void* check_out(py::handle handle, const ppj::Request& request, Py_ssize_t batch
     return array.mutable_data();
 }
 
-// count, offset and dtype; offset and dtype (null when not given) default to 0 and float32.
-ppj::Request make_request(py::handle count, py::handle offset, py::handle dtype) {
+// count, offset, dtype, algorithm and dimensions; those not given (null) default to 0, float32,
+// pj-1 and the plain shape.
+ppj::Request make_request(py::handle count, py::handle offset, py::handle dtype, py::handle algorithm = {},
+                          py::handle dimensions = {}) {
     ppj::Request request;
     request.count = to_uint(count, "count", ppj::kIndexSpace, kIndexRange);
     request.offset = offset ? to_uint(offset, "offset", ppj::kIndexSpace, kIndexRange) : 0;
     request.dtype = dtype ? to_dtype(dtype) : ppj::DType::float32;
+    request.algorithm = algorithm ? to_algorithm(algorithm) : ppj::Algorithm::pj1;
+    request.dimensions = to_dimensions(dimensions);
     return request;
 }
 
@@ -160,21 +186,20 @@ py::object fill(const std::uint64_t* seeds, std::size_t n, const ppj::Request& r
         py::gil_scoped_release release;
         ppj::generate_into(backend, seeds, n, request, buffer.data, bytes);
     }
-    const auto rows = static_cast<py::ssize_t>(request.count);
-    if (batch < 0) {
-        return py::array(numpy_dtype(request.dtype), {rows, py::ssize_t{2}}, buffer.data, buffer.owner);
-    }
-    return py::array(numpy_dtype(request.dtype), {static_cast<py::ssize_t>(batch), rows, py::ssize_t{2}}, buffer.data,
-                     buffer.owner);
+    return py::array(numpy_dtype(request.dtype), result_shape(request, batch), buffer.data, buffer.owner);
 }
 
 // The signatures, in the order of the docstrings' first lines; a new argument goes in both.
-Signature generate_signature("generate", {"count", "seed", "offset", "dtype", "backend", "out"}, 2, 1);
-Signature generate_many_signature("generate_many", {"count", "seeds", "offset", "dtype", "backend", "out"}, 2, 2);
-enum Argument : std::size_t { kCount, kSeed, kSeeds = kSeed, kOffset, kDType, kBackend, kOut };
+Signature generate_signature("generate",
+                             {"count", "seed", "offset", "dtype", "backend", "algorithm", "dimensions", "out"}, 2, 1);
+Signature generate_many_signature("generate_many",
+                                  {"count", "seeds", "offset", "dtype", "backend", "algorithm", "dimensions", "out"},
+                                  2, 2);
+enum Argument : std::size_t { kCount, kSeed, kSeeds = kSeed, kOffset, kDType, kBackend, kAlgorithm, kDimensions, kOut };
 
 py::object generate(const Bound& args) {
-    const ppj::Request request = make_request(args[kCount], args[kOffset], args[kDType]);
+    const ppj::Request request =
+        make_request(args[kCount], args[kOffset], args[kDType], args[kAlgorithm], args[kDimensions]);
     const std::uint64_t seed = args[kSeed] ? to_uint(args[kSeed], "seed", kMaxSeed, kSeedRange) : 0;
     const std::string_view backend = backend_or_auto(args[kBackend]);
     ppj::validate(request, 1);
@@ -235,7 +260,8 @@ std::vector<std::uint64_t> to_seeds(py::handle handle) {
 }
 
 py::object generate_many(const Bound& args) {
-    const ppj::Request request = make_request(args[kCount], args[kOffset], args[kDType]);
+    const ppj::Request request =
+        make_request(args[kCount], args[kOffset], args[kDType], args[kAlgorithm], args[kDimensions]);
     const std::vector<std::uint64_t> seeds = to_seeds(args[kSeeds]);
     const std::string_view backend = backend_or_auto(args[kBackend]);
     ppj::validate(request, seeds.size());
@@ -288,14 +314,16 @@ py::list core_call_seconds(py::handle count, py::handle seed, py::handle offset,
 }
 
 // Docstrings begin with a text signature ("name(...)\n--\n\n"), which help() and inspect.signature read.
-constexpr const char* kGenerateDoc = R"doc(generate(count, seed=0, *, offset=0, dtype='float32', backend='auto', out=None)
+constexpr const char* kGenerateDoc =
+    R"doc(generate(count, seed=0, *, offset=0, dtype='float32', backend='auto', algorithm='pj-1', dimensions=None, out=None)
 --
 
-Samples [offset, offset + count) of the pj-1 sequence `seed`, as an array of shape (count, 2).
+Samples [offset, offset + count) of the sequence `seed` of `algorithm`, as an array of shape
+(count, 2), or (count, dimensions, 2) with `dimensions`.
 
 Rows are (x, y) in [0, 1) (or raw uint32 fixed point), C order. Sample i is a pure function of
-(seed, i): the same for every count, window, backend and machine. count and seed may be given
-by position; offset, dtype, backend and out only by keyword.
+(algorithm, seed, i): the same for every count, window, backend and machine. count and seed may
+be given by position; offset, dtype, backend, algorithm, dimensions and out only by keyword.
 
 Parameters
 ----------
@@ -313,9 +341,16 @@ backend : {'auto', 'cpu', 'cpu-reference', 'vulkan'}
     process opens the device and builds its pipelines: on lavapipe about 0.1 s with Mesa's
     shader cache warm, 0.3 s with it cold; later calls do not pay this. `auto` stays on
     the CPU for small requests.
+algorithm : {'pj-1', 'pmj02-1'}
+    The sequence (ppj.ALGORITHMS): pj-1, progressive jittered (every 4^k prefix one sample
+    per cell of the 2^k x 2^k grid), or pmj02-1, a progressive (0,2)-sequence (every 2^m
+    prefix and aligned block one sample per elementary interval of area 2^-m).
+dimensions : int, optional
+    1..64: that many decorrelated pairs per sample, shape (count, dimensions, 2); pair 0 is
+    the plain sequence and every pair keeps its prefix properties. None: shape (count, 2).
 out : numpy.ndarray, optional
-    A C-contiguous, writeable array of shape (count, 2) and dtype `dtype` to write into
-    (nothing is allocated); it is returned.
+    A C-contiguous, writeable array of the result's shape ((count, 2), or (count, dimensions,
+    2)) and dtype `dtype` to write into (nothing is allocated); it is returned.
 
 Returns
 -------
@@ -325,11 +360,12 @@ numpy.ndarray
 Raises
 ------
 TypeError
-    count, seed or offset not an integer; dtype or backend not a str; out not an array;
-    a third positional argument (offset is keyword-only) or an unknown keyword.
+    count, seed, offset or dimensions not an integer; dtype, backend or algorithm not a str;
+    out not an array; a third positional argument (offset is keyword-only) or an unknown
+    keyword.
 ValueError
-    A value outside its range, an unknown dtype or backend, or `out` of the wrong shape,
-    dtype or layout, or read-only.
+    A value outside its range (dimensions outside 1..64), an unknown dtype, backend or
+    algorithm, or `out` of the wrong shape, dtype or layout, or read-only.
 BackendUnavailableError
     The named backend cannot run here (e.g. no Vulkan driver).
 
@@ -339,16 +375,19 @@ Examples
 (4, 2)
 >>> ppj.generate(16, 7, offset=4, dtype='f8')[0] == ppj.generate(20, 7, dtype='f8')[4]
 array([ True,  True])
+>>> ppj.generate(8, 7, algorithm='pmj02-1', dimensions=3).shape
+(8, 3, 2)
 )doc";
 
 constexpr const char* kGenerateManyDoc =
-    R"doc(generate_many(count, seeds, *, offset=0, dtype='float32', backend='auto', out=None)
+    R"doc(generate_many(count, seeds, *, offset=0, dtype='float32', backend='auto', algorithm='pj-1', dimensions=None, out=None)
 --
 
-Samples [offset, offset + count) of several pj-1 sequences at once: shape (len(seeds), count, 2).
+Samples [offset, offset + count) of several sequences at once: shape (len(seeds), count, 2),
+or (len(seeds), count, dimensions, 2) with `dimensions`.
 
-Row block j equals generate(count, seeds[j], offset=offset, dtype=dtype). On a GPU the whole
-batch is one dispatch.
+Row block j equals generate(count, seeds[j], offset=offset, dtype=dtype, algorithm=algorithm,
+dimensions=dimensions). On a GPU the whole batch is one dispatch.
 
 Parameters
 ----------
@@ -356,11 +395,11 @@ count : int
     Samples per seed, 0..2^32.
 seeds : sequence of int or 1-D integer numpy array
     The sequences, each 0..2^64 - 1; may be empty (result of shape (0, count, 2)).
-offset, dtype, backend
+offset, dtype, backend, algorithm, dimensions
     As for generate().
 out : numpy.ndarray, optional
-    A C-contiguous, writeable array of shape (len(seeds), count, 2) and dtype `dtype` to
-    write into (nothing is allocated); it is returned.
+    A C-contiguous, writeable array of the result's shape and dtype `dtype` to write into
+    (nothing is allocated); it is returned.
 
 Raises
 ------
@@ -436,9 +475,14 @@ PYBIND11_MODULE(_core, m) {
     py::options options;
     options.disable_function_signatures();
 
-    m.doc() = "The compiled core of ppj (pj-1 sample sequences); use the package `ppj`.";
+    m.doc() = "The compiled core of ppj (pj-1 and pmj02-1 sample sequences); use the package `ppj`.";
     m.attr("__version__") = ppj::kVersion;
     m.attr("ALGORITHM") = ppj::kAlgorithm;
+    py::list algorithms;
+    for (ppj::Algorithm a : ppj::kAlgorithms) {
+        algorithms.append(ppj::algorithm_name(a));
+    }
+    m.attr("ALGORITHMS") = py::tuple(algorithms);
 
     auto& unavailable = py::register_exception<ppj::BackendUnavailable>(m, "BackendUnavailableError", PyExc_RuntimeError);
     unavailable_error = unavailable.ptr();

@@ -194,7 +194,8 @@ def test_keyword_only_and_unknown_keywords() -> None:
     with pytest.raises(
         TypeError,
         match=r"^generate\(\) takes 2 positional arguments \(count, seed\) but 3 were given; "
-        r"offset, dtype, backend, out are keyword-only, e\.g\. generate\(count, seed, offset=\.\.\.\)$",
+        r"offset, dtype, backend, algorithm, dimensions, out are keyword-only, "
+        r"e\.g\. generate\(count, seed, offset=\.\.\.\)$",
     ):
         ppj.generate(16, 7, 3)  # offset is keyword-only
     with pytest.raises(TypeError, match=r"^generate_many\(\) takes 2 positional arguments \(count, seeds\) but 3"):
@@ -202,7 +203,7 @@ def test_keyword_only_and_unknown_keywords() -> None:
     with pytest.raises(
         TypeError,
         match=r"^generate\(\) got an unexpected keyword argument 'sead'; "
-        r"its arguments are count, seed, offset, dtype, backend, out$",
+        r"its arguments are count, seed, offset, dtype, backend, algorithm, dimensions, out$",
     ):
         ppj.generate(4, sead=1)
     with pytest.raises(TypeError, match=r"^generate\(\) missing required argument 'count'$"):
@@ -224,6 +225,8 @@ def test_every_argument_by_keyword() -> None:
     assert np.array_equal(ppj.generate(**kwargs, dtype="uint32"), ppj.generate(5, 9, offset=3, dtype="uint32"))
     many = ppj.generate_many(seeds=[9], count=5, offset=3, dtype="uint32", backend="cpu", out=None)
     assert np.array_equal(many[0], ppj.generate(5, 9, offset=3, dtype="uint32"))
+    padded = ppj.generate(**kwargs, dtype="uint32", **{"".join(["algo", "rithm"]): "pmj02-1", "dimensions": 2})
+    assert np.array_equal(padded, ppj.generate(5, 9, offset=3, dtype="uint32", algorithm="pmj02-1", dimensions=2))
 
 
 @pytest.mark.parametrize(

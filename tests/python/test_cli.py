@@ -436,3 +436,60 @@ def test_serve_unknown_backend_lists_each_name_once(run) -> None:
     assert line.count("\n") == 1 and line.startswith("ppj serve: error: backend 'gpu': unknown; allowed: ")
     allowed = line.split("allowed: ", 1)[1].strip().split(", ")
     assert sorted(allowed) == sorted({"auto", *(b["name"] for b in ppj.backends())})
+
+
+# ---- pmj02-1 and padded dimensions ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", ["npy", "bin", "csv", "json"])
+def test_generate_algorithm_and_dimensions(run, tmp_path, suffix) -> None:
+    path = tmp_path / f"padded.{suffix}"
+    args = ["generate", "300", "-s", "9", "-k", "5", "--algorithm", "pmj02-1", "--dimensions", "3", "-o", str(path)]
+    run(*args)
+    expected = ppj.generate(300, 9, offset=5, algorithm="pmj02-1", dimensions=3)
+    if suffix == "npy":
+        got = np.load(path)
+    elif suffix == "bin":
+        got = np.fromfile(path, dtype="<f4").reshape(300, 3, 2)
+    elif suffix == "csv":
+        lines = path.read_text().splitlines()
+        assert lines[0] == "x0,y0,x1,y1,x2,y2"
+        got = np.array([[float(v) for v in line.split(",")] for line in lines[1:]]).astype(np.float32).reshape(-1, 3, 2)
+    else:
+        document = json.loads(path.read_text())
+        assert (document["algorithm"], document["dimensions"], document["count"]) == ("pmj02-1", 3, 300)
+        got = np.array(document["samples"], dtype=np.float64).astype(np.float32)
+    assert got.shape == (300, 3, 2)
+    assert np.array_equal(got, expected)
+
+
+def test_generate_algorithm_plain_rows(run) -> None:
+    text = run("generate", "50", "-s", "2", "--algorithm", "pmj02-1", "-d", "uint32").stdout.decode()
+    got = parse_csv(text, "uint32")
+    assert np.array_equal(got, ppj.generate(50, 2, algorithm="pmj02-1", dtype="uint32"))
+    assert not np.array_equal(got, ppj.generate(50, 2, dtype="uint32"))
+    document = json.loads(run("generate", "3", "--format", "json").stdout)
+    assert document["algorithm"] == "pj-1" and "dimensions" not in document
+
+
+def test_generate_bad_algorithm_and_dimensions(run) -> None:
+    result = run("generate", "4", "--algorithm", "sobol", check=False)
+    assert_one_line_error(result, r"--algorithm.*invalid choice: 'sobol' \(choose from 'pj-1', 'pmj02-1'\)")
+    for bad in ("0", "65", "-1", "2.5"):
+        result = run("generate", "4", "--dimensions", bad, check=False)
+        assert_one_line_error(result, r"^ppj generate: error: --dimensions .*1\.\.64")
+
+
+def test_plot_algorithm(run, tmp_path) -> None:
+    path = tmp_path / "pmj02.png"
+    run("plot", "256", "--seed", "3", "--algorithm", "pmj02-1", "--grid", "2", "--size", "300", "-o", str(path))
+    assert _png_text(path)["Title"] == "pmj02-1, seed 3, count 256, offset 0, grid 4x4"
+    result = run("plot", "16", "--algorithm", "x", "-o", str(path), check=False)
+    assert_one_line_error(result, r"invalid choice: 'x'")
+
+
+def test_info_lists_the_algorithms(run) -> None:
+    lines = run("info").stdout.decode().splitlines()
+    assert lines[1] == "algorithms: pj-1, pmj02-1 (--algorithm; the default is pj-1)"
+    document = json.loads(run("info", "--json").stdout)
+    assert document["algorithms"] == ["pj-1", "pmj02-1"]

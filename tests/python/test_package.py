@@ -40,6 +40,7 @@ def test_stubs_match_the_module() -> None:
 def test_package_exports() -> None:
     assert set(ppj.__all__) == {
         "ALGORITHM",
+        "ALGORITHMS",
         "BackendUnavailableError",
         "__version__",
         "backends",

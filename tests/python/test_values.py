@@ -33,14 +33,18 @@ def test_signatures_are_introspectable() -> None:
     import inspect
 
     parameters = inspect.signature(ppj.generate).parameters
-    assert list(parameters) == ["count", "seed", "offset", "dtype", "backend", "out"]
+    assert list(parameters) == ["count", "seed", "offset", "dtype", "backend", "algorithm", "dimensions", "out"]
     assert parameters["offset"].kind is inspect.Parameter.KEYWORD_ONLY
+    assert parameters["algorithm"].default == "pj-1"
+    assert parameters["dimensions"].default is None
     assert list(inspect.signature(ppj.generate_many).parameters) == [
         "count",
         "seeds",
         "offset",
         "dtype",
         "backend",
+        "algorithm",
+        "dimensions",
         "out",
     ]
 

@@ -1,13 +1,24 @@
-"""ppj: progressive jittered (pj-1) 2D sample sequences, exact and reproducible.
+"""ppj: progressive 2D sample sequences (pj-1, pmj02-1), exact and reproducible.
 
-Sample i of the sequence `seed` is a pure function of (seed, i): every backend (cpu-reference,
-cpu, vulkan), window, thread count and machine gives the same bits.
+Sample i of the sequence `seed` of an algorithm is a pure function of (algorithm, seed, i): every
+backend (cpu-reference, cpu, vulkan), window, thread count and machine gives the same bits.
+`dimensions=D` gives D decorrelated pairs per sample.
 
 >>> import ppj
 >>> ppj.generate(4, seed=7).shape
 (4, 2)
+>>> ppj.ALGORITHMS
+('pj-1', 'pmj02-1')
 """
 
-from ppj._core import ALGORITHM, BackendUnavailableError, __version__, backends, generate, generate_many
+from ppj._core import ALGORITHM, ALGORITHMS, BackendUnavailableError, __version__, backends, generate, generate_many
 
-__all__ = ["ALGORITHM", "BackendUnavailableError", "__version__", "backends", "generate", "generate_many"]
+__all__ = [
+    "ALGORITHM",
+    "ALGORITHMS",
+    "BackendUnavailableError",
+    "__version__",
+    "backends",
+    "generate",
+    "generate_many",
+]

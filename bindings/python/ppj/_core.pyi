@@ -7,9 +7,11 @@ import numpy.typing as npt
 
 __version__: str
 ALGORITHM: str
+ALGORITHMS: tuple[str, ...]
 
 DTypeName = Literal["float32", "float64", "uint32"]
 BackendName = Literal["auto", "cpu", "cpu-reference", "vulkan"]
+AlgorithmName = Literal["pj-1", "pmj02-1"]
 _Int = int | np.integer
 # The three names, or whatever numpy.dtype() takes for one of them ("f4", "double", np.uint32, float).
 _DType = DTypeName | str | type[np.float32] | type[np.float64] | type[np.uint32] | type[float] | np.dtype
@@ -33,12 +35,15 @@ def generate(
     offset: _Int = 0,
     dtype: _DType = "float32",
     backend: BackendName | str = "auto",
+    algorithm: AlgorithmName | str = "pj-1",
+    dimensions: _Int | None = None,
     out: _Samples | None = None,
 ) -> _Samples:
-    """Samples [offset, offset + count) of the pj-1 sequence `seed`, shape (count, 2).
+    """Samples [offset, offset + count) of the sequence `seed` of `algorithm`, shape (count, 2).
 
-    count and seed may be positional; the rest are keyword-only. The first vulkan call of a process
-    opens the device and builds its pipelines (about 0.1 s with a warm shader cache, 0.3 s cold, on lavapipe).
+    With dimensions=D (1..64): D decorrelated pairs per sample, shape (count, D, 2). count and seed
+    may be positional; the rest are keyword-only. The first vulkan call of a process opens the device
+    and builds its pipelines (about 0.1 s with a warm shader cache, 0.3 s cold, on lavapipe).
     """
 
 def generate_many(
@@ -48,9 +53,11 @@ def generate_many(
     offset: _Int = 0,
     dtype: _DType = "float32",
     backend: BackendName | str = "auto",
+    algorithm: AlgorithmName | str = "pj-1",
+    dimensions: _Int | None = None,
     out: _Samples | None = None,
 ) -> _Samples:
-    """Samples [offset, offset + count) of every seed: shape (len(seeds), count, 2), or into `out` of that shape."""
+    """Samples [offset, offset + count) of every seed: shape (len(seeds), count, 2), or (len(seeds), count, D, 2)."""
 
 def backends() -> list[BackendInfo]:
     """The backends, their availability and devices (opens the Vulkan device if not open)."""

@@ -1,10 +1,11 @@
 """The ``ppj`` command line: generate, info, plot, serve and bench.
 
-``ppj generate COUNT [--seed S] [--offset K] [--dtype D] [--backend B] [-o FILE]`` writes samples as
-.npy, .bin (little-endian rows), .csv or .json, chosen by the file's suffix (or ``--format``), or
-CSV to standard output. ``ppj info`` lists the backends and their devices. ``ppj plot COUNT -o
-FILE.png`` draws the points, optionally over the 2^k x 2^k grid of the 4^k cells. ``ppj serve`` and
-``ppj bench`` hand their arguments to the packages ``ppj_service`` and ``ppj_bench``.
+``ppj generate COUNT [--seed S] [--offset K] [--dtype D] [--backend B] [--algorithm A] [--dimensions D]
+[-o FILE]`` writes samples as .npy, .bin (little-endian rows), .csv or .json, chosen by the file's suffix
+(or ``--format``), or CSV to standard output. ``ppj info`` lists the algorithms, the backends and their
+devices. ``ppj plot COUNT -o FILE.png`` draws the points, optionally over the 2^k x 2^k grid of the 4^k
+cells. ``ppj serve`` and ``ppj bench`` hand their arguments to the packages ``ppj_service`` and
+``ppj_bench``.
 
 Integers are decimal digits only, as over HTTP (ppj.integers). Every error is one line on standard error and a
 non-zero exit status.
@@ -26,6 +27,8 @@ from ppj.integers import IntegerError, parse_decimal
 FORMATS = ("csv", "json", "npy", "bin")
 DTYPES = ("float32", "float64", "uint32")
 BACKENDS = ("auto", "cpu", "cpu-reference", "vulkan")
+ALGORITHMS = ppj.ALGORITHMS
+MAX_DIMENSIONS = 64
 INDEX_SPACE = 1 << 32
 MAX_SEED = (1 << 64) - 1
 # Past this many points a scatter plot is a uniform grey and slow to draw.
@@ -80,30 +83,45 @@ def _format_of(path: str, fmt: str | None) -> str:
 TEXT_CHUNK = 1 << 16
 
 
-def _text_rows(samples: Any, template: str) -> Iterator[str]:
+def _text_rows(samples: Any, template: str, pair: str | None = None) -> Iterator[str]:
     """Chunks of rows as text, each number the shortest text that parses back to the same value.
 
     numpy's str() of a float32 or float64 is the shortest text that round-trips in that type
-    (e.g. '0.1' for the float32 nearest 0.1); integers are exact anyway.
+    (e.g. '0.1' for the float32 nearest 0.1); integers are exact anyway. Padded rows (count, D, 2)
+    are D pairs each, every pair as `pair` (two {}), joined by commas into the one {} of `template`.
     """
     for start in range(0, len(samples), TEXT_CHUNK):
         block = samples[start : start + TEXT_CHUNK]
-        xs, ys = block[:, 0].astype(str).tolist(), block[:, 1].astype(str).tolist()
-        yield "".join(template.format(x, y) for x, y in zip(xs, ys, strict=True))
+        if samples.ndim == 2:
+            xs, ys = block[:, 0].astype(str).tolist(), block[:, 1].astype(str).tolist()
+            yield "".join(template.format(x, y) for x, y in zip(xs, ys, strict=True))
+        else:
+            assert pair is not None
+            rows = block.astype(str).tolist()
+            yield "".join(template.format(",".join(pair.format(x, y) for x, y in row)) for row in rows)
 
 
 def _write_csv(samples: Any, stream: IO[str]) -> None:
-    stream.write("x,y\n")
-    for text in _text_rows(samples, "{},{}\n"):
+    if samples.ndim == 2:
+        stream.write("x,y\n")
+        rows = _text_rows(samples, "{},{}\n")
+    else:  # x0,y0,x1,y1,...: one column pair per dimension
+        stream.write(",".join(f"x{d},y{d}" for d in range(samples.shape[1])) + "\n")
+        rows = _text_rows(samples, "{}\n", "{},{}")
+    for text in rows:
         stream.write(text)
 
 
 def _write_json(samples: Any, stream: IO[str], args: argparse.Namespace) -> None:
-    head = json.dumps(
-        {"algorithm": ppj.ALGORITHM, "seed": args.seed, "offset": args.offset, "count": args.count, "dtype": args.dtype}
-    )
-    stream.write(head[:-1] + ', "samples": [')
-    for i, text in enumerate(_text_rows(samples, "[{},{}],")):
+    head = {"algorithm": args.algorithm, "seed": args.seed, "offset": args.offset, "count": args.count}
+    if args.dimensions is not None:
+        head["dimensions"] = args.dimensions
+    head["dtype"] = args.dtype
+    text_head = json.dumps(head)
+    stream.write(text_head[:-1] + ', "samples": [')
+    # Plain rows are [x, y]; padded rows [[x0, y0], [x1, y1], ...], as the array's shape.
+    rows = _text_rows(samples, "[{},{}],") if samples.ndim == 2 else _text_rows(samples, "[{}],", "[{},{}]")
+    for i, text in enumerate(rows):
         stream.write(("," if i else "") + text[:-1])
     stream.write("]}\n")
 
@@ -122,7 +140,15 @@ def _write(samples: Any, fmt: str, args: argparse.Namespace, binary: IO[bytes], 
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:
-    samples = ppj.generate(args.count, args.seed, offset=args.offset, dtype=args.dtype, backend=args.backend)
+    samples = ppj.generate(
+        args.count,
+        args.seed,
+        offset=args.offset,
+        dtype=args.dtype,
+        backend=args.backend,
+        algorithm=args.algorithm,
+        dimensions=args.dimensions,
+    )
     if args.output is None or args.output == "-":
         fmt = args.format or "csv"
         if fmt in ("npy", "bin") and sys.stdout.isatty():
@@ -144,9 +170,16 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 def _cmd_info(args: argparse.Namespace) -> int:
     backends = ppj.backends()
     if args.json:
-        print(json.dumps({"version": ppj.__version__, "algorithm": ppj.ALGORITHM, "backends": backends}, indent=2))
+        document = {
+            "version": ppj.__version__,
+            "algorithm": ppj.ALGORITHM,
+            "algorithms": list(ppj.ALGORITHMS),
+            "backends": backends,
+        }
+        print(json.dumps(document, indent=2))
         return 0
     print(f"ppj {ppj.__version__}, algorithm {ppj.ALGORITHM}")
+    print(f"algorithms: {', '.join(ppj.ALGORITHMS)} (--algorithm; the default is {ppj.ALGORITHM})")
     width = max(len(b["name"]) for b in backends)
     for b in backends:
         state = b["device"] if b["available"] else b["reason"]
@@ -157,14 +190,16 @@ def _cmd_info(args: argparse.Namespace) -> int:
 def _cmd_plot(args: argparse.Namespace) -> int:
     if os.path.splitext(args.output)[1].lower() != ".png":
         raise CliError(f"the plot is a PNG: -o must end in .png; got {args.output!r}", EXIT_USAGE)
-    samples = ppj.generate(args.count, args.seed, offset=args.offset, dtype="float64", backend=args.backend)
+    samples = ppj.generate(
+        args.count, args.seed, offset=args.offset, dtype="float64", backend=args.backend, algorithm=args.algorithm
+    )
     try:
         import matplotlib  # noqa: F401
     except ImportError:
         raise CliError("ppj plot needs matplotlib: pip install 'ppj[plot]'") from None
     from ppj import _plot
 
-    title = f"{ppj.ALGORITHM}, seed {args.seed}, count {args.count}, offset {args.offset}"
+    title = f"{args.algorithm}, seed {args.seed}, count {args.count}, offset {args.offset}"
     if args.grid:
         title += f", grid {1 << args.grid}x{1 << args.grid}"
     _plot.draw(
@@ -201,7 +236,7 @@ def _delegate(name: str, argv: Sequence[str]) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="ppj", description="Progressive jittered (pj-1) 2D sample sequences.")
+    parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1).")
     parser.add_argument("--version", action="version", version=f"ppj {ppj.__version__} ({ppj.ALGORITHM})")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
@@ -212,6 +247,15 @@ def _parser() -> argparse.ArgumentParser:
     generate.add_argument("--dtype", "-d", choices=DTYPES, default="float32", help="element type (default float32)")
     generate.add_argument("--backend", "-b", choices=BACKENDS, default="auto", help="backend (default auto)")
     generate.add_argument(
+        "--algorithm", "-a", choices=ALGORITHMS, default=ppj.ALGORITHM, help=f"the sequence (default {ppj.ALGORITHM})"
+    )
+    generate.add_argument(
+        "--dimensions",
+        "-D",
+        metavar="D",
+        help=f"D decorrelated pairs per sample, 1..{MAX_DIMENSIONS}: rows of D (x, y) pairs (default: one pair)",
+    )
+    generate.add_argument(
         "--output", "-o", metavar="FILE", help="FILE.npy, .bin, .csv or .json (default: CSV on standard output)"
     )
     generate.add_argument("--format", "-f", choices=FORMATS, help="the format, whatever the suffix")
@@ -221,10 +265,11 @@ def _parser() -> argparse.ArgumentParser:
             ("count", "count", 0, INDEX_SPACE),
             ("seed", "--seed", 0, MAX_SEED),
             ("offset", "--offset", 0, INDEX_SPACE),
+            ("dimensions", "--dimensions", 1, MAX_DIMENSIONS),
         ],
     )
 
-    info = commands.add_parser("info", help="version, algorithm, backends and their devices")
+    info = commands.add_parser("info", help="version, algorithms, backends and their devices")
     info.add_argument("--json", action="store_true", help="machine-readable output")
     info.set_defaults(run=_cmd_info, integers=[])
 
@@ -239,6 +284,9 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument("--seed", "-s", default="0", help="the sequence (default 0)")
     plot.add_argument("--offset", "-k", default="0", help="first sample index (default 0)")
     plot.add_argument("--backend", "-b", choices=BACKENDS, default="auto", help="backend (default auto)")
+    plot.add_argument(
+        "--algorithm", "-a", choices=ALGORITHMS, default=ppj.ALGORITHM, help=f"the sequence (default {ppj.ALGORITHM})"
+    )
     plot.add_argument(
         "--grid", "-g", metavar="K", help=f"draw the 2^K x 2^K grid of 4^K cells, K in 0..{PLOT_MAX_GRID}"
     )
