@@ -191,19 +191,23 @@ void pmj02_samples(uvec2 origin, uvec2 key, uint first) {
 #endif
 
 #if defined(PPJ_PAIRS)
-// The pairs of sample first_index + s of the pass's seed j, into row s.
-void pairs_of_sample(uvec2 origin, uint j, uint s) {
-    uvec2 at = slot(origin, s);
-    uint index = step.first_index + s;
+// The pairs of samples first_index + first .. (PPJ_PER_INVOCATION of them, those below count)
+// of the pass's seed j, into rows first ..: pair by pair, each pair's keys loaded once.
+void pairs_of_samples(uvec2 origin, uint j, uint first) {
+    uvec2 at = slot(origin, first);
     for (uint d = 0u; d < step.pairs; ++d) {
         uvec4 pair = keys[j * step.pairs + d];
-        uint shuffled = ppj_padding_index(uvec4(0u, 0u, pair.z, pair.w), index);
+        for (uint k = 0u; k < PPJ_PER_INVOCATION; ++k) {
+            if (first + k < step.count) {
+                uint shuffled = ppj_padding_index(uvec4(0u, 0u, pair.z, pair.w), step.first_index + first + k);
 #if defined(PPJ_KERNEL_PAIRS_PJ1)
-        uvec2 u = pj1_sample(pair.xy, shuffled);
+                uvec2 u = pj1_sample(pair.xy, shuffled);
 #else
-        uvec2 u = pmj02_sample(pair.xy, shuffled);
+                uvec2 u = pmj02_sample(pair.xy, shuffled);
 #endif
-        chunks[at.x].xy[at.y * step.pairs + d] = encode(u);
+                chunks[at.x].xy[(at.y + k) * step.pairs + d] = encode(u);
+            }
+        }
     }
 }
 #endif
@@ -223,7 +227,7 @@ void main() {
 #elif defined(PPJ_KERNEL_PMJ02)
     pmj02_samples(origin, keys[j], s * PPJ_PER_INVOCATION);
 #elif defined(PPJ_PAIRS)
-    pairs_of_sample(origin, j, s);
+    pairs_of_samples(origin, j, s * PPJ_PER_INVOCATION);
 #else
 #error "define PPJ_KERNEL_LEVEL, PPJ_KERNEL_INDEX, PPJ_KERNEL_PMJ02, PPJ_KERNEL_PAIRS_PJ1 or PPJ_KERNEL_PAIRS_PMJ02"
 #endif

@@ -129,11 +129,14 @@ TEST(VulkanPairsPlan, PairsShapeKeepsTheChunkBytes) {
     EXPECT_EQ(vk::pairs_shape(shape, 2).log2_chunk, 23u);
     EXPECT_EQ(vk::pairs_shape(shape, 3).log2_chunk, 22u);
     EXPECT_EQ(vk::pairs_shape(shape, 64).log2_chunk, 18u);
+    EXPECT_EQ(vk::samples_per_invocation(shape), 8u);
+    EXPECT_EQ(vk::samples_per_invocation(vk::pairs_shape(shape, 64)), 8u);
     shape.log2_chunk = 7;
     EXPECT_EQ(vk::pairs_shape(shape, 64).log2_chunk, 6u);
-    EXPECT_EQ(vk::pmj02_per_invocation(shape), 2u);
+    EXPECT_EQ(vk::samples_per_invocation(shape), 2u);
+    EXPECT_EQ(vk::samples_per_invocation(vk::pairs_shape(shape, 64)), 1u);
     shape.log2_chunk = 8;
-    EXPECT_EQ(vk::pmj02_per_invocation(shape), 4u);
+    EXPECT_EQ(vk::samples_per_invocation(shape), 4u);
     EXPECT_EQ(vk::key_bytes_per_seed(request_of(Algorithm::pmj02, 1)), 8u);
     EXPECT_EQ(vk::key_bytes_per_seed(request_of(Algorithm::pj1, 1, 0, 1)), 8u);
     EXPECT_EQ(vk::key_bytes_per_seed(request_of(Algorithm::pj1, 1, 0, 5)), 80u);

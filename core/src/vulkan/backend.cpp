@@ -422,8 +422,10 @@ void Vulkan::record(VkCommandBuffer cmd, const std::vector<Pass>& passes, const 
         const bool pmj02 = request.algorithm == Algorithm::pmj02;
         const vk::Pipeline& pipeline = layout.pairs > 1 ? (pmj02 ? pipelines_.pairs_pmj02 : pipelines_.pairs_pj1)
                                                         : (pmj02 ? pipelines_.pmj02 : pipelines_.index);
-        recorder.index_step(pipeline, request.offset, UINT64_MAX, float32_in_shader,
-                            &pipeline == &pipelines_.pmj02 ? vk::pmj02_per_invocation(layout.shape) : 1);
+        const std::uint32_t per_invocation = layout.pairs > 1 ? pipelines_.pairs_per_invocation
+                                             : pmj02                ? pipelines_.pmj02_per_invocation
+                                                                    : 1;
+        recorder.index_step(pipeline, request.offset, UINT64_MAX, float32_in_shader, per_invocation);
     }
     recorder.barrier(VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     vk::check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");

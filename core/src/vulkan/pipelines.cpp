@@ -88,14 +88,19 @@ Pipelines make_pipelines(VkDevice device, const Shape& shape) {
     const auto start = std::chrono::steady_clock::now();
     Pipelines p;
     const std::uint32_t slots = shape.chunk_slots;
-    const std::uint32_t per = pmj02_per_invocation(shape);
+    p.pmj02_per_invocation = samples_per_invocation(shape);
+    p.pairs_per_invocation = samples_per_invocation(pairs_shape(shape, kMaxDimensions));
+    const std::uint32_t per = p.pmj02_per_invocation;
+    const std::uint32_t pairs_per = p.pairs_per_invocation;
     p.set_layout = make_set_layout(device, slots);
     p.layout = make_pipeline_layout(device, p.set_layout.get());
-    p.level = make_pipeline(device, p.layout.get(), slots, per, ppj_level_spv, sizeof(ppj_level_spv));
-    p.index = make_pipeline(device, p.layout.get(), slots, per, ppj_index_spv, sizeof(ppj_index_spv));
+    p.level = make_pipeline(device, p.layout.get(), slots, 1, ppj_level_spv, sizeof(ppj_level_spv));
+    p.index = make_pipeline(device, p.layout.get(), slots, 1, ppj_index_spv, sizeof(ppj_index_spv));
     p.pmj02 = make_pipeline(device, p.layout.get(), slots, per, ppj_pmj02_spv, sizeof(ppj_pmj02_spv));
-    p.pairs_pj1 = make_pipeline(device, p.layout.get(), slots, per, ppj_pairs_pj1_spv, sizeof(ppj_pairs_pj1_spv));
-    p.pairs_pmj02 = make_pipeline(device, p.layout.get(), slots, per, ppj_pairs_pmj02_spv, sizeof(ppj_pairs_pmj02_spv));
+    p.pairs_pj1 =
+        make_pipeline(device, p.layout.get(), slots, pairs_per, ppj_pairs_pj1_spv, sizeof(ppj_pairs_pj1_spv));
+    p.pairs_pmj02 =
+        make_pipeline(device, p.layout.get(), slots, pairs_per, ppj_pairs_pmj02_spv, sizeof(ppj_pairs_pmj02_spv));
     note_setup_time(&VulkanSetupTimes::pipelines_ms, ms_since(start));
     return p;
 }

@@ -3,8 +3,8 @@
 //
 // One descriptor set layout for all: binding 0 the pass's Philox keys, binding 1 an array of
 // `chunk_slots` chunk buffers; the push constants are struct Step (plan.hpp). The chunk count
-// and the workgroup size go in as specialization constants 0 and 1, the pmj02 kernel's samples
-// per invocation as 2.
+// and the workgroup size go in as specialization constants 0 and 1, the samples per invocation of
+// the pmj02 and pairs kernels as 2 (plan.hpp: samples_per_invocation).
 #pragma once
 
 #include <cstdint>
@@ -22,6 +22,8 @@ struct Pipelines {
     Pipeline pmj02;
     Pipeline pairs_pj1;
     Pipeline pairs_pmj02;
+    std::uint32_t pmj02_per_invocation = 1;  // of the chunks of the device's shape
+    std::uint32_t pairs_per_invocation = 1;  // of the smallest chunks of padded rows (64 pairs)
 };
 
 Pipelines make_pipelines(VkDevice device, const Shape& shape);

@@ -37,7 +37,11 @@ Shape pairs_shape(const Shape& shape, std::uint32_t pairs) {
     return out;
 }
 
-std::uint32_t pmj02_per_invocation(const Shape& shape) { return shape.log2_chunk >= 8 ? 4 : 2; }
+std::uint32_t samples_per_invocation(const Shape& shape) {
+    const std::uint32_t log2_workgroup = 6;  // kWorkgroup = 2^6
+    const std::uint32_t room = shape.log2_chunk > log2_workgroup ? shape.log2_chunk - log2_workgroup : 0;
+    return std::uint32_t{1} << std::min<std::uint32_t>(room, 3);
+}
 
 std::uint64_t key_bytes_per_seed(const Request& request) {
     return pairs_of(request) > 1 ? std::uint64_t{16} * pairs_of(request) : 8;

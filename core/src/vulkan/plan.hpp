@@ -91,9 +91,11 @@ bool uses_level_kernel(const Request& request, const Shape& shape);
 // of 64 pairs).
 Shape pairs_shape(const Shape& shape, std::uint32_t pairs);
 
-// Consecutive samples per invocation of the pmj02 kernel: 4, or 2 where a chunk holds fewer
-// than 4 * kWorkgroup samples (a workgroup's samples must lie in one chunk).
-std::uint32_t pmj02_per_invocation(const Shape& shape);
+// Consecutive samples (rows) per invocation of the pmj02 and pairs kernels in chunks of `shape`:
+// 8 (the fastest on llvmpipe of 1..16: an invocation's own arithmetic costs more than a sample),
+// fewer where a chunk holds fewer than 8 * kWorkgroup rows (a workgroup's rows must lie in one
+// chunk).
+std::uint32_t samples_per_invocation(const Shape& shape);
 
 // Bytes of the keys of one seed in a pass: 8 (a uvec2), or 16 per pair for the pairs kernels.
 std::uint64_t key_bytes_per_seed(const Request& request);
