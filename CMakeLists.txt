@@ -1,5 +1,13 @@
 cmake_minimum_required(VERSION 3.20)
-project(ppj VERSION 0.1.0 LANGUAGES CXX)
+# The version is defined once, as ppj::kVersion in the public header (pyproject.toml reads it too).
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/core/include/ppj/ppj.hpp _ppj_version_line
+     REGEX "kVersion = \"[0-9]+\\.[0-9]+\\.[0-9]+\"")
+string(REGEX REPLACE ".*kVersion = \"([0-9.]+)\".*" "\\1" _ppj_version "${_ppj_version_line}")
+if(NOT _ppj_version MATCHES "^[0-9]+\\.[0-9]+\\.[0-9]+$")
+  message(FATAL_ERROR "no 'kVersion = \"X.Y.Z\"' line in core/include/ppj/ppj.hpp")
+endif()
+project(ppj VERSION ${_ppj_version} LANGUAGES CXX)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/include/ppj/ppj.hpp)
 
 # A wheel build (scikit-build-core) makes only the Python extension; a plain build makes the
 # core, its tests and the benchmarks.
@@ -23,6 +31,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+include(GNUInstallDirs)
 add_subdirectory(core)
 if(PPJ_TESTS)
   enable_testing()

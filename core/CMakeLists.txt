@@ -9,10 +9,18 @@ add_library(ppj_core STATIC
   src/cpu/cpu.cpp
   src/cpu/cpu_simd.cpp
 )
+add_library(ppj::ppj ALIAS ppj_core)
+# Installed as libppj.a, exported as ppj::ppj. The public headers (include/ppj) and the shader
+# definitions (shaders, installed beside them as include/ppj/*.glsl) are one include tree:
+# ppj/glsl.hpp includes "pj1.glsl" from its own directory once installed.
+set_target_properties(ppj_core PROPERTIES OUTPUT_NAME ppj EXPORT_NAME ppj)
 target_include_directories(ppj_core
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
-target_link_libraries(ppj_core PUBLIC Threads::Threads PRIVATE glm::glm)
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/shaders>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# GLM is public: ppj/sample.hpp compiles the shader definitions through it.
+target_link_libraries(ppj_core PUBLIC Threads::Threads glm::glm)
 target_compile_options(ppj_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # The internal headers (sequence.hpp, output.hpp, cpu/..., ...) for the tests and the benchmark.
 add_library(ppj_core_internal INTERFACE)
@@ -24,3 +32,11 @@ if(PPJ_VULKAN)
 else()
   target_sources(ppj_core PRIVATE src/vulkan/disabled.cpp)
 endif()
+
+# The shader definitions a user's shader or C++ includes (not the backend's own kernels).
+set(PPJ_SHADER_INCLUDES)
+foreach(_file pj1 owen pmj02 padding float)
+  list(APPEND PPJ_SHADER_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/shaders/${_file}.glsl)
+endforeach()
+set(PPJ_SHADER_INCLUDES ${PPJ_SHADER_INCLUDES} PARENT_SCOPE)
+include(${PROJECT_SOURCE_DIR}/cmake/install.cmake)

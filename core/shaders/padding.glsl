@@ -9,7 +9,7 @@
 // alone does not (samples of one index sit in related strata). docs/ALGORITHM.md states the same.
 //
 // Includable on its own: PPJ_FN defaults to nothing; a shader needs GL_GOOGLE_include_directive.
-// The C++ side includes it through core/src/padding.hpp. Changing what a function here returns
+// The C++ side includes it through ppj/glsl.hpp. Changing what a function here returns
 // is a new name for the padded output of every algorithm.
 
 #ifndef PPJ_PADDING_GLSL

@@ -7,13 +7,18 @@
 // Easy as 1, 2, 3", SC 2011) keyed by the 64-bit seed. docs/ALGORITHM.md states the same in prose.
 //
 // The file is written in the common subset of GLSL 4.50 and C++ with GLM, which mirrors GLSL's
-// names: the C++ side includes it through core/src/sequence.hpp, which defines PPJ_FN and the
-// GLSL integer types; a shader includes it with GL_GOOGLE_include_directive after defining
-// PPJ_FN as empty. Keep it to uint, uvec2, uvec4, umulExtended and plain control flow.
+// names: the C++ side includes it through ppj/glsl.hpp, which defines PPJ_FN and the GLSL
+// integer types; a shader includes it on its own (`#include "ppj/pj1.glsl"` with
+// GL_GOOGLE_include_directive; PPJ_FN defaults to nothing). Keep it to uint, uvec2, uvec4,
+// umulExtended and plain control flow.
 // Changing what any function here returns for any input is a new algorithm name (pj-2).
 
 #ifndef PPJ_PJ1_GLSL
 #define PPJ_PJ1_GLSL
+
+#ifndef PPJ_FN
+#define PPJ_FN
+#endif
 
 // Philox4x32 with 10 rounds: multipliers and Weyl key increments of the published generator.
 // Checked against the published known-answer vectors in tests/cpp/test_sequence.cpp.

@@ -14,7 +14,7 @@
 // multiplies: one bit reversal per coordinate, no loop over the index bits, no 64-bit types.
 //
 // Includable on its own: PPJ_FN defaults to nothing; a shader needs GL_GOOGLE_include_directive.
-// The C++ side includes it through core/src/pmj02.hpp. Changing what any function here returns
+// The C++ side includes it through ppj/glsl.hpp. Changing what any function here returns
 // for any input is a new algorithm name (pmj02-2).
 
 #ifndef PPJ_PMJ02_GLSL

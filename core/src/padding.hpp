@@ -4,25 +4,11 @@
 
 #include <cstdint>
 
-#include <glm/glm.hpp>
-
 #include "pmj02.hpp"
+#include "ppj/sample.hpp"
 #include "sequence.hpp"
 
 namespace ppj::padding {
-
-using glm::uint;
-using glm::uvec2;
-using glm::uvec4;
-using owen::ppj_owen_scramble;
-using pj1::pj1_philox4x32_10;
-
-#define PPJ_FN inline
-#include "padding.glsl"
-#undef PPJ_FN
-
-// Most pairs a request may ask for (dimensions = 1..kMaxPairs).
-inline constexpr uint kMaxPairs = 64;
 
 // (pair seed low word, high word, shuffle key, shuffled) of pair `pair` of the sequence `seed`.
 inline uvec4 pair_of(std::uint64_t seed, uint pair) {

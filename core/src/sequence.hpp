@@ -1,4 +1,5 @@
-// sequence.hpp - the pj-1 definition (core/shaders/pj1.glsl) for C++, through GLM.
+// sequence.hpp - the pj-1 definition (core/shaders/pj1.glsl) for C++, through GLM
+// (ppj/glsl.hpp), and the host's helpers around it.
 //
 // pj1.glsl is written in the subset of GLSL that GLM mirrors, so the host and the shaders
 // compile the same text: one definition of the hash and the cell arithmetic.
@@ -6,19 +7,9 @@
 
 #include <cstdint>
 
-#include <glm/glm.hpp>
-#include <glm/integer.hpp>
+#include "ppj/glsl.hpp"
 
 namespace ppj::pj1 {
-
-using glm::uint;
-using glm::umulExtended;
-using glm::uvec2;
-using glm::uvec4;
-
-#define PPJ_FN inline
-#include "pj1.glsl"
-#undef PPJ_FN
 
 // The Philox key of a seed.
 inline uvec2 key_of(std::uint64_t seed) {

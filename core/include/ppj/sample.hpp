@@ -1,0 +1,123 @@
+// sample.hpp - ppj samples one at a time, inline, for a renderer's or an integrator's own loops.
+//
+// Header-only: no library to link, no allocation, no backend, no state beyond a few words per
+// sequence. Sample `index` of the sequence `seed` is a pure function of (seed, index), and these
+// functions return the same bits as every backend (ppj::generate_into, ppj.generate in Python,
+// dtype uint32); pair `pair` is pair `pair` of the output with dimensions > pair. The index
+// space is exactly uint32 (0 <= index < 2^32), so an index needs no check.
+//
+// Cost per sample: pj-1 makes a sample from its ancestors, one or two Philox4x32-10 blocks per
+// nonzero base-4 digit of the index (about log4(index) steps, at most 16); pmj02-1 is two hashes
+// and two bit reversals whatever the index, but its keys cost one Philox block per sequence,
+// so keep a Sequence per seed rather than calling pmj02::sample(seed, ...) in a loop. A padded
+// pair (pair >= 1) adds one Owen scramble of the index per sample and one Philox block per
+// Sequence. bench/README.md has the measured figures (methods inline-pj1, inline-pmj02).
+//
+//   ppj::pj1::Sequence pixel(seed);            // or ppj::pmj02::Sequence, (seed, pair)
+//   for (std::uint32_t i = 0; i < spp; ++i) {
+//       const std::array<float, 2> u = ppj::to_float32(pixel(i));
+//       ...
+//   }
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "glsl.hpp"
+#include "ppj.hpp"
+
+namespace ppj {
+
+// One sample: uint32 fixed-point coordinates (x, y), value = u / 2^32.
+using Sample = std::array<std::uint32_t, 2>;
+
+namespace padding {
+// Most pairs an output may have (dimensions = 1..kMaxPairs; pairs 0..kMaxPairs - 1).
+inline constexpr std::uint32_t kMaxPairs = 64;
+}  // namespace padding
+
+// float32 = (u >> 8) * 2^-24 (exact, never 1.0); float64 = u * 2^-32 (exact): the dtypes' rules.
+inline float to_float32(std::uint32_t u) { return floats::ppj_float32(u); }
+inline double to_float64(std::uint32_t u) { return floats::ppj_float64(u); }
+inline std::array<float, 2> to_float32(const Sample& s) {
+    const glm::vec2 v = floats::ppj_float32(glm::uvec2(s[0], s[1]));
+    return {v.x, v.y};
+}
+inline std::array<double, 2> to_float64(const Sample& s) {
+    const glm::dvec2 v = floats::ppj_float64(glm::uvec2(s[0], s[1]));
+    return {v.x, v.y};
+}
+
+namespace detail {
+// The words of pair `pair` of the sequence `seed` (padding.glsl); throws for pair >= kMaxPairs.
+inline glm::uvec4 pair_words(std::uint64_t seed, std::uint32_t pair) {
+    if (pair >= padding::kMaxPairs) {
+        throw InvalidArgument("pair must be in 0.." + std::to_string(padding::kMaxPairs - 1) +
+                              " (an output has 1.." + std::to_string(padding::kMaxPairs) + " pairs); got " +
+                              std::to_string(pair));
+    }
+    return padding::ppj_padding_pair(static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), pair);
+}
+}  // namespace detail
+
+namespace pj1 {
+
+// The sequence pj-1 of one seed, or its padded pair `pair` (0 = the sequence itself, 0..63).
+// Constructing it costs nothing for pair 0 and one Philox block for a padded pair.
+class Sequence {
+  public:
+    explicit Sequence(std::uint64_t seed, std::uint32_t pair = 0)
+        : pair_(detail::pair_words(seed, pair)), key_(pj1_key(pair_.x, pair_.y)) {}
+
+    // Sample `index`: about log4(index) Philox steps.
+    Sample operator()(std::uint32_t index) const {
+        const uvec2 xy = pj1_sample(key_, padding::ppj_padding_index(pair_, index));
+        return {xy.x, xy.y};
+    }
+
+  private:
+    uvec4 pair_;
+    uvec2 key_;
+};
+
+// Sample `index` of pj-1 with seed `seed` (pair `pair` of the padded output).
+inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
+    return Sequence(seed, pair)(index);
+}
+
+}  // namespace pj1
+
+namespace pmj02 {
+
+// The sequence pmj02-1 of one seed, or its padded pair `pair` (0..63). Constructing it costs
+// one Philox block (the scramble keys), two for a padded pair.
+class Sequence {
+  public:
+    explicit Sequence(std::uint64_t seed, std::uint32_t pair = 0)
+        : pair_(detail::pair_words(seed, pair)), key_(pmj02_key(pair_.x, pair_.y)) {}
+
+    // Sample `index`: two hashes and two bit reversals.
+    Sample operator()(std::uint32_t index) const {
+        const uvec2 xy = pmj02_sample(key_, padding::ppj_padding_index(pair_, index));
+        return {xy.x, xy.y};
+    }
+
+  private:
+    uvec4 pair_;
+    uvec2 key_;
+};
+
+// Sample `index` of pmj02-1 with seed `seed` (pair `pair`): recomputes the keys every call.
+inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
+    return Sequence(seed, pair)(index);
+}
+
+}  // namespace pmj02
+
+// pj-1, the default algorithm: the same as pj1::sample.
+inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
+    return pj1::sample(seed, index, pair);
+}
+
+}  // namespace ppj
