@@ -31,6 +31,15 @@ if(PPJ_VULKAN)
                    -o ${CMAKE_CURRENT_BINARY_DIR}/pmj02_standalone.spv ${CMAKE_CURRENT_SOURCE_DIR}/shaders/pmj02_standalone.comp)
 endif()
 
+# The header-only per-sample API (ppj/sample.hpp) through the public target only, with the
+# warnings a strict user would have: its own executable, tests named "sample." first.
+add_executable(ppj_sample_tests cpp/test_sample.cpp)
+target_link_libraries(ppj_sample_tests PRIVATE ppj::ppj GTest::gtest GTest::gtest_main)
+target_compile_options(ppj_sample_tests PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion)
+target_compile_definitions(ppj_sample_tests PRIVATE PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(ppj_sample_tests TEST_PREFIX "sample." DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 600)
+
 if(PPJ_VULKAN)
   # test_vulkan_plan.cpp: the plan arithmetic, no driver needed.
   target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp cpp/test_vulkan_plan.cpp)

@@ -1,0 +1,195 @@
+// test_sample.cpp - the header-only per-sample API (ppj/sample.hpp), used as a program outside
+// the core would use it: only the public headers (plus the test tables), the library only to
+// compare with its backends. Expected values: the test vectors of docs/ALGORITHM.md (computed by
+// the prose reimplementation in tests/python) and the backends' generate (ppj.generate's calls).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "doc_tables.hpp"
+#include "ppj/ppj.hpp"
+#include "ppj/sample.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+constexpr std::uint64_t kSeeds[] = {0, 1, 7, 0x0123456789abcdefULL, ~std::uint64_t{0}};
+
+std::vector<std::string> available_backends() {
+    std::vector<std::string> names;
+    for (const auto& info : ppj::backends()) {
+        if (info.available && info.name != "auto") {
+            names.push_back(info.name);
+        }
+    }
+    return names;
+}
+
+TEST(Sample, Pj1TestVectorsOfAlgorithmDoc) {
+    const auto vectors = ppj::test::load_vectors();
+    ASSERT_GE(vectors.size(), 20u);
+    for (const auto& v : vectors) {
+        ASSERT_LT(v.index, std::uint64_t{1} << 32);
+        const auto index = static_cast<std::uint32_t>(v.index);
+        const ppj::Sample expected{v.x, v.y};
+        EXPECT_EQ(ppj::sample(v.seed, index), expected) << "seed " << v.seed << " index " << v.index;
+        EXPECT_EQ(ppj::pj1::sample(v.seed, index), expected) << "seed " << v.seed << " index " << v.index;
+        EXPECT_EQ(ppj::pj1::Sequence(v.seed)(index), expected) << "seed " << v.seed << " index " << v.index;
+    }
+}
+
+TEST(Sample, Pmj02TestVectorsOfAlgorithmDoc) {
+    const auto rows = ppj::test::load_doc_table("pmj02-vectors", 4);
+    ASSERT_GE(rows.size(), 40u);
+    for (const auto& row : rows) {
+        const std::uint64_t seed = ppj::test::number(row[0]);
+        const auto index = static_cast<std::uint32_t>(ppj::test::number(row[1]));
+        const ppj::Sample expected{static_cast<std::uint32_t>(ppj::test::number(row[2])),
+                                   static_cast<std::uint32_t>(ppj::test::number(row[3]))};
+        EXPECT_EQ(ppj::pmj02::sample(seed, index), expected) << "seed " << row[0] << " index " << row[1];
+        EXPECT_EQ(ppj::pmj02::Sequence(seed)(index), expected) << "seed " << row[0] << " index " << row[1];
+    }
+}
+
+TEST(Sample, PaddedTestVectorsOfAlgorithmDoc) {
+    const auto rows = ppj::test::load_doc_table("padded-vectors", 6);
+    ASSERT_GE(rows.size(), 40u);
+    std::set<std::string> algorithms;
+    std::set<std::uint64_t> pairs;
+    for (const auto& row : rows) {
+        const std::uint64_t seed = ppj::test::number(row[1]);
+        const auto pair = static_cast<std::uint32_t>(ppj::test::number(row[2]));
+        const auto index = static_cast<std::uint32_t>(ppj::test::number(row[3]));
+        const ppj::Sample expected{static_cast<std::uint32_t>(ppj::test::number(row[4])),
+                                   static_cast<std::uint32_t>(ppj::test::number(row[5]))};
+        const std::string where = row[0] + " seed " + row[1] + " pair " + row[2] + " index " + row[3];
+        if (row[0] == "pj-1") {
+            EXPECT_EQ(ppj::pj1::sample(seed, index, pair), expected) << where;
+            EXPECT_EQ(ppj::pj1::Sequence(seed, pair)(index), expected) << where;
+            EXPECT_EQ(ppj::sample(seed, index, pair), expected) << where;
+        } else {
+            ASSERT_EQ(row[0], "pmj02-1");
+            EXPECT_EQ(ppj::pmj02::sample(seed, index, pair), expected) << where;
+            EXPECT_EQ(ppj::pmj02::Sequence(seed, pair)(index), expected) << where;
+        }
+        algorithms.insert(row[0]);
+        pairs.insert(pair);
+    }
+    EXPECT_EQ(algorithms.size(), 2u);
+    EXPECT_TRUE(pairs.count(0) && pairs.count(1) && pairs.count(ppj::padding::kMaxPairs - 1));
+}
+
+// Every backend here (cpu-reference, cpu, vulkan when a driver is present), at the start of the
+// sequence and at the end of the index space: the windows ppj.generate(..., dtype="uint32") returns.
+TEST(Sample, Pj1EqualsEveryBackend) {
+    const auto backends = available_backends();
+    ASSERT_GE(backends.size(), 2u) << "cpu-reference and cpu are always available";
+    struct Window {
+        std::uint64_t offset;
+        std::uint64_t count;
+    };
+    const Window windows[] = {{0, 4096}, {12345, 1000}, {(std::uint64_t{1} << 32) - 777, 777}};
+    for (const std::uint64_t seed : kSeeds) {
+        const ppj::pj1::Sequence sequence(seed);
+        for (const Window w : windows) {
+            std::vector<std::uint32_t> inline_xy(2 * w.count);
+            for (std::uint64_t i = 0; i < w.count; ++i) {
+                const ppj::Sample s = sequence(static_cast<std::uint32_t>(w.offset + i));
+                inline_xy[2 * i] = s[0];
+                inline_xy[2 * i + 1] = s[1];
+            }
+            for (const auto& name : backends) {
+                EXPECT_EQ(ppj::generate_u32(name, seed, w.count, w.offset), inline_xy)
+                    << name << " seed " << seed << " offset " << w.offset;
+            }
+        }
+    }
+}
+
+// The float helpers give the bits of the backends' float32 and float64 output.
+TEST(Sample, FloatHelpersEqualTheFloatOutputs) {
+    const std::uint64_t count = 4096;
+    const std::uint64_t offset = 1000;
+    const std::uint64_t seed = 99;
+    ppj::Request request;
+    request.count = count;
+    request.offset = offset;
+    request.dtype = ppj::DType::float32;
+    std::vector<float> f32(2 * count);
+    ppj::generate_into("cpu-reference", &seed, 1, request, f32.data(), f32.size() * sizeof(float));
+    request.dtype = ppj::DType::float64;
+    std::vector<double> f64(2 * count);
+    ppj::generate_into("cpu-reference", &seed, 1, request, f64.data(), f64.size() * sizeof(double));
+    const ppj::pj1::Sequence sequence(seed);
+    for (std::uint64_t i = 0; i < count; ++i) {
+        const ppj::Sample s = sequence(static_cast<std::uint32_t>(offset + i));
+        const std::array<float, 2> a = ppj::to_float32(s);
+        const std::array<double, 2> b = ppj::to_float64(s);
+        ASSERT_EQ(std::memcmp(a.data(), &f32[2 * i], sizeof a), 0) << "float32 at index " << offset + i;
+        ASSERT_EQ(std::memcmp(b.data(), &f64[2 * i], sizeof b), 0) << "float64 at index " << offset + i;
+        ASSERT_EQ(ppj::to_float32(s[0]), a[0]);
+        ASSERT_EQ(ppj::to_float64(s[1]), b[1]);
+    }
+}
+
+TEST(Sample, FloatHelpersAtTheEdges) {
+    EXPECT_EQ(ppj::to_float32(0u), 0.0f);
+    EXPECT_EQ(ppj::to_float64(0u), 0.0);
+    // The largest coordinate stays below 1 in float32 (truncation, not rounding to nearest).
+    EXPECT_EQ(ppj::to_float32(0xFFFFFFFFu), 1.0f - std::ldexp(1.0f, -24));
+    EXPECT_LT(ppj::to_float32(0xFFFFFFFFu), 1.0f);
+    EXPECT_EQ(ppj::to_float32(0x000000FFu), 0.0f);
+    EXPECT_EQ(ppj::to_float32(0x00000100u), std::ldexp(1.0f, -24));
+    EXPECT_EQ(ppj::to_float64(0xFFFFFFFFu), 1.0 - std::ldexp(1.0, -32));
+    EXPECT_EQ(ppj::to_float64(1u), std::ldexp(1.0, -32));
+    EXPECT_EQ(ppj::to_float64(0x80000000u), 0.5);
+}
+
+// A Sequence holds no state between calls: any order of indices gives the same samples.
+TEST(Sample, SequenceIsAPureFunctionOfTheIndex) {
+    std::mt19937 rng(5);
+    std::vector<std::uint32_t> indices(2000);
+    for (auto& i : indices) {
+        i = static_cast<std::uint32_t>(rng());
+    }
+    for (const std::uint32_t pair : {0u, 1u, 63u}) {
+        const ppj::pj1::Sequence pj1(3, pair);
+        const ppj::pmj02::Sequence pmj02(3, pair);
+        std::vector<ppj::Sample> first;
+        for (const std::uint32_t i : indices) {
+            first.push_back(pj1(i));
+            first.push_back(pmj02(i));
+        }
+        for (std::size_t k = indices.size(); k-- > 0;) {
+            EXPECT_EQ(pmj02(indices[k]), first[2 * k + 1]);
+            EXPECT_EQ(pj1(indices[k]), first[2 * k]);
+            EXPECT_EQ(ppj::pj1::sample(3, indices[k], pair), first[2 * k]);
+            EXPECT_EQ(ppj::pmj02::sample(3, indices[k], pair), first[2 * k + 1]);
+        }
+    }
+}
+
+TEST(Sample, PairOutOfRangeIsRejected) {
+    for (const std::uint32_t pair : {64u, 1000u, 0xFFFFFFFFu}) {
+        try {
+            ppj::pj1::Sequence sequence(1, pair);
+            ADD_FAILURE() << "pair " << pair << " was accepted";
+        } catch (const ppj::InvalidArgument& e) {
+            const std::string message = e.what();
+            EXPECT_NE(message.find("pair must be in 0..63"), std::string::npos) << message;
+            EXPECT_NE(message.find("got " + std::to_string(pair)), std::string::npos) << message;
+        }
+        EXPECT_THROW(ppj::pmj02::sample(1, 0, pair), ppj::InvalidArgument);
+        EXPECT_THROW(ppj::sample(1, 0, pair), ppj::InvalidArgument);
+    }
+    EXPECT_NO_THROW(ppj::pmj02::Sequence(1, ppj::padding::kMaxPairs - 1));
+}
+
+}  // namespace
