@@ -68,3 +68,6 @@ if(PPJ_VULKAN)
   set_tests_properties(VulkanOneLevelPerDispatch.AllVulkanCases PROPERTIES
     ENVIRONMENT "PPJ_VULKAN_LEVELS_PER_DISPATCH=1;PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 900)
 endif()
+
+# ppj as an installed package: examples/cpp and examples/glsl built against a real install.
+add_subdirectory(embedding)
