@@ -11,7 +11,7 @@ JOBS ?= $(shell nproc)
 # Headless runs: the Vulkan loader's display code asks for a runtime directory.
 export XDG_RUNTIME_DIR ?= /tmp
 
-CORE_SOURCES := $(shell find core bindings -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt $(wildcard bench/*.cpp bench/*.hpp bench/CMakeLists.txt)
+CORE_SOURCES := $(shell find core bindings cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt $(wildcard bench/*.cpp bench/*.hpp bench/CMakeLists.txt)
 PY_SOURCES := $(shell find bindings service -name '*.py' -o -name '*.pyi' -o -name 'py.typed' 2>/dev/null) pyproject.toml
 
 .PHONY: all deps deps-deploy build venv test test-cpp test-python test-container test-deploy serve bench lint format clean

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import ppj
-from ppj import _core
+from ppj import _core, _shaders
 
 PACKAGE = Path(ppj.__file__).resolve().parent
 ROOT = Path(__file__).resolve().parents[2]
@@ -43,10 +43,12 @@ def test_package_exports() -> None:
         "backends",
         "generate",
         "generate_many",
+        "shader_include_dir",
     }
     assert (PACKAGE / "py.typed").exists()
-    for name in ppj.__all__:
+    for name in set(ppj.__all__) - {"shader_include_dir"}:
         assert getattr(ppj, name) is getattr(_core, name)
+    assert ppj.shader_include_dir is _shaders.shader_include_dir
 
 
 @pytest.mark.parametrize("command", [["check"], ["format", "--check"]])
