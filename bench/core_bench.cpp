@@ -48,6 +48,7 @@
 #include "validation.hpp"  // ppj::vulkan_setup_times(): the backend's own one-time cost breakdown
 #endif
 
+#include "inline_sample.hpp"
 #include "output.hpp"
 #include "paper_pj.hpp"
 #include "ppj/ppj.hpp"
@@ -193,7 +194,7 @@ Timing (default mode):
   --counts A,B,...    explicit counts instead of 4^min..4^max, each 1..67108864
   --dtype D           output dtype of the backends and memset: float32 (default), float64, uint32
   --methods A,B,...   subset of: paper-cpu-pj, cpu-reference, cpu, cpu-index, vulkan-level,
-                      vulkan-index, memset, memset-nt (default: all)
+                      vulkan-index, inline-pj1, inline-pmj02, memset, memset-nt (default: all)
   --seed S            sequence seed, 0..2^64-1 (default 1)
   --target-ms T       repeat calls inside one timed run until it lasts about T ms (default 1)
   --no-e2e            skip the end-to-end (fresh buffer per call) figures
@@ -241,8 +242,9 @@ struct Options {
 };
 
 const std::vector<std::string>& all_methods() {
-    static const std::vector<std::string> names = {"paper-cpu-pj", "cpu-reference", "cpu",    "cpu-index",
-                                                   "vulkan-level", "vulkan-index",  "memset", "memset-nt"};
+    static const std::vector<std::string> names = {
+        "paper-cpu-pj", "cpu-reference", "cpu",          "cpu-index", "vulkan-level",
+        "vulkan-index", "inline-pj1",    "inline-pmj02", "memset",    "memset-nt"};
     return names;
 }
 
@@ -281,7 +283,7 @@ Options parse(int argc, char** argv) {
             for (const auto& m : split(value(i), ',')) {
                 if (std::find(all_methods().begin(), all_methods().end(), m) == all_methods().end()) {
                     usage_error("--methods must be a comma list of paper-cpu-pj, cpu-reference, cpu, cpu-index, "
-                                "vulkan-level, vulkan-index, memset, memset-nt; got '" + m + "'");
+                                "vulkan-level, vulkan-index, inline-pj1, inline-pmj02, memset, memset-nt; got '" + m + "'");
                 }
                 o.methods.push_back(m);
             }
@@ -498,6 +500,19 @@ std::vector<Method> make_methods(const Options& o) {
         } else if (name == "vulkan-index") {
             methods.push_back(
                 backend_method(name, "vulkan", ppj::Kernel::index, o.dtype, "backend vulkan, index kernel"));
+        } else if (name == "inline-pj1" || name == "inline-pmj02") {
+            // ppj/sample.hpp as a renderer calls it: one sample at a time, one thread.
+            const bool pj1 = name == "inline-pj1";
+            Method m;
+            m.name = name;
+            m.what = pj1 ? "ppj/sample.hpp inline, ppj::pj1::Sequence(seed)(i) per sample, one thread"
+                         : "ppj/sample.hpp inline, ppj::pmj02::Sequence(seed)(i) per sample (pmj02-1), one thread";
+            m.pj1 = pj1;
+            m.bytes_per_sample = 2 * ppj::dtype_size(o.dtype);
+            m.run = [pj1, dtype = o.dtype](void* out, std::uint64_t count, std::uint64_t seed) {
+                (pj1 ? ppj::bench::inline_pj1 : ppj::bench::inline_pmj02)(out, count, seed, dtype);
+            };
+            methods.push_back(m);
         } else if (name == "memset") {
             Method m;
             m.name = name;

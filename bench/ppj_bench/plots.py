@@ -14,6 +14,8 @@ CORE_STYLE = {
     "cpu-index": ("tab:cyan", "d"),
     "vulkan-level": ("tab:green", "^"),
     "vulkan-index": ("tab:olive", "v"),
+    "inline-pj1": ("goldenrod", "<"),
+    "inline-pmj02": ("teal", ">"),
     "memset": ("black", "x"),
     "memset-nt": ("dimgray", "+"),
 }

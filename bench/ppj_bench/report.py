@@ -14,6 +14,8 @@ CORE_ORDER = [
     "cpu-index",
     "vulkan-level",
     "vulkan-index",
+    "inline-pj1",
+    "inline-pmj02",
     "memset",
     "memset-nt",
 ]

@@ -6,14 +6,9 @@
 #include <cstring>
 
 #include "ppj/ppj.hpp"
+#include "ppj/sample.hpp"  // to_float32, to_float64: the dtype rules (core/shaders/float.glsl)
 
 namespace ppj {
-
-// float32: keep the top 24 bits, so the value is exact and at most 1 - 2^-24.
-inline float to_float32(std::uint32_t u) noexcept { return static_cast<float>(u >> 8) * 0x1p-24f; }
-
-// float64: every uint32 is exact in a double.
-inline double to_float64(std::uint32_t u) noexcept { return static_cast<double>(u) * 0x1p-32; }
 
 // `out` begins with `values` raw uint32 coordinates; rewrites them in place as `dtype` (float64
 // output is twice as long: it is filled from the back, so no coordinate is overwritten before

@@ -32,7 +32,8 @@ def test_speed_run_measures_every_method(tmp_path: Path, clean_env) -> None:
     core = report["core"]
     assert core["verified_equal_to_cpu_reference"] is True
     methods = {m["name"]: m for m in core["methods"]}
-    for name in ("paper-cpu-pj", "cpu-reference", "cpu", "cpu-index", "vulkan-level", "vulkan-index", "memset"):
+    every = ("paper-cpu-pj", "cpu-reference", "cpu", "cpu-index", "vulkan-level", "vulkan-index", "memset")
+    for name in (*every, "inline-pj1", "inline-pmj02"):
         assert methods[name]["available"], (name, methods[name].get("reason"))
     timed = {(r["method"], r["count"]) for r in core["results"]}
     for name in methods:

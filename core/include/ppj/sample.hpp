@@ -38,13 +38,13 @@ inline constexpr std::uint32_t kMaxPairs = 64;
 }  // namespace padding
 
 // float32 = (u >> 8) * 2^-24 (exact, never 1.0); float64 = u * 2^-32 (exact): the dtypes' rules.
-inline float to_float32(std::uint32_t u) { return floats::ppj_float32(u); }
-inline double to_float64(std::uint32_t u) { return floats::ppj_float64(u); }
-inline std::array<float, 2> to_float32(const Sample& s) {
+inline float to_float32(std::uint32_t u) noexcept { return floats::ppj_float32(u); }
+inline double to_float64(std::uint32_t u) noexcept { return floats::ppj_float64(u); }
+inline std::array<float, 2> to_float32(const Sample& s) noexcept {
     const glm::vec2 v = floats::ppj_float32(glm::uvec2(s[0], s[1]));
     return {v.x, v.y};
 }
-inline std::array<double, 2> to_float64(const Sample& s) {
+inline std::array<double, 2> to_float64(const Sample& s) noexcept {
     const glm::dvec2 v = floats::ppj_float64(glm::uvec2(s[0], s[1]));
     return {v.x, v.y};
 }
