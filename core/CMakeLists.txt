@@ -8,6 +8,8 @@ add_library(ppj_core STATIC
   src/cpu/thread_pool.cpp
   src/cpu/cpu.cpp
   src/cpu/cpu_simd.cpp
+  src/cpu/pmj02_simd.cpp
+  src/cpu/pairs.cpp
 )
 add_library(ppj::ppj ALIAS ppj_core)
 # Installed as libppj.a, exported as ppj::ppj. The public headers (include/ppj) and the shader

@@ -103,19 +103,21 @@ void print_inline(const Options& o) {
     }
 }
 
-// The library: one call fills the caller's buffer (here uint32 rows) on the chosen backend.
+// The library: one call fills the caller's buffer (here uint32 rows) on the chosen backend;
+// a padded pair D comes with pairs 0..D of each sample (rows (count, D + 1, 2)).
 void print_library(const Options& o) {
-    if (o.algorithm != "pj-1" || o.pair != 0) {
-        throw std::invalid_argument("--library makes pj-1 pair 0 in this version of the library");
-    }
     ppj::Request request;
     request.count = o.count;
     request.offset = o.offset;
     request.dtype = ppj::DType::uint32;
-    std::vector<std::uint32_t> xy(2 * o.count);
+    request.algorithm = ppj::parse_algorithm(o.algorithm);
+    request.dimensions = o.pair + 1;
+    const std::uint64_t pairs = ppj::pairs_of(request);
+    std::vector<std::uint32_t> xy(2 * o.count * pairs);
     ppj::generate_into("auto", &o.seed, 1, request, xy.data(), xy.size() * sizeof(std::uint32_t));
     for (std::uint64_t i = 0; i < o.count; ++i) {
-        print(o.offset + i, {xy[2 * i], xy[2 * i + 1]});
+        const std::uint64_t at = 2 * (i * pairs + o.pair);
+        print(o.offset + i, {xy[at], xy[at + 1]});
     }
 }
 

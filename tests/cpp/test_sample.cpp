@@ -1,7 +1,8 @@
 // test_sample.cpp - the header-only per-sample API (ppj/sample.hpp), used as a program outside
 // the core would use it: only the public headers (plus the test tables), the library only to
 // compare with its backends. Expected values: the test vectors of docs/ALGORITHM.md (computed by
-// the prose reimplementation in tests/python) and the backends' generate (ppj.generate's calls).
+// the prose reimplementation in tests/python) and the backends' generate (ppj.generate's calls)
+// for both algorithms and padded pairs.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -86,9 +87,10 @@ TEST(Sample, PaddedTestVectorsOfAlgorithmDoc) {
     EXPECT_TRUE(pairs.count(0) && pairs.count(1) && pairs.count(ppj::padding::kMaxPairs - 1));
 }
 
-// Every backend here (cpu-reference, cpu, vulkan when a driver is present), at the start of the
-// sequence and at the end of the index space: the windows ppj.generate(..., dtype="uint32") returns.
-TEST(Sample, Pj1EqualsEveryBackend) {
+// Every backend here (cpu-reference, cpu, vulkan when a driver is present), both algorithms,
+// plain and padded (pairs 0..D-1 of a request with dimensions D), at the start of the sequence
+// and at the end of the index space: the windows ppj.generate(..., dtype="uint32") returns.
+TEST(Sample, EveryAlgorithmAndPairEqualsEveryBackend) {
     const auto backends = available_backends();
     ASSERT_GE(backends.size(), 2u) << "cpu-reference and cpu are always available";
     struct Window {
@@ -96,19 +98,53 @@ TEST(Sample, Pj1EqualsEveryBackend) {
         std::uint64_t count;
     };
     const Window windows[] = {{0, 4096}, {12345, 1000}, {(std::uint64_t{1} << 32) - 777, 777}};
-    for (const std::uint64_t seed : kSeeds) {
-        const ppj::pj1::Sequence sequence(seed);
-        for (const Window w : windows) {
-            std::vector<std::uint32_t> inline_xy(2 * w.count);
-            for (std::uint64_t i = 0; i < w.count; ++i) {
-                const ppj::Sample s = sequence(static_cast<std::uint32_t>(w.offset + i));
-                inline_xy[2 * i] = s[0];
-                inline_xy[2 * i + 1] = s[1];
+    for (const ppj::Algorithm algorithm : ppj::kAlgorithms) {
+        for (const std::uint32_t dimensions : {0u, 3u}) {
+            for (const std::uint64_t seed : kSeeds) {
+                for (const Window w : windows) {
+                    ppj::Request request;
+                    request.count = w.count;
+                    request.offset = w.offset;
+                    request.algorithm = algorithm;
+                    request.dimensions = dimensions;
+                    const std::uint32_t pairs = ppj::pairs_of(request);
+                    std::vector<std::uint32_t> inline_xy(2 * w.count * pairs);
+                    for (std::uint32_t d = 0; d < pairs; ++d) {
+                        for (std::uint64_t i = 0; i < w.count; ++i) {
+                            const ppj::Sample s =
+                                ppj::sample(algorithm, seed, static_cast<std::uint32_t>(w.offset + i), d);
+                            inline_xy[2 * (i * pairs + d)] = s[0];
+                            inline_xy[2 * (i * pairs + d) + 1] = s[1];
+                        }
+                    }
+                    for (const auto& name : backends) {
+                        EXPECT_EQ(ppj::generate_u32(name, seed, request), inline_xy)
+                            << name << " " << ppj::algorithm_name(algorithm) << " dimensions " << dimensions
+                            << " seed " << seed << " offset " << w.offset;
+                    }
+                }
             }
-            for (const auto& name : backends) {
-                EXPECT_EQ(ppj::generate_u32(name, seed, w.count, w.offset), inline_xy)
-                    << name << " seed " << seed << " offset " << w.offset;
-            }
+        }
+    }
+}
+
+// Pair 63, the last one, through Sequence objects, against a request with every pair.
+TEST(Sample, LastPairEqualsTheBackends) {
+    for (const ppj::Algorithm algorithm : ppj::kAlgorithms) {
+        ppj::Request request;
+        request.count = 512;
+        request.offset = 1000000;
+        request.algorithm = algorithm;
+        request.dimensions = ppj::kMaxDimensions;
+        const std::uint32_t last = ppj::padding::kMaxPairs - 1;
+        const std::vector<std::uint32_t> all = ppj::generate_u32("cpu", 42, request);
+        const ppj::pj1::Sequence pj1(42, last);
+        const ppj::pmj02::Sequence pmj02(42, last);
+        for (std::uint64_t i = 0; i < request.count; ++i) {
+            const auto index = static_cast<std::uint32_t>(request.offset + i);
+            const ppj::Sample s = algorithm == ppj::Algorithm::pmj02 ? pmj02(index) : pj1(index);
+            const std::uint64_t at = 2 * (i * ppj::kMaxDimensions + last);
+            ASSERT_EQ(s, (ppj::Sample{all[at], all[at + 1]})) << ppj::algorithm_name(algorithm) << " index " << index;
         }
     }
 }
@@ -118,24 +154,28 @@ TEST(Sample, FloatHelpersEqualTheFloatOutputs) {
     const std::uint64_t count = 4096;
     const std::uint64_t offset = 1000;
     const std::uint64_t seed = 99;
-    ppj::Request request;
-    request.count = count;
-    request.offset = offset;
-    request.dtype = ppj::DType::float32;
-    std::vector<float> f32(2 * count);
-    ppj::generate_into("cpu-reference", &seed, 1, request, f32.data(), f32.size() * sizeof(float));
-    request.dtype = ppj::DType::float64;
-    std::vector<double> f64(2 * count);
-    ppj::generate_into("cpu-reference", &seed, 1, request, f64.data(), f64.size() * sizeof(double));
-    const ppj::pj1::Sequence sequence(seed);
-    for (std::uint64_t i = 0; i < count; ++i) {
-        const ppj::Sample s = sequence(static_cast<std::uint32_t>(offset + i));
-        const std::array<float, 2> a = ppj::to_float32(s);
-        const std::array<double, 2> b = ppj::to_float64(s);
-        ASSERT_EQ(std::memcmp(a.data(), &f32[2 * i], sizeof a), 0) << "float32 at index " << offset + i;
-        ASSERT_EQ(std::memcmp(b.data(), &f64[2 * i], sizeof b), 0) << "float64 at index " << offset + i;
-        ASSERT_EQ(ppj::to_float32(s[0]), a[0]);
-        ASSERT_EQ(ppj::to_float64(s[1]), b[1]);
+    for (const ppj::Algorithm algorithm : ppj::kAlgorithms) {
+        ppj::Request request;
+        request.count = count;
+        request.offset = offset;
+        request.algorithm = algorithm;
+        request.dtype = ppj::DType::float32;
+        std::vector<float> f32(2 * count);
+        ppj::generate_into("cpu-reference", &seed, 1, request, f32.data(), f32.size() * sizeof(float));
+        request.dtype = ppj::DType::float64;
+        std::vector<double> f64(2 * count);
+        ppj::generate_into("cpu-reference", &seed, 1, request, f64.data(), f64.size() * sizeof(double));
+        for (std::uint64_t i = 0; i < count; ++i) {
+            const ppj::Sample s = ppj::sample(algorithm, seed, static_cast<std::uint32_t>(offset + i));
+            const std::array<float, 2> a = ppj::to_float32(s);
+            const std::array<double, 2> b = ppj::to_float64(s);
+            const std::string where = std::string(ppj::algorithm_name(algorithm)) + " index " +
+                                      std::to_string(offset + i);
+            ASSERT_EQ(std::memcmp(a.data(), &f32[2 * i], sizeof a), 0) << "float32, " << where;
+            ASSERT_EQ(std::memcmp(b.data(), &f64[2 * i], sizeof b), 0) << "float64, " << where;
+            ASSERT_EQ(ppj::to_float32(s[0]), a[0]);
+            ASSERT_EQ(ppj::to_float64(s[1]), b[1]);
+        }
     }
 }
 

@@ -3,7 +3,7 @@
 # of their own against that prefix and compared with ppj_embedding_expected on the windows of
 # cases.cmake. ctest names "embedding."; the install runs first (fixture ppj_installed).
 add_executable(ppj_embedding_expected expected.cpp)
-target_link_libraries(ppj_embedding_expected PRIVATE ppj_core_internal)
+target_link_libraries(ppj_embedding_expected PRIVATE ppj::ppj)
 target_compile_options(ppj_embedding_expected PRIVATE -Wall -Wextra -Wpedantic)
 
 set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/prefix)

@@ -41,7 +41,8 @@ function(ppj_embedding_run out_var)
   set(${out_var} "${_out}" PARENT_SCOPE)
 endfunction()
 
-# ppj_embedding_check_cases(NAME PROGRAM EXPECTED_PROGRAM): every case, program == expected.
+# ppj_embedding_check_cases(NAME PROGRAM EXPECTED_PROGRAM [ARG...]): every case, program (with
+# the extra ARGs) == expected.
 function(ppj_embedding_check_cases name program expected_program)
   foreach(_case IN LISTS PPJ_EMBEDDING_CASES)
     string(REPLACE "|" ";" _f "${_case}")
@@ -51,7 +52,7 @@ function(ppj_embedding_check_cases name program expected_program)
     list(GET _f 3 _count)
     list(GET _f 4 _pair)
     set(_args --algorithm ${_algorithm} --seed ${_seed} --offset ${_offset} --count ${_count} --pair ${_pair})
-    ppj_embedding_run(_got ${program} ${_args})
+    ppj_embedding_run(_got ${program} ${_args} ${ARGN})
     ppj_embedding_run(_want ${expected_program} ${_args})
     ppj_embedding_compare("${name} ${_case}" "${_got}" "${_want}")
   endforeach()

@@ -1,7 +1,7 @@
 // expected.cpp - the lines examples/cpp and examples/glsl must print, made without the per-sample
-// API: pj-1 pair 0 by the specification backend (cpu-reference, uint32 and float32 output, as
-// ppj.generate returns them), pmj02-1 and padded pairs by the readable loops the cpu-reference
-// backend uses (reference_pmj02.hpp: Sobol' by direction numbers), float32 by its rule.
+// API: by the specification backend, cpu-reference (the published loop for pj-1, Sobol' by its
+// direction numbers for pmj02-1, padded pairs from a request with dimensions pair + 1), in
+// uint32 and float32 output as ppj.generate(..., backend="cpu-reference") returns them.
 //
 //   ppj_embedding_expected --algorithm pj-1|pmj02-1 --seed S --offset K --count N --pair D
 #include <cinttypes>
@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "ppj/ppj.hpp"
-#include "reference_pmj02.hpp"
 
 int main(int argc, char** argv) {
     std::string algorithm = "pj-1";
@@ -42,24 +41,30 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "ppj_embedding_expected: bad arguments\n");
         return 2;
     }
+    // Pairs 0..pair of every sample from the specification backend, then pair `pair` of each.
+    ppj::Request request;
+    request.count = count;
+    request.offset = offset;
+    request.algorithm = ppj::parse_algorithm(algorithm);
+    request.dimensions = pair + 1;
+    const std::uint64_t pairs = pair + 1;
+    std::vector<std::uint32_t> all(2 * count * pairs);
+    std::vector<float> all_f32(2 * count * pairs);
+    request.dtype = ppj::DType::uint32;
+    ppj::generate_into("cpu-reference", &seed, 1, request, all.data(), all.size() * sizeof(std::uint32_t));
+    request.dtype = ppj::DType::float32;
+    ppj::generate_into("cpu-reference", &seed, 1, request, all_f32.data(), all_f32.size() * sizeof(float));
     std::vector<std::uint32_t> xy(2 * count);
     std::vector<float> f32(2 * count);
-    if (algorithm == "pj-1" && pair == 0) {
-        ppj::Request request;
-        request.count = count;
-        request.offset = offset;
-        request.dtype = ppj::DType::uint32;
-        ppj::generate_into("cpu-reference", &seed, 1, request, xy.data(), xy.size() * sizeof(std::uint32_t));
-        request.dtype = ppj::DType::float32;
-        ppj::generate_into("cpu-reference", &seed, 1, request, f32.data(), f32.size() * sizeof(float));
-    } else {
-        const unsigned pairs = pair + 1;
-        std::vector<std::uint32_t> all(2 * count * pairs);
-        ppj::reference::padded_window(algorithm == "pmj02-1", seed, offset, count, pairs, all.data());
-        for (std::uint64_t i = 0; i < count; ++i) {
-            for (unsigned c = 0; c < 2; ++c) {
-                xy[2 * i + c] = all[2 * (i * pairs + pair) + c];
-                f32[2 * i + c] = std::ldexp(static_cast<float>(xy[2 * i + c] >> 8), -24);
+    for (std::uint64_t i = 0; i < count; ++i) {
+        for (unsigned c = 0; c < 2; ++c) {
+            xy[2 * i + c] = all[2 * (i * pairs + pair) + c];
+            f32[2 * i + c] = all_f32[2 * (i * pairs + pair) + c];
+            // The float32 rule, independently of the library's conversion.
+            if (f32[2 * i + c] != std::ldexp(static_cast<float>(xy[2 * i + c] >> 8), -24)) {
+                std::fprintf(stderr, "ppj_embedding_expected: float32 output breaks its rule at %" PRIu64 "\n",
+                             offset + i);
+                return 1;
             }
         }
     }

@@ -1,10 +1,11 @@
 // sample.hpp - ppj samples one at a time, inline, for a renderer's or an integrator's own loops.
 //
 // Header-only: no library to link, no allocation, no backend, no state beyond a few words per
-// sequence. Sample `index` of the sequence `seed` is a pure function of (seed, index), and these
-// functions return the same bits as every backend (ppj::generate_into, ppj.generate in Python,
-// dtype uint32); pair `pair` is pair `pair` of the output with dimensions > pair. The index
-// space is exactly uint32 (0 <= index < 2^32), so an index needs no check.
+// sequence. Sample `index` of the sequence `seed` is a pure function of (algorithm, seed, index),
+// and these functions return the same bits as every backend (ppj::generate_into with that
+// Request::algorithm, ppj.generate in Python, dtype uint32); pair `pair` is pair `pair` of the
+// output with dimensions > pair. The index space is exactly uint32 (0 <= index < 2^32), so an
+// index needs no check.
 //
 // Cost per sample: pj-1 makes a sample from its ancestors, one or two Philox4x32-10 blocks per
 // nonzero base-4 digit of the index (about log4(index) steps, at most 16); pmj02-1 is two hashes
@@ -33,8 +34,8 @@ namespace ppj {
 using Sample = std::array<std::uint32_t, 2>;
 
 namespace padding {
-// Most pairs an output may have (dimensions = 1..kMaxPairs; pairs 0..kMaxPairs - 1).
-inline constexpr std::uint32_t kMaxPairs = 64;
+// Most pairs an output may have: pairs 0..kMaxPairs - 1 (Request::dimensions = 1..kMaxPairs).
+inline constexpr std::uint32_t kMaxPairs = kMaxDimensions;
 }  // namespace padding
 
 // float32 = (u >> 8) * 2^-24 (exact, never 1.0); float64 = u * 2^-32 (exact): the dtypes' rules.
@@ -118,6 +119,11 @@ inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair
 // pj-1, the default algorithm: the same as pj1::sample.
 inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
     return pj1::sample(seed, index, pair);
+}
+
+// Sample `index` of `algorithm` (as Request::algorithm names it), pair `pair`.
+inline Sample sample(Algorithm algorithm, std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
+    return algorithm == Algorithm::pmj02 ? pmj02::sample(seed, index, pair) : pj1::sample(seed, index, pair);
 }
 
 }  // namespace ppj
