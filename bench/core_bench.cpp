@@ -49,6 +49,7 @@
 #endif
 
 #include "cpu/cpu_model.hpp"  // ppj::cpu_model(), as backend "cpu" names its device
+#include "inline_sample.hpp"
 #include "output.hpp"
 #include "paper_pj.hpp"
 #include "ppj/ppj.hpp"
@@ -195,8 +196,9 @@ Timing (default mode):
   --dtype D           output dtype of the backends and memset: float32 (default), float64, uint32
   --methods A,B,...   subset of: paper-cpu-pj, cpu-reference, cpu, cpu-index, vulkan-level,
                       vulkan-index, cpu-reference-pmj02, cpu-pmj02, vulkan-pmj02, cpu-d4,
-                      cpu-pmj02-d4, memset, memset-nt (default: all); *-pmj02: pmj02-1,
-                      *-d4: 4 padded pairs per sample (the time is per sample of 4 pairs)
+                      cpu-pmj02-d4, inline-pj1, inline-pmj02, memset, memset-nt (default:
+                      all); *-pmj02: pmj02-1, *-d4: 4 padded pairs per sample (the time is per
+                      sample of 4 pairs)
   --seed S            sequence seed, 0..2^64-1 (default 1)
   --target-ms T       repeat calls inside one timed run until it lasts about T ms (default 1)
   --no-e2e            skip the end-to-end (fresh buffer per call) figures
@@ -250,8 +252,9 @@ struct Options {
 
 const std::vector<std::string>& all_methods() {
     static const std::vector<std::string> names = {
-        "paper-cpu-pj", "cpu-reference",       "cpu",       "cpu-index",    "vulkan-level", "vulkan-index",
-        "cpu-reference-pmj02", "cpu-pmj02", "vulkan-pmj02", "cpu-d4", "cpu-pmj02-d4", "memset", "memset-nt"};
+        "paper-cpu-pj", "cpu-reference", "cpu", "cpu-index", "vulkan-level", "vulkan-index",
+        "cpu-reference-pmj02", "cpu-pmj02", "vulkan-pmj02", "cpu-d4", "cpu-pmj02-d4",
+        "inline-pj1", "inline-pmj02", "memset", "memset-nt"};
     return names;
 }
 
@@ -291,7 +294,7 @@ Options parse(int argc, char** argv) {
                 if (std::find(all_methods().begin(), all_methods().end(), m) == all_methods().end()) {
                     usage_error("--methods must be a comma list of paper-cpu-pj, cpu-reference, cpu, cpu-index, "
                                 "vulkan-level, vulkan-index, cpu-reference-pmj02, cpu-pmj02, vulkan-pmj02, cpu-d4, "
-                                "cpu-pmj02-d4, memset, memset-nt; got '" + m + "'");
+                                "cpu-pmj02-d4, inline-pj1, inline-pmj02, memset, memset-nt; got '" + m + "'");
                 }
                 o.methods.push_back(m);
             }
@@ -523,6 +526,20 @@ std::vector<Method> make_methods(const Options& o) {
                 name, "cpu", ppj::Kernel::automatic, o.dtype,
                 std::string(pmj02 ? "pmj02-1" : "pj-1") + ", 4 padded pairs per sample (dimensions=4), backend cpu",
                 pmj02 ? ppj::Algorithm::pmj02 : ppj::Algorithm::pj1, 4));
+        } else if (name == "inline-pj1" || name == "inline-pmj02") {
+            // ppj/sample.hpp as a renderer calls it: one sample at a time, one thread.
+            const bool pj1 = name == "inline-pj1";
+            Method m;
+            m.name = name;
+            m.what = pj1 ? "ppj/sample.hpp inline, ppj::pj1::Sequence(seed)(i) per sample, one thread"
+                         : "ppj/sample.hpp inline, ppj::pmj02::Sequence(seed)(i) per sample (pmj02-1), one thread";
+            m.pj1 = pj1;
+            m.pmj02 = !pj1;
+            m.bytes_per_sample = 2 * ppj::dtype_size(o.dtype);
+            m.run = [pj1, dtype = o.dtype](void* out, std::uint64_t count, std::uint64_t seed) {
+                (pj1 ? ppj::bench::inline_pj1 : ppj::bench::inline_pmj02)(out, count, seed, dtype);
+            };
+            methods.push_back(m);
         } else if (name == "memset") {
             Method m;
             m.name = name;

@@ -45,6 +45,15 @@ gtest_discover_tests(ppj_pairs_tests TEST_PREFIX "pairs."
   PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
   TIMEOUT 900)
 
+# The header-only per-sample API (ppj/sample.hpp) through the public target only, with the
+# warnings a strict user would have: its own executable, tests named "sample." first.
+add_executable(ppj_sample_tests cpp/test_sample.cpp)
+target_link_libraries(ppj_sample_tests PRIVATE ppj::ppj GTest::gtest GTest::gtest_main)
+target_compile_options(ppj_sample_tests PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion)
+target_compile_definitions(ppj_sample_tests PRIVATE PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(ppj_sample_tests TEST_PREFIX "sample." DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 600)
+
 if(PPJ_VULKAN)
   # test_vulkan_plan.cpp: the plan arithmetic, no driver needed.
   target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp cpp/test_vulkan_plan.cpp)
@@ -73,3 +82,6 @@ if(PPJ_VULKAN)
   set_tests_properties(VulkanOneLevelPerDispatch.AllVulkanCases PROPERTIES
     ENVIRONMENT "PPJ_VULKAN_LEVELS_PER_DISPATCH=1;PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 900)
 endif()
+
+# ppj as an installed package: examples/cpp and examples/glsl built against a real install.
+add_subdirectory(embedding)
