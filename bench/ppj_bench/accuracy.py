@@ -499,7 +499,7 @@ def plot_trade(points: list[dict[str, Any]], count: int, path: Path, title: str)
 
     def color_of(label: str) -> Any:
         group = members[family(label)]
-        shade = 0.45 + 0.5 * group.index(label) / max(1, len(group) - 1)
+        shade = 0.45 + 0.5 * group.index(label) / (len(group) - 1) if len(group) > 1 else 0.8
         return plt.get_cmap(families.get(family(label), "Blues"))(shade)
 
     for ax, integrand in zip(axes, ("disk", "gaussian"), strict=True):
@@ -518,12 +518,16 @@ def plot_trade(points: list[dict[str, Any]], count: int, path: Path, title: str)
             )
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("ns per sample (median; filled: C++ core into a ready buffer; hollow: Python, new array)")
+        ax.set_xlabel("ns per sample (median)")
         ax.set_ylabel(f"RMSE at N = {count} ({integrand})")
         ax.set_title(f"{integrand}: {INTEGRANDS[integrand][0]}", fontsize=9)
         ax.grid(True, which="major", alpha=0.3)
     axes[1].legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
-    figure.suptitle(f"The trade at N = {count}: time per sample against integration error, {title}", fontsize=10)
+    figure.suptitle(
+        f"The trade at N = {count}: time per sample against integration error, {title}\n"
+        "(filled: C++ core into a ready buffer; hollow: Python, new array; blue pj-1, green pmj02-1)",
+        fontsize=10,
+    )
     figure.tight_layout()
     figure.savefig(path)
     plt.close(figure)
