@@ -8,8 +8,10 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "backends.hpp"
 #include "pairs_util.hpp"
 #include "test_util.hpp"
 #include "validation.hpp"
@@ -118,6 +120,30 @@ TEST_F(VulkanPairs, DirectWritesIntoCallerMemoryEqualCpu) {
                 EXPECT_EQ(touched, 0u) << test::describe(r);
             }
         }
+    }
+}
+
+// The pmj02 and pairs kernels are made at their first use: a new backend whose first requests
+// of them come from several threads at once builds each once, and every thread gets the bits.
+TEST_F(VulkanPairs, KernelsMadeOnFirstUseFromManyThreadsEqualCpu) {
+    std::unique_ptr<VulkanBackend> fresh = make_vulkan_backend();
+    const Request requests[] = {request_of(Algorithm::pmj02, 5000, 3), request_of(Algorithm::pmj02, 700, 9, 3),
+                                request_of(Algorithm::pj1, 300, 1, 2)};
+    std::vector<std::vector<std::uint32_t>> got(9);
+    std::vector<std::thread> threads;
+    for (std::size_t t = 0; t < got.size(); ++t) {
+        threads.emplace_back([&, t] {
+            const Request& r = requests[t % 3];
+            got[t].resize(output_bytes(r, 1) / 4);
+            const std::uint64_t seed = t;
+            fresh->generate(&seed, 1, r, got[t].data());
+        });
+    }
+    for (std::thread& th : threads) {
+        th.join();
+    }
+    for (std::size_t t = 0; t < got.size(); ++t) {
+        EXPECT_EQ(got[t], generate_u32("cpu", t, requests[t % 3])) << t << " " << test::describe(requests[t % 3]);
     }
 }
 

@@ -204,26 +204,19 @@ class Vulkan final : public VulkanBackend {
 };
 
 // llvmpipe compiles a pipeline's machine code at its first dispatch, so one small request per
-// kernel runs now: the cost belongs to making the backend, not to the caller's first request.
+// pj-1 kernel runs now: the cost belongs to making the backend, not to the caller's first
+// request. pmj02-1's and the pairs' kernels are made, and compiled, at their first use
+// (pipelines.hpp): a process of pj-1 alone never pays for them.
 void Vulkan::warm_up() {
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::uint32_t> xy(2 * 64);
     const std::uint64_t seed = 0;
     Request request;
-    request.count = 32;
+    request.count = 64;
     request.dtype = DType::uint32;
     for (Kernel kernel : {Kernel::level, Kernel::index}) {
         request.kernel = kernel;
         generate(&seed, 1, request, xy.data());
-    }
-    for (Algorithm algorithm : kAlgorithms) {
-        request.algorithm = algorithm;
-        for (std::uint32_t dimensions : {0u, 2u}) {
-            request.dimensions = dimensions;
-            if (algorithm != Algorithm::pj1 || dimensions != 0) {
-                generate(&seed, 1, request, xy.data());
-            }
-        }
     }
     vk::note_setup_time(&VulkanSetupTimes::first_dispatch_ms, vk::ms_since(start));
 }
@@ -420,8 +413,9 @@ void Vulkan::record(VkCommandBuffer cmd, const std::vector<Pass>& passes, const 
         recorder.level_steps(vk::level_steps(count, fuse_levels_, float32_in_shader));
     } else {
         const bool pmj02 = request.algorithm == Algorithm::pmj02;
-        const vk::Pipeline& pipeline = layout.pairs > 1 ? (pmj02 ? pipelines_.pairs_pmj02 : pipelines_.pairs_pj1)
-                                                        : (pmj02 ? pipelines_.pmj02 : pipelines_.index);
+        const vk::Pipeline& pipeline = layout.pairs > 1 ? (pmj02 ? pipelines_.pairs_pmj02 : pipelines_.pairs_pj1)->get()
+                                       : pmj02          ? pipelines_.pmj02->get()
+                                                        : pipelines_.index;
         const std::uint32_t per_invocation = layout.pairs > 1 ? pipelines_.pairs_per_invocation
                                              : pmj02                ? pipelines_.pmj02_per_invocation
                                                                     : 1;

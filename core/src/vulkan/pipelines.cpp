@@ -84,6 +84,21 @@ Pipeline make_pipeline(VkDevice device, VkPipelineLayout layout, std::uint32_t c
 
 }  // namespace
 
+LazyPipeline::LazyPipeline(VkDevice device, VkPipelineLayout layout, std::uint32_t chunk_slots,
+                           std::uint32_t per_invocation, const std::uint32_t* code, std::size_t bytes)
+    : device_(device),
+      layout_(layout),
+      chunk_slots_(chunk_slots),
+      per_invocation_(per_invocation),
+      code_(code),
+      bytes_(bytes) {}
+
+const Pipeline& LazyPipeline::get() {
+    // A failure leaves the flag unset: the next request tries again and gets the error again.
+    std::call_once(once_, [this] { pipeline_ = make_pipeline(device_, layout_, chunk_slots_, per_invocation_, code_, bytes_); });
+    return pipeline_;
+}
+
 Pipelines make_pipelines(VkDevice device, const Shape& shape) {
     const auto start = std::chrono::steady_clock::now();
     Pipelines p;
@@ -96,11 +111,11 @@ Pipelines make_pipelines(VkDevice device, const Shape& shape) {
     p.layout = make_pipeline_layout(device, p.set_layout.get());
     p.level = make_pipeline(device, p.layout.get(), slots, 1, ppj_level_spv, sizeof(ppj_level_spv));
     p.index = make_pipeline(device, p.layout.get(), slots, 1, ppj_index_spv, sizeof(ppj_index_spv));
-    p.pmj02 = make_pipeline(device, p.layout.get(), slots, per, ppj_pmj02_spv, sizeof(ppj_pmj02_spv));
-    p.pairs_pj1 =
-        make_pipeline(device, p.layout.get(), slots, pairs_per, ppj_pairs_pj1_spv, sizeof(ppj_pairs_pj1_spv));
-    p.pairs_pmj02 =
-        make_pipeline(device, p.layout.get(), slots, pairs_per, ppj_pairs_pmj02_spv, sizeof(ppj_pairs_pmj02_spv));
+    p.pmj02 = std::make_unique<LazyPipeline>(device, p.layout.get(), slots, per, ppj_pmj02_spv, sizeof(ppj_pmj02_spv));
+    p.pairs_pj1 = std::make_unique<LazyPipeline>(device, p.layout.get(), slots, pairs_per, ppj_pairs_pj1_spv,
+                                                 sizeof(ppj_pairs_pj1_spv));
+    p.pairs_pmj02 = std::make_unique<LazyPipeline>(device, p.layout.get(), slots, pairs_per, ppj_pairs_pmj02_spv,
+                                                   sizeof(ppj_pairs_pmj02_spv));
     note_setup_time(&VulkanSetupTimes::pipelines_ms, ms_since(start));
     return p;
 }
