@@ -11,7 +11,7 @@ JOBS ?= $(shell nproc)
 # Headless runs: the Vulkan loader's display code asks for a runtime directory.
 export XDG_RUNTIME_DIR ?= /tmp
 
-CORE_SOURCES := $(shell find core bindings -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt $(wildcard bench/*.cpp bench/*.hpp bench/CMakeLists.txt)
+CORE_SOURCES := $(shell find core bindings cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt $(wildcard bench/*.cpp bench/*.hpp bench/CMakeLists.txt)
 PY_SOURCES := $(shell find bindings service -name '*.py' -o -name '*.pyi' -o -name 'py.typed' 2>/dev/null) pyproject.toml
 
 .PHONY: all deps deps-deploy build venv test test-cpp test-python test-container test-deploy serve bench lint format clean
@@ -21,7 +21,7 @@ all: build venv
 deps:
 	@bash scripts/install-deps.sh build test
 
-# nginx, buildah, podman, runc, debootstrap: the cache-tier and container tests (tests/deploy).
+# nginx, buildah, podman, runc, catatonit, debootstrap: the cache-tier and container tests (tests/deploy).
 deps-deploy:
 	@bash scripts/install-deps.sh deploy
 
@@ -45,12 +45,14 @@ test: lint test-cpp test-python test-container
 test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j 1
 
+# PPJ_REQUIRE_BROWSER: the explorer page's test fails, rather than skips, without chromium (the test group has it).
 test-python: venv deps-deploy
-	$(VPY) -m pytest
+	PPJ_REQUIRE_BROWSER=1 $(VPY) -m pytest
 
-# The Dockerfile built with buildah and run with podman and runc (minutes: it compiles the core in the image).
+# install-deps.sh in a fresh Debian 12 container (under a minute once the base image exists), then the Dockerfile
+# built with buildah and run with podman and runc (minutes: it compiles the core in the image).
 test-container: venv deps-deploy
-	PPJ_TEST_CONTAINER=1 $(VPY) -m pytest tests/deploy/test_container.py
+	PPJ_TEST_CONTAINER=1 $(VPY) -m pytest tests/deploy/test_fresh_install.py tests/deploy/test_container.py
 	@cat build-deploy/container-build.json
 
 # Only the deployment and reliability tests (nginx cache tier, load, bad input, faults, security).
