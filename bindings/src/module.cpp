@@ -439,6 +439,21 @@ PYBIND11_MODULE(_core, m) {
     m.doc() = "The compiled core of ppj (pj-1 sample sequences); use the package `ppj`.";
     m.attr("__version__") = ppj::kVersion;
     m.attr("ALGORITHM") = ppj::kAlgorithm;
+    // The core's constants, declared once: the command line and the service read them from here.
+    m.attr("INDEX_SPACE") = ppj::kIndexSpace;
+    m.attr("MAX_SEED") = kMaxSeed;
+    {
+        py::list dtypes;
+        for (const ppj::DType dtype : ppj::kDTypes) {
+            dtypes.append(ppj::dtype_name(dtype));
+        }
+        m.attr("DTYPES") = py::tuple(dtypes);
+        py::list names;
+        for (const auto& name : ppj::backend_names()) {
+            names.append(name);
+        }
+        m.attr("BACKENDS") = py::tuple(names);
+    }
 
     auto& unavailable = py::register_exception<ppj::BackendUnavailable>(m, "BackendUnavailableError", PyExc_RuntimeError);
     unavailable_error = unavailable.ptr();
@@ -473,4 +488,15 @@ PYBIND11_MODULE(_core, m) {
           "_core_call_seconds(count, seed, offset, dtype, backend, repeats)\n--\n\n"
           "Benchmark helper: the seconds of each of `repeats` calls of the C++ core alone (into one reused buffer).",
           py::arg("count"), py::arg("seed"), py::arg("offset"), py::arg("dtype"), py::arg("backend"), py::arg("repeats"));
+    m.def(
+        "_resolve",
+        [](const std::string& backend, std::uint64_t count) {
+            ppj::Request request;
+            request.count = count;
+            return std::string(ppj::resolve(backend, request, 1).name());
+        },
+        "_resolve(backend, count)\n--\n\n"
+        "The name of the backend that serves a request of `count` samples of one seed given `backend` (auto picks by "
+        "size and device; the others are themselves).",
+        py::arg("backend"), py::arg("count"));
 }

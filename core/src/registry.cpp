@@ -23,7 +23,7 @@ const char* dtype_name(DType dtype) noexcept {
 }
 
 DType parse_dtype(std::string_view name) {
-    for (DType d : {DType::float32, DType::float64, DType::uint32}) {
+    for (DType d : kDTypes) {
         if (name == dtype_name(d)) {
             return d;
         }

@@ -1,127 +1,25 @@
-"""The app factory: the service's shared state (settings, generator, cache) and the Starlette app over it."""
+"""The app factory: the Starlette app over the service's state (state.py), its routes, middleware and error
+handlers, and the OpenAPI document and /docs page made once from the state."""
 
 from __future__ import annotations
 
 import contextlib
 from collections import Counter
 from collections.abc import AsyncIterator
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-import numpy as np
 import orjson
 from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
+from starlette.middleware import Middleware
 
 from . import openapi, problems
-from .cache import BodyCache, Generator, SampleCache
+from .cache import Generator
 from .limits import RateLimit
 from .problems import Problem
-from .responses import Slots
-from .settings import INDEX_SPACE, Settings
-
-if TYPE_CHECKING:
-    from .routes import SampleQuery
-
-BODY_CACHE_MAX = 64 << 20
-
-
-def ppj_generator(backend: str) -> Generator:
-    """The core's generate() bound to one backend, in the cache's calling convention."""
-    import ppj
-
-    def generate(count: int, seed: int, offset: int, dtype: str, out: np.ndarray | None) -> np.ndarray:
-        return ppj.generate(count, seed, offset=offset, dtype=dtype, backend=backend, out=out)
-
-    return generate
-
-
-class Service:
-    """What the routes share: settings, the cache, what the core says about itself, response counts."""
-
-    def __init__(self, settings: Settings, generate: Generator | None = None) -> None:
-        import ppj
-
-        self.settings = settings
-        self.algorithm: str = ppj.ALGORITHM
-        self.version: str = ppj.__version__
-        self.backends: list[dict[str, Any]] = [dict(b) for b in ppj.backends()]
-        # PPJ_CACHE_BYTES bounds both caches together: an eighth (at most 64 MiB) for encoded text bodies.
-        body_bytes = min(settings.cache_bytes // 8, BODY_CACHE_MAX)
-        self.bodies = BodyCache(body_bytes)
-        self.cache = SampleCache(settings.cache_bytes - body_bytes, generate or ppj_generator(settings.backend))
-        self.responses: Counter[int] = Counter()
-        self.streams = Slots(settings.max_streams)
-        #: (query string, Accept) -> what they resolve to (routes.samples); bounded there.
-        self.resolved: dict[tuple[bytes, bytes | None], Any] = {}
-        spec = openapi.document(self)
-        self.openapi_bytes = orjson.dumps(spec)
-        self.docs_html = openapi.docs_page(spec)
-
-    async def samples(self, q: SampleQuery) -> np.ndarray:
-        """The rows asked for, from the cache or newly made; 503 when no backend can make them."""
-        try:
-            return await self.cache.get(q.seed, q.offset, q.count, q.dtype)
-        except Exception as exc:
-            raise self.generation_failed(exc, q.count) from None
-
-    def generation_failed(self, exc: Exception, count: int) -> Problem:
-        if isinstance(exc, Problem):
-            return exc
-        if isinstance(exc, MemoryError):
-            return Problem(
-                503, f"out of memory making {count} samples; try a smaller count", kind="backend-unavailable"
-            )
-        # The core's BackendUnavailableError and any other failure to generate.
-        return Problem(
-            503,
-            f"backend {self.settings.backend!r} could not generate: {exc}",
-            kind="backend-unavailable",
-            headers={"Retry-After": "1"},
-        )
-
-    def busy(self) -> Problem:
-        """The answer beyond the bound on large responses under way."""
-        return Problem(
-            503,
-            f"the server is sending as many large responses as it is configured to (PPJ_MAX_STREAMS ="
-            f" {self.settings.max_streams}); retry later",
-            kind="overloaded",
-            headers={"Retry-After": "1"},
-        )
-
-    def count_response(self, status: int) -> None:
-        """Counts an answer the HTTP layer wrote itself (408, 431, 503 beyond the connection bound...)."""
-        self.responses[status] += 1
-
-    def backend_info(self) -> dict[str, Any]:
-        """The backend requested and its device (for auto, the core names the backend it picks)."""
-        name = self.settings.backend
-        match = next((b for b in self.backends if b["name"] == name), {})
-        return {
-            "requested": name,
-            "name": name,
-            "device": match.get("device"),
-            "available": bool(match.get("available")),
-        }
-
-    def info(self) -> dict[str, Any]:
-        return {
-            "service": "ppj",
-            "version": self.version,
-            "algorithm": self.algorithm,
-            "backend": self.backend_info(),
-            "backends": self.backends,
-            "limits": {
-                "max_count": self.settings.max_count,
-                "index_space": INDEX_SPACE,
-                "cache_bytes": self.settings.cache_bytes,
-            },
-            "streams": {"under_way": self.streams.held, "max": self.settings.max_streams},
-            "cache": {**self.cache.figures(), **self.bodies.figures()},
-        }
-
-    def close(self) -> None:
-        self.cache.close()
+from .routes import routes
+from .settings import Settings
+from .state import Service
 
 
 class _CountResponses:
@@ -155,12 +53,11 @@ class _CountResponses:
 
 def create_app(settings: Settings | None = None, *, generate: Generator | None = None) -> Starlette:
     """The ASGI app. `generate` replaces the core's generator (tests use it to make generation fail)."""
-    from starlette.middleware import Middleware
-
-    from .routes import routes
-
     settings = settings or Settings()
     service = Service(settings, generate)
+    spec = openapi.document(service)
+    service.openapi_bytes = orjson.dumps(spec)
+    service.docs_html = openapi.docs_page(spec)
     middleware = [Middleware(_CountResponses, counts=service.responses)]
     if settings.rate_limit:  # inside the counter, so 429s are counted too
         middleware.append(Middleware(RateLimit, rate=settings.rate_limit, burst=settings.burst))

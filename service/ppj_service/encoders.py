@@ -4,7 +4,7 @@
   float64 in the shortest round-trip text, uint32 as integers. Every number parses back exactly.
 - csv: a header line `x,y`, then one `x,y` line per sample, numbers as in json.
 - bin: the raw little-endian rows (8 bytes per sample for float32 and uint32, 16 for float64).
-- npy: the .npy format version 1.0 (a header padded to 64 bytes, then the same raw rows).
+- npy: the .npy format version 1.0 (the header numpy.lib.format writes, then the same raw rows).
 
 Large bodies are made window by window (a window is the rows of one cache block): binary ones as memoryviews of the
 window (no copy), text ones TEXT_ROWS rows at a time, so a response holds a window and a piece of text at most.
@@ -12,13 +12,15 @@ window (no copy), text ones TEXT_ROWS rows at a time, so a response holds a wind
 
 from __future__ import annotations
 
+import functools
+import io
 import sys
 
 import numpy as np
 import orjson
+from numpy.lib import format as npy_format
 
 FORMATS = ("json", "npy", "bin", "csv")
-DTYPES = ("float32", "float64", "uint32")
 
 MEDIA_TYPES = {
     "json": "application/json",
@@ -48,14 +50,14 @@ def little_endian(array: np.ndarray) -> np.ndarray:
 # ---- npy ------------------------------------------------------------------------------------------------------
 
 
+@functools.lru_cache(maxsize=256)
 def npy_header(dtype: str, count: int) -> bytes:
-    """The .npy v1.0 header for a C-order little-endian (count, 2) array of `dtype`."""
-    descr = np.dtype(dtype).newbyteorder("<").str
-    text = f"{{'descr': '{descr}', 'fortran_order': False, 'shape': ({count}, 2), }}"
-    # magic (6) + version (2) + length (2) + text + padding + newline: a multiple of 64 bytes.
-    total = -(-(10 + len(text) + 1) // 64) * 64
-    text = text + " " * (total - 10 - len(text) - 1) + "\n"
-    return b"\x93NUMPY\x01\x00" + (len(text)).to_bytes(2, "little") + text.encode("latin1")
+    """The .npy v1.0 header for a C-order little-endian (count, 2) array of `dtype`, as numpy writes it (GET and
+    HEAD both measure it here, so their Content-Length agree)."""
+    out = io.BytesIO()
+    header = {"descr": npy_format.dtype_to_descr(np.dtype(dtype).newbyteorder("<")), "fortran_order": False}
+    npy_format.write_array_header_1_0(out, {**header, "shape": (count, 2)})
+    return out.getvalue()
 
 
 def binary_length(fmt: str, dtype: str, count: int) -> int:

@@ -4,12 +4,11 @@ framing of the response (Content-Length, chunked for HTTP/1.1, close-delimited f
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import logging
+from collections.abc import Callable
 from http import HTTPStatus
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from .protocol import HttpConnection, _Request
+from typing import Any, Protocol
 
 logger = logging.getLogger("ppj.http")
 
@@ -20,6 +19,51 @@ class ClientDisconnected(OSError):
     """Raised by `send` once the client is gone (ASGI 2.4): the app stops making a body nobody reads."""
 
 
+@dataclasses.dataclass(frozen=True)
+class Refusal:
+    """An answer the HTTP layer writes itself (no request reached the app, or none could)."""
+
+    status: int
+    body: bytes
+    content_type: bytes = b"application/problem+json"
+    headers: tuple[tuple[bytes, bytes], ...] = ()
+
+
+class ParsedRequest:
+    """A request as the connection parsed it: what the cycle that answers it starts from."""
+
+    __slots__ = ("body", "keep_alive", "refuse", "scope")
+
+    def __init__(self, scope: dict[str, Any], body: bytes, keep_alive: bool, refuse: str | None) -> None:
+        self.scope = scope
+        self.body = body
+        self.keep_alive = keep_alive
+        self.refuse = refuse
+
+
+class Server(Protocol):
+    """What a cycle needs of the server its connection belongs to (protocol.ServerState)."""
+
+    refusals: dict[str, Refusal]
+    stopping: bool
+    count: Callable[[int], None]
+
+    def date_header(self) -> bytes: ...
+
+
+class Connection(Protocol):
+    """What a cycle needs of the connection it runs on (protocol.HttpConnection)."""
+
+    state: Server
+    transport: asyncio.Transport
+    gone: bool
+    write_paused: bool
+
+    async def drain(self) -> None: ...
+
+    def response_done(self, cycle: Cycle) -> None: ...
+
+
 class Cycle:
     """One request and its response: the ASGI `receive` and `send` of one app call."""
 
@@ -28,7 +72,7 @@ class Cycle:
         "length", "request", "scope", "status",
     )  # fmt: skip
 
-    def __init__(self, conn: HttpConnection, request: _Request) -> None:
+    def __init__(self, conn: Connection, request: ParsedRequest) -> None:
         self.conn = conn
         self.request = request
         self.scope = request.scope
@@ -59,6 +103,10 @@ class Cycle:
             elif not self.status:
                 logger.error("Exception in the app", exc_info=exc)
                 self._fail()
+            elif self.complete:
+                # The app answered it (its 500 handler) and raised it on for the server to log: the answer stands.
+                logger.error("Exception in the app", exc_info=exc)
+                self.keep_alive = False
             else:
                 logger.error("Exception in the app after its response began", exc_info=exc)
                 conn.transport.abort()

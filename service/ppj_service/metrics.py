@@ -1,11 +1,18 @@
-"""/metrics in the Prometheus text exposition format (version 0.0.4)."""
+"""/metrics in the Prometheus text exposition format (version 0.0.4), written by prometheus_client.
+
+The figures are the service's own counts (the caches' stats, responses by status), read when /metrics is asked
+for: nothing is added to the request path.
+"""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Iterator
 
-if TYPE_CHECKING:
-    from .app import Service
+from prometheus_client import CollectorRegistry, generate_latest
+from prometheus_client.core import CounterMetricFamily, GaugeMetricFamily, Metric
+from prometheus_client.registry import Collector
+
+from .state import Service
 
 CONTENT_TYPE = "text/plain; version=0.0.4; charset=utf-8"
 
@@ -36,27 +43,37 @@ _CACHE_METRICS = [
 ]
 
 
-def _label(value: str) -> str:
-    return value.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+class _Figures(Collector):
+    """The service's figures as metric families, read at each collection."""
+
+    def __init__(self, service: Service) -> None:
+        self.service = service
+
+    def collect(self) -> Iterator[Metric]:
+        service = self.service
+        info = GaugeMetricFamily(
+            "ppj_info",
+            "The service's version, algorithm and configured backend.",
+            labels=["version", "algorithm", "backend"],
+        )
+        info.add_metric([service.version, service.algorithm, service.settings.backend], 1)
+        yield info
+        yield GaugeMetricFamily(
+            "ppj_max_count", "The largest count one request may ask for.", value=service.settings.max_count
+        )
+        figures = {**service.cache.figures(), **service.bodies.figures()}
+        for key, name, kind, text in _CACHE_METRICS:
+            family = CounterMetricFamily if kind == "counter" else GaugeMetricFamily
+            yield family(name, text, value=figures[key])
+        responses = CounterMetricFamily(
+            "ppj_http_responses_total", "HTTP responses sent, by status code.", labels=["code"]
+        )
+        for code, n in sorted(service.responses.items()):
+            responses.add_metric([str(code)], n)
+        yield responses
 
 
 def render(service: Service) -> bytes:
-    figures = {**service.cache.figures(), **service.bodies.figures()}
-    lines = [
-        "# HELP ppj_info The service's version, algorithm and configured backend.",
-        "# TYPE ppj_info gauge",
-        f'ppj_info{{version="{_label(service.version)}",algorithm="{_label(service.algorithm)}",'
-        f'backend="{_label(service.settings.backend)}"}} 1',
-        "# HELP ppj_max_count The largest count one request may ask for.",
-        "# TYPE ppj_max_count gauge",
-        f"ppj_max_count {service.settings.max_count}",
-    ]
-    for key, name, kind, text in _CACHE_METRICS:
-        lines += [f"# HELP {name} {text}", f"# TYPE {name} {kind}", f"{name} {figures[key]}"]
-    lines += [
-        "# HELP ppj_http_responses_total HTTP responses sent, by status code.",
-        "# TYPE ppj_http_responses_total counter",
-    ]
-    for code, n in sorted(service.responses.items()):
-        lines.append(f'ppj_http_responses_total{{code="{code}"}} {n}')
-    return ("\n".join(lines) + "\n").encode()
+    registry = CollectorRegistry(auto_describe=False)
+    registry.register(_Figures(service))
+    return generate_latest(registry)

@@ -1,4 +1,4 @@
-"""The service's OpenAPI 3.1 document, written by hand, and the /docs page rendered from it.
+"""The service's OpenAPI 3.1 document, kept as data (openapi.yaml), and the /docs page rendered from it.
 
 The limits in it (the largest count) come from the running service's settings, so the document always states what
 this server accepts. The /docs page is plain HTML made on the server: no scripts, nothing fetched from elsewhere.
@@ -6,17 +6,40 @@ this server accepts. The /docs page is plain HTML made on the server: no scripts
 
 from __future__ import annotations
 
+import copy
+import functools
 import html
-from typing import TYPE_CHECKING, Any
+import re
+import string
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+import ppj
 
 from . import encoders
 from .problems import PROBLEM_JSON, PROBLEM_TYPES
-from .settings import INDEX_SPACE
+from .state import Service
 
-if TYPE_CHECKING:
-    from .app import Service
+#: A string that is one marker alone, e.g. "${max_count}": replaced by the value itself (a number, a list).
+_MARKER = re.compile(r"\$\{(\w+)\}")
 
-UINT64_MAX = (1 << 64) - 1
+
+@functools.cache
+def _template() -> dict[str, Any]:
+    return yaml.safe_load(Path(__file__).with_name("openapi.yaml").read_text(encoding="utf-8"))  # type: ignore[no-any-return]
+
+
+def _fill(node: Any, values: dict[str, Any]) -> Any:
+    if isinstance(node, dict):
+        return {key: _fill(value, values) for key, value in node.items()}
+    if isinstance(node, list):
+        return [_fill(value, values) for value in node]
+    if isinstance(node, str) and "$" in node:
+        whole = _MARKER.fullmatch(node)
+        return copy.deepcopy(values[whole.group(1)]) if whole else string.Template(node).substitute(values)
+    return node
 
 
 def _problem_response(text: str) -> dict[str, Any]:
@@ -24,240 +47,21 @@ def _problem_response(text: str) -> dict[str, Any]:
 
 
 def document(service: Service) -> dict[str, Any]:
-    max_count = service.settings.max_count
-    algorithm = service.algorithm
-    cache_headers = {
-        "ETag": {
-            "description": "Strong tag naming the algorithm and every parameter, e.g. "
-            f'"{algorithm}-s7-o0-c16-float32-json".',
-            "schema": {"type": "string"},
-        },
-        "Cache-Control": {
-            "description": "public, max-age=31536000, immutable: a sequence never changes.",
-            "schema": {"type": "string"},
-        },
-        "Vary": {
-            "description": "Accept, when `format` was not given and the Accept header chose it.",
-            "schema": {"type": "string"},
-        },
+    values = {
+        "version": service.version,
+        "algorithm": service.algorithm,
+        "max_count": service.settings.max_count,
+        "index_space": ppj.INDEX_SPACE,
+        "max_seed": ppj.MAX_SEED,
+        "dtypes": list(ppj.DTYPES),
+        "formats": list(encoders.FORMATS),
     }
-    params = [
-        {
-            "name": "count",
-            "in": "query",
-            "required": True,
-            "description": f"Number of samples, 0..{max_count} (this server's limit).",
-            "schema": {"type": "integer", "minimum": 0, "maximum": max_count},
-        },
-        {
-            "name": "seed",
-            "in": "query",
-            "required": False,
-            "description": "Any unsigned 64-bit integer.",
-            "schema": {"type": "integer", "minimum": 0, "maximum": UINT64_MAX, "default": 0},
-        },
-        {
-            "name": "offset",
-            "in": "query",
-            "required": False,
-            "description": f"Index of the first sample; offset + count must be at most {INDEX_SPACE}.",
-            "schema": {"type": "integer", "minimum": 0, "maximum": INDEX_SPACE, "default": 0},
-        },
-        {
-            "name": "dtype",
-            "in": "query",
-            "required": False,
-            "description": "uint32: the raw fixed-point coordinates u; float64: u * 2^-32 (exact); "
-            "float32: (u >> 8) * 2^-24 (exact, never 1.0).",
-            "schema": {"type": "string", "enum": list(encoders.DTYPES), "default": "float32"},
-        },
-        {
-            "name": "format",
-            "in": "query",
-            "required": False,
-            "description": "Body format. When absent, the Accept header chooses (application/json, "
-            "application/x-npy, application/octet-stream, text/csv), and json when it does not say.",
-            "schema": {"type": "string", "enum": list(encoders.FORMATS)},
-        },
-        {
-            "name": "If-None-Match",
-            "in": "header",
-            "required": False,
-            "description": "Entity tags (or *) of a copy the client holds; a match answers 304.",
-            "schema": {"type": "string"},
-        },
-    ]
-    binary = {"schema": {"type": "string", "format": "binary"}}
-    sample_content = {
-        "application/json": {"schema": {"$ref": "#/components/schemas/SampleSet"}},
-        "application/x-npy": binary,
-        "application/octet-stream": binary,
-        "text/csv": {"schema": {"type": "string"}},
-    }
-    errors = {
-        "400": _problem_response("A parameter is missing, malformed, out of range, repeated or unknown."),
-        "406": _problem_response("`format` absent and the Accept header matches no format."),
-        "503": _problem_response("No backend could generate the samples, or too many connections."),
-    }
+    spec: dict[str, Any] = _fill(_template(), values)
     if service.settings.rate_limit:
-        errors["429"] = _problem_response(
+        spec["paths"]["/v1/samples"]["get"]["responses"]["429"] = _problem_response(
             f"More than {service.settings.rate_limit} requests a second from this client; see Retry-After."
         )
-    samples_get = {
-        "operationId": "getSamples",
-        "summary": "A window of a pj-1 sample sequence",
-        "description": "Rows [offset, offset + count) of the sequence of `seed`, shape (count, 2), as (x, y) in "
-        "[0, 1)^2 (or raw uint32). Formats: json (numbers that parse back exactly), npy (the .npy "
-        "format), bin (little-endian rows, 8 bytes per sample, 16 for float64), csv (a header "
-        "`x,y`, then one line per sample). Unknown query parameters are refused.",
-        "parameters": params,
-        "responses": {
-            "200": {"description": "The samples.", "headers": cache_headers, "content": sample_content},
-            "304": {"description": "If-None-Match matched: the client's copy is current.", "headers": cache_headers},
-            **errors,
-        },
-    }
-    samples_head = {
-        "operationId": "headSamples",
-        "summary": "Headers of GET /v1/samples, no body",
-        "description": "The same headers as GET, with Content-Length. For bin and npy they follow from the "
-        "parameters alone, so nothing is generated.",
-        "parameters": params,
-        "responses": {
-            "200": {"description": "Headers only.", "headers": cache_headers},
-            "304": {"description": "If-None-Match matched.", "headers": cache_headers},
-            "400": {"description": "Bad parameter (no body)."},
-            "406": {"description": "No acceptable format (no body)."},
-            "503": {"description": "No backend could generate (no body)."},
-        },
-    }
-    json_ok = {"description": "OK", "content": {"application/json": {"schema": {"type": "object"}}}}
-    return {
-        "openapi": "3.1.0",
-        "info": {
-            "title": "ppj",
-            "version": service.version,
-            "summary": f"Progressive jittered ({algorithm}) 2D sample sequences by count and seed.",
-            "description": "Every sequence is a pure function of (seed, index), so responses never change: they "
-            "carry a strong ETag and are cacheable for a year. Errors are RFC 9457 problem details.",
-            "license": {"name": "see the project's license"},
-        },
-        "paths": {
-            "/v1/samples": {"get": samples_get, "head": samples_head},
-            "/healthz": {
-                "get": {
-                    "operationId": "getHealth",
-                    "summary": "Liveness",
-                    "responses": {
-                        "200": {
-                            "description": "The server answers.",
-                            "content": {
-                                "application/json": {
-                                    "schema": {
-                                        "type": "object",
-                                        "required": ["status"],
-                                        "properties": {"status": {"const": "ok"}},
-                                    }
-                                }
-                            },
-                        }
-                    },
-                }
-            },
-            "/v1/info": {
-                "get": {
-                    "operationId": "getInfo",
-                    "summary": "Version, algorithm, backend and device, limits, cache figures",
-                    "responses": {
-                        "200": {
-                            "description": "About this server.",
-                            "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Info"}}},
-                        }
-                    },
-                }
-            },
-            "/metrics": {
-                "get": {
-                    "operationId": "getMetrics",
-                    "summary": "Counters in the Prometheus text format",
-                    "responses": {
-                        "200": {
-                            "description": "Prometheus text exposition format 0.0.4.",
-                            "content": {"text/plain": {"schema": {"type": "string"}}},
-                        }
-                    },
-                }
-            },
-            "/openapi.json": {
-                "get": {"operationId": "getOpenApi", "summary": "This document", "responses": {"200": json_ok}}
-            },
-            "/docs": {
-                "get": {
-                    "operationId": "getDocs",
-                    "summary": "This document as a page",
-                    "responses": {
-                        "200": {"description": "HTML.", "content": {"text/html": {"schema": {"type": "string"}}}}
-                    },
-                }
-            },
-        },
-        "components": {
-            "schemas": {
-                "SampleSet": {
-                    "type": "object",
-                    "required": ["algorithm", "seed", "offset", "count", "dtype", "samples"],
-                    "additionalProperties": False,
-                    "properties": {
-                        "algorithm": {"const": algorithm},
-                        "seed": {"type": "integer", "minimum": 0, "maximum": UINT64_MAX},
-                        "offset": {"type": "integer", "minimum": 0, "maximum": INDEX_SPACE},
-                        "count": {"type": "integer", "minimum": 0, "maximum": max_count},
-                        "dtype": {"type": "string", "enum": list(encoders.DTYPES)},
-                        "samples": {
-                            "type": "array",
-                            "maxItems": max_count,
-                            "items": {
-                                "type": "array",
-                                "minItems": 2,
-                                "maxItems": 2,
-                                "items": {"type": "number", "minimum": 0, "maximum": (1 << 32) - 1},
-                            },
-                        },
-                    },
-                },
-                "Problem": {
-                    "type": "object",
-                    "required": ["type", "title", "status", "detail"],
-                    "properties": {
-                        "type": {"type": "string", "format": "uri-reference"},
-                        "title": {"type": "string"},
-                        "status": {"type": "integer", "minimum": 400, "maximum": 599},
-                        "detail": {"type": "string"},
-                        "instance": {"type": "string", "format": "uri-reference"},
-                        "parameter": {"type": "string", "description": "The parameter at fault."},
-                        "allowed": {"type": "string", "description": "What the parameter may be."},
-                    },
-                },
-                "Info": {
-                    "type": "object",
-                    "required": ["service", "version", "algorithm", "backend", "backends", "limits", "cache"],
-                    "properties": {
-                        "service": {"const": "ppj"},
-                        "version": {"type": "string"},
-                        "algorithm": {"type": "string"},
-                        "backend": {"type": "object", "required": ["requested"]},
-                        "backends": {"type": "array", "items": {"type": "object", "required": ["name", "available"]}},
-                        "limits": {"type": "object", "required": ["max_count", "index_space", "cache_bytes"]},
-                        "cache": {
-                            "type": "object",
-                            "required": ["hits", "misses", "evictions", "bytes", "entries"],
-                            "additionalProperties": {"type": "integer", "minimum": 0},
-                        },
-                    },
-                },
-            }
-        },
-    }
+    return spec
 
 
 # ---- /docs ----------------------------------------------------------------------------------------------------

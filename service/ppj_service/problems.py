@@ -14,7 +14,7 @@ from starlette.exceptions import HTTPException
 from starlette.requests import Request
 from starlette.responses import Response
 
-from .protocol import Refusal
+from .exchange import Refusal
 
 PROBLEM_JSON = "application/problem+json"
 

@@ -30,7 +30,7 @@ from typing import Any
 
 import httptools
 
-from .exchange import STATUS_LINES, ClientDisconnected, Cycle
+from .exchange import STATUS_LINES, ClientDisconnected, Cycle, ParsedRequest, Refusal
 
 logger = logging.getLogger("ppj.http")
 access_logger = logging.getLogger("ppj.access")
@@ -53,16 +53,6 @@ class Limits:
     send_timeout: float = 30.0
     max_head_bytes: int = 65536
     max_connections: int = 1000
-
-
-@dataclasses.dataclass(frozen=True)
-class Refusal:
-    """An answer the HTTP layer writes itself (no request reached the app, or none could)."""
-
-    status: int
-    body: bytes
-    content_type: bytes = b"application/problem+json"
-    headers: tuple[tuple[bytes, bytes], ...] = ()
 
 
 class ServerState:
@@ -98,16 +88,6 @@ class ServerState:
         return self._date
 
 
-class _Request:
-    __slots__ = ("body", "keep_alive", "refuse", "scope")
-
-    def __init__(self, scope: dict[str, Any], body: bytes, keep_alive: bool, refuse: str | None) -> None:
-        self.scope = scope
-        self.body = body
-        self.keep_alive = keep_alive
-        self.refuse = refuse
-
-
 class HttpConnection(asyncio.Protocol):
     def __init__(self, state: ServerState) -> None:
         self.state = state
@@ -121,7 +101,7 @@ class HttpConnection(asyncio.Protocol):
         self.gone = False  # the transport is closed (by either side)
         self.closing = False  # no further request is read or served
         self.eof = False  # the client shut down its sending side
-        self.queue: collections.deque[_Request] = collections.deque()
+        self.queue: collections.deque[ParsedRequest] = collections.deque()
         self.cycle: Cycle | None = None
         self.paused_reading = False
         self.write_paused = False
@@ -329,7 +309,7 @@ class HttpConnection(asyncio.Protocol):
         scope, self._scope = self._scope, None
         assert scope is not None
         keep_alive = self.parser.should_keep_alive() and not self._upgrade
-        request = _Request(scope, b"".join(self._body), keep_alive, self._refuse)
+        request = ParsedRequest(scope, b"".join(self._body), keep_alive, self._refuse)
         self.queue.append(request)
         if self.cycle is None:
             self._next()

@@ -5,8 +5,6 @@ from __future__ import annotations
 import asyncio
 import dataclasses
 from collections.abc import AsyncIterator
-from typing import TYPE_CHECKING
-from urllib.parse import parse_qsl
 
 import numpy as np
 import orjson
@@ -14,17 +12,13 @@ from starlette.requests import Request
 from starlette.responses import HTMLResponse, Response
 from starlette.routing import Route
 
-from . import encoders, metrics, openapi
+from . import encoders, metrics
 from .negotiation import choose, none_match
-from .problems import Problem, invalid_parameter
+from .problems import Problem
+from .query import SampleQuery, parse_sample_query
 from .responses import BodyResponse, LargeResponse
-from .settings import INDEX_SPACE
+from .state import Service, generation_failed
 
-if TYPE_CHECKING:
-    from .app import Service
-
-UINT64_MAX = (1 << 64) - 1
-PARAMETERS = ("count", "seed", "offset", "dtype", "format")
 CACHE_CONTROL = b"public, max-age=31536000, immutable"
 
 #: format -> the media types in an Accept header that select it (the first is the one sent).
@@ -44,72 +38,6 @@ TEXT_ON_LOOP = 4096
 #: Up to this many, in one piece in a worker thread (sent with Content-Length, which HEAD repeats); beyond, streamed
 #: window by window, and HEAD leaves the length out (RFC 9110 9.3.2) rather than encode the body to count it.
 TEXT_ONE_PIECE = 1 << 17
-
-
-@dataclasses.dataclass(frozen=True)
-class SampleQuery:
-    count: int
-    seed: int
-    offset: int
-    dtype: str
-    format: str | None  # None: not given, the Accept header decides
-
-
-def _integer(name: str, raw: str, high: int) -> int:
-    allowed = f"an integer in 0..{high}"
-    if not (raw.isascii() and raw.isdigit()):
-        raise invalid_parameter(name, f"{name} must be {allowed} (decimal digits only), got {raw!r}", allowed)
-    value = int(raw) if len(raw) <= 40 else high + 1
-    if value > high:
-        raise invalid_parameter(name, f"{name} must be {allowed}, got {raw}", allowed)
-    return value
-
-
-def _choice(name: str, raw: str, options: tuple[str, ...]) -> str:
-    if raw not in options:
-        allowed = ", ".join(options)
-        raise invalid_parameter(name, f"{name} must be one of {allowed}, got {raw!r}", allowed)
-    return raw
-
-
-def parse_sample_query(query_string: bytes, max_count: int) -> SampleQuery:
-    """The query of /v1/samples, checked in full before any work: unknown, repeated and missing parameters,
-    ranges (count <= max_count, seed within uint64, offset + count <= 2^32) and the dtype and format names."""
-    text = query_string.decode("latin-1")
-    try:
-        if "%" in text or "+" in text:
-            pairs = parse_qsl(text, keep_blank_values=True, encoding="utf-8", errors="strict")
-        else:  # the common case, nothing to unquote: the same pairs as parse_qsl, without its cost
-            pairs = [(k, v) for k, _, v in (item.partition("=") for item in text.split("&") if item)]
-    except (UnicodeDecodeError, ValueError):
-        raise invalid_parameter(
-            "query", "the query string is not valid UTF-8 form encoding", "count, seed, offset, dtype, format"
-        ) from None
-    raw: dict[str, str] = {}
-    for key, value in pairs:
-        if key not in PARAMETERS:
-            allowed = ", ".join(PARAMETERS)
-            raise invalid_parameter(key, f"unknown query parameter {key!r}; allowed: {allowed}", allowed)
-        if key in raw:
-            raise invalid_parameter(key, f"{key} is given more than once; give it once", "one value")
-        raw[key] = value
-    if "count" not in raw:
-        allowed = f"an integer in 0..{max_count}"
-        raise invalid_parameter("count", f"count is required: {allowed}", allowed)
-    count = _integer("count", raw["count"], max_count)
-    seed = _integer("seed", raw["seed"], UINT64_MAX) if "seed" in raw else 0
-    offset = _integer("offset", raw["offset"], INDEX_SPACE) if "offset" in raw else 0
-    dtype = _choice("dtype", raw["dtype"], encoders.DTYPES) if "dtype" in raw else "float32"
-    fmt = _choice("format", raw["format"], encoders.FORMATS) if "format" in raw else None
-    if offset + count > INDEX_SPACE:
-        allowed = f"offset + count <= {INDEX_SPACE}"
-        raise invalid_parameter(
-            "offset",
-            f"offset + count must be at most {INDEX_SPACE} (the index space of the sequence), "
-            f"got {offset} + {count} = {offset + count}",
-            allowed,
-        )
-    return SampleQuery(count, seed, offset, dtype, fmt)
 
 
 def etag_for(algorithm: str, q: SampleQuery, fmt: str) -> str:
@@ -229,7 +157,9 @@ async def _windows(svc: Service, q: SampleQuery) -> AsyncIterator[np.ndarray]:
         async for rows in cache.windows(q.seed, q.dtype, start, end):
             yield rows
     except Exception as exc:
-        raise svc.generation_failed(exc, q.count) from None
+        if not generation_failed(exc):
+            raise  # a bug: the server logs it and cuts the response short
+        raise svc.unavailable(exc, q.count) from None
 
 
 async def _binary_pieces(svc: Service, q: SampleQuery, npy: bytes) -> AsyncIterator[bytes | memoryview]:
@@ -295,4 +225,4 @@ def routes() -> list[Route]:
     ]
 
 
-__all__ = ["SampleQuery", "openapi", "parse_sample_query", "routes"]
+__all__ = ["routes"]

@@ -2,6 +2,10 @@
 
 A flag wins over its environment variable, which wins over the default. Every value is checked here, before the
 server starts; a bad one raises `SettingsError` whose message names the flag or variable and the allowed range.
+
+Each setting is described once, in `OPTIONS`: its field of `Settings`, how its text reads and what it may be. The
+flags (`--cache-bytes`), the variables (`PPJ_CACHE_BYTES`), `--help` and the checks of `Settings` itself all come
+from that description.
 """
 
 from __future__ import annotations
@@ -12,8 +16,8 @@ import os
 import re
 from collections.abc import Mapping, Sequence
 
-#: The sequence's index space: 0 <= index < 2^32, so offset + count <= 2^32.
-INDEX_SPACE = 1 << 32
+import ppj
+from ppj.integers import IntegerError, parse_decimal
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8000
@@ -38,7 +42,18 @@ MAX_HEAD_BYTES = 16 << 20
 #: Large responses (streamed, or text encoded in one piece) under way at once; each holds at most a window.
 DEFAULT_MAX_STREAMS = 32
 MAX_STREAMS = 4096
+MAX_BYTES = 1 << 62
 LOG_LEVELS = ("critical", "error", "warning", "info", "debug")
+_SWITCH_WORDS = {
+    "1": True,
+    "true": True,
+    "yes": True,
+    "on": True,
+    "0": False,
+    "false": False,
+    "no": False,
+    "off": False,
+}
 
 _BYTE_UNITS = {"": 1, "b": 1, "k": 1 << 10, "kib": 1 << 10, "m": 1 << 20, "mib": 1 << 20, "g": 1 << 30, "gib": 1 << 30}
 _BYTES_RE = re.compile(r"\s*([0-9]+)\s*([a-z]*)\s*", re.IGNORECASE)
@@ -48,9 +63,159 @@ class SettingsError(ValueError):
     """A setting that the service cannot start with; the message is one line meant for the user."""
 
 
+# ---- how a setting's text reads --------------------------------------------------------------------------------
+
+
+def parse_int(text: str, source: str, low: int, high: int) -> int:
+    """A decimal integer in low..high, in the one grammar of ppj.integers (digits only: no sign, no spaces);
+    `source` names the flag or variable in the error."""
+    try:
+        return parse_decimal(text, source, high, low)
+    except IntegerError as e:
+        why = "out of range" if e.out_of_range else "not an integer"
+        raise SettingsError(f"{source}={text!r}: {why}; allowed: {low}..{high}") from None
+
+
+def parse_bytes(text: str, source: str) -> int:
+    """A byte count: an integer with an optional binary unit (B, K/KiB, M/MiB, G/GiB), e.g. '512MiB'."""
+    m = _BYTES_RE.fullmatch(text)
+    unit = m.group(2).lower() if m else None
+    if m is None or unit not in _BYTE_UNITS:
+        raise SettingsError(
+            f"{source}={text!r}: not a byte count; use an integer with an optional unit B, KiB, MiB or GiB"
+            " (e.g. 536870912 or 512MiB)"
+        )
+    value = int(m.group(1)) * _BYTE_UNITS[unit] if len(m.group(1)) <= 30 else 1 << 63
+    if value > MAX_BYTES:
+        raise SettingsError(f"{source}={text!r}: out of range; allowed: 0..{MAX_BYTES} bytes")
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class Option:
+    """One setting: the field of `Settings` it fills, how its text reads, and (for --help) what it is."""
+
+    field: str
+    kind: str  # "int", "bytes", "name" (non-empty text), "choice", "switch"
+    help: str
+    default_shown: str  # the default as --help writes it
+    low: int = 0
+    high: int = 0
+    choices: tuple[str, ...] = ()
+    empty: str = ""  # for "name": what the value must be, when it is empty
+
+    @property
+    def flag(self) -> str:
+        return "--" + self.field.replace("_", "-")
+
+    @property
+    def variable(self) -> str:
+        return "PPJ_" + self.field.upper()
+
+    def read(self, text: str, source: str) -> object:
+        """The value `text` (from the flag or variable `source`) stands for; SettingsError if none."""
+        if self.kind == "int":
+            return parse_int(text, source, self.low, self.high)
+        if self.kind == "bytes":
+            value = parse_bytes(text, source)
+            if not self.low <= value <= self.high:
+                raise SettingsError(f"{source}={text!r}: out of range; allowed: {self.low}..{self.high} bytes")
+            return value
+        if self.kind == "choice":
+            value = text.strip().lower()
+            if value not in self.choices:
+                raise SettingsError(f"{source}={text!r}: allowed: {', '.join(self.choices)}")
+            return value
+        if self.kind == "switch":
+            word = text.strip().lower()
+            if word not in _SWITCH_WORDS:
+                raise SettingsError(f"{source}={text!r}: allowed: 1 or 0")
+            return _SWITCH_WORDS[word]
+        value = text.strip()
+        if not value:
+            raise SettingsError(f"{source}={text!r}: must be {self.empty}")
+        return value
+
+    def check(self, value: object) -> None:
+        """Settings' own check of a value given in code (not read from text)."""
+        if self.kind in ("int", "bytes"):
+            if isinstance(value, bool) or not isinstance(value, int) or not self.low <= value <= self.high:
+                raise SettingsError(f"{self.field} {value!r}: must be an integer in {self.low}..{self.high}")
+        elif self.kind == "choice":
+            if value not in self.choices:
+                raise SettingsError(f"{self.field} {value!r}: must be one of {', '.join(self.choices)}")
+        elif self.kind == "name" and (not isinstance(value, str) or not value or any(c.isspace() for c in value)):
+            raise SettingsError(f"{self.field} {value!r}: must be {self.empty} without spaces")
+
+
+def _count(field: str, help: str, low: int, high: int, default: int) -> Option:
+    return Option(field, "int", f"{help}, {low}..{high}", str(default), low, high)
+
+
+OPTIONS: tuple[Option, ...] = (
+    Option("host", "name", "address to bind", DEFAULT_HOST, empty="a host name or IP address"),
+    _count("port", "TCP port", 1, 65535, DEFAULT_PORT),
+    Option(
+        "backend",
+        "name",
+        "generator backend: auto or a name from `ppj info`",
+        DEFAULT_BACKEND,
+        empty="'auto' or a backend name (see `ppj info`)",
+    ),
+    Option(
+        "cache_bytes",
+        "bytes",
+        "bound on the sample cache, e.g. 536870912 or 512MiB; 0 disables it",
+        "512MiB",
+        0,
+        MAX_BYTES,
+    ),
+    _count("max_count", "largest count one request may ask for", 1, ppj.INDEX_SPACE, DEFAULT_MAX_COUNT),
+    Option("log_level", "choice", "critical, error, warning, info or debug", "info", choices=LOG_LEVELS),
+    Option("access_log", "switch", "log one line per request; the variable is 1 or 0", "on"),
+    _count("rate_limit", "requests per second per client address; 0 is no limit", 0, MAX_RATE, DEFAULT_RATE_LIMIT),
+    _count("rate_burst", "requests a client may send at once; 0 is twice the rate", 0, MAX_RATE, 0),
+    _count(
+        "max_connections",
+        "connections served at once; requests beyond get 503",
+        1,
+        MAX_CONNECTIONS,
+        DEFAULT_MAX_CONNECTIONS,
+    ),
+    _count("keep_alive_timeout", "seconds an idle connection stays open", 1, MAX_TIMEOUT, DEFAULT_KEEP_ALIVE_TIMEOUT),
+    _count("request_timeout", "seconds a client has to send a whole request", 1, MAX_TIMEOUT, DEFAULT_REQUEST_TIMEOUT),
+    _count(
+        "send_timeout",
+        "seconds a client may read nothing of a response before it is cut off",
+        1,
+        MAX_TIMEOUT,
+        DEFAULT_SEND_TIMEOUT,
+    ),
+    _count(
+        "shutdown_timeout",
+        "seconds from SIGTERM to exit; what has not finished by then is closed",
+        1,
+        MAX_TIMEOUT,
+        DEFAULT_SHUTDOWN_TIMEOUT,
+    ),
+    Option(
+        "max_head_bytes",
+        "bytes",
+        f"longest request head (request line and headers), e.g. 65536 or 64KiB, {MIN_HEAD_BYTES}..{MAX_HEAD_BYTES}",
+        "64KiB",
+        MIN_HEAD_BYTES,
+        MAX_HEAD_BYTES,
+    ),
+    _count("max_streams", "large responses under way at once; beyond, 503", 1, MAX_STREAMS, DEFAULT_MAX_STREAMS),
+)
+
+
+# ---- the settings ----------------------------------------------------------------------------------------------
+
+
 @dataclasses.dataclass(frozen=True)
 class Settings:
-    """Everything the service is configured by."""
+    """Everything the service is configured by (OPTIONS says what each may be)."""
 
     host: str = DEFAULT_HOST
     port: int = DEFAULT_PORT
@@ -79,24 +244,8 @@ class Settings:
     max_streams: int = DEFAULT_MAX_STREAMS
 
     def __post_init__(self) -> None:
-        if not self.host or any(c.isspace() for c in self.host):
-            raise SettingsError(f"host {self.host!r}: must be a host name or IP address without spaces")
-        _check_range("port", self.port, 1, 65535)
-        if not self.backend:
-            raise SettingsError("backend: must be 'auto' or a backend name (see `ppj info`)")
-        _check_range("cache_bytes", self.cache_bytes, 0, 1 << 62)
-        _check_range("max_count", self.max_count, 1, INDEX_SPACE)
-        if self.log_level not in LOG_LEVELS:
-            raise SettingsError(f"log_level {self.log_level!r}: must be one of {', '.join(LOG_LEVELS)}")
-        _check_range("rate_limit", self.rate_limit, 0, MAX_RATE)
-        _check_range("rate_burst", self.rate_burst, 0, MAX_RATE)
-        _check_range("max_connections", self.max_connections, 1, MAX_CONNECTIONS)
-        _check_range("keep_alive_timeout", self.keep_alive_timeout, 1, MAX_TIMEOUT)
-        _check_range("request_timeout", self.request_timeout, 1, MAX_TIMEOUT)
-        _check_range("send_timeout", self.send_timeout, 1, MAX_TIMEOUT)
-        _check_range("shutdown_timeout", self.shutdown_timeout, 1, MAX_TIMEOUT)
-        _check_range("max_head_bytes", self.max_head_bytes, MIN_HEAD_BYTES, MAX_HEAD_BYTES)
-        _check_range("max_streams", self.max_streams, 1, MAX_STREAMS)
+        for option in OPTIONS:
+            option.check(getattr(self, option.field))
 
     @property
     def burst(self) -> int:
@@ -104,107 +253,17 @@ class Settings:
         return self.rate_burst or 2 * self.rate_limit
 
 
-def _check_range(name: str, value: object, low: int, high: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-        raise SettingsError(f"{name} {value!r}: must be an integer in {low}..{high}")
-
-
-def parse_int(text: str, source: str, low: int, high: int) -> int:
-    """A plain decimal integer in low..high; `source` names the flag or variable in the error."""
-    s = text.strip()
-    if not s.isdigit() or not s.isascii():
-        raise SettingsError(f"{source}={text!r}: not an integer; allowed: {low}..{high}")
-    value = int(s) if len(s) <= 30 else high + 1
-    if not low <= value <= high:
-        raise SettingsError(f"{source}={text!r}: out of range; allowed: {low}..{high}")
-    return value
-
-
-def parse_bytes(text: str, source: str) -> int:
-    """A byte count: an integer with an optional binary unit (B, K/KiB, M/MiB, G/GiB), e.g. '512MiB'."""
-    m = _BYTES_RE.fullmatch(text)
-    unit = m.group(2).lower() if m else None
-    if m is None or unit not in _BYTE_UNITS:
-        raise SettingsError(
-            f"{source}={text!r}: not a byte count; use an integer with an optional unit B, KiB, MiB or GiB"
-            " (e.g. 536870912 or 512MiB)"
-        )
-    value = int(m.group(1)) * _BYTE_UNITS[unit] if len(m.group(1)) <= 30 else 1 << 63
-    if value > 1 << 62:
-        raise SettingsError(f"{source}={text!r}: out of range; allowed: 0..{1 << 62} bytes")
-    return value
-
-
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="ppj serve",
         description="Serve pj-1 sample sequences over HTTP (flags override the PPJ_* environment variables).",
     )
-    p.add_argument("--host", help=f"address to bind (env PPJ_HOST, default {DEFAULT_HOST})")
-    p.add_argument("--port", help=f"TCP port, 1..65535 (env PPJ_PORT, default {DEFAULT_PORT})")
-    p.add_argument(
-        "--backend", help="generator backend: auto or a name from `ppj info` (env PPJ_BACKEND, default auto)"
-    )
-    p.add_argument(
-        "--cache-bytes",
-        help="bound on the sample cache, e.g. 536870912 or 512MiB; 0 disables it (env PPJ_CACHE_BYTES, default 512MiB)",
-    )
-    p.add_argument(
-        "--max-count",
-        help=f"largest count one request may ask for, 1..{INDEX_SPACE}"
-        f" (env PPJ_MAX_COUNT, default {DEFAULT_MAX_COUNT})",
-    )
-    p.add_argument("--log-level", help="critical, error, warning, info or debug (env PPJ_LOG_LEVEL, default info)")
-    p.add_argument(
-        "--access-log",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="log one line per request (env PPJ_ACCESS_LOG=1|0, default on)",
-    )
-    p.add_argument(
-        "--rate-limit",
-        help=f"requests per second per client address, 0..{MAX_RATE}; 0 is no limit"
-        f" (env PPJ_RATE_LIMIT, default {DEFAULT_RATE_LIMIT})",
-    )
-    p.add_argument(
-        "--rate-burst",
-        help=f"requests a client may send at once, 0..{MAX_RATE}; 0 is twice the rate (env PPJ_RATE_BURST, default 0)",
-    )
-    p.add_argument(
-        "--max-connections",
-        help=f"connections served at once, 1..{MAX_CONNECTIONS}; requests beyond get 503"
-        f" (env PPJ_MAX_CONNECTIONS, default {DEFAULT_MAX_CONNECTIONS})",
-    )
-    p.add_argument(
-        "--keep-alive-timeout",
-        help=f"seconds an idle connection stays open, 1..{MAX_TIMEOUT}"
-        f" (env PPJ_KEEP_ALIVE_TIMEOUT, default {DEFAULT_KEEP_ALIVE_TIMEOUT})",
-    )
-    p.add_argument(
-        "--request-timeout",
-        help=f"seconds a client has to send a whole request, 1..{MAX_TIMEOUT}"
-        f" (env PPJ_REQUEST_TIMEOUT, default {DEFAULT_REQUEST_TIMEOUT})",
-    )
-    p.add_argument(
-        "--send-timeout",
-        help=f"seconds a client may read nothing of a response before it is cut off, 1..{MAX_TIMEOUT}"
-        f" (env PPJ_SEND_TIMEOUT, default {DEFAULT_SEND_TIMEOUT})",
-    )
-    p.add_argument(
-        "--shutdown-timeout",
-        help=f"seconds from SIGTERM to exit; what has not finished by then is closed, 1..{MAX_TIMEOUT}"
-        f" (env PPJ_SHUTDOWN_TIMEOUT, default {DEFAULT_SHUTDOWN_TIMEOUT})",
-    )
-    p.add_argument(
-        "--max-head-bytes",
-        help=f"longest request head (request line and headers), e.g. 65536 or 64KiB, {MIN_HEAD_BYTES}..{MAX_HEAD_BYTES}"
-        " (env PPJ_MAX_HEAD_BYTES, default 64KiB)",
-    )
-    p.add_argument(
-        "--max-streams",
-        help=f"large responses under way at once, 1..{MAX_STREAMS}; beyond, 503"
-        f" (env PPJ_MAX_STREAMS, default {DEFAULT_MAX_STREAMS})",
-    )
+    for option in OPTIONS:
+        text = f"{option.help} (env {option.variable}, default {option.default_shown})"
+        if option.kind == "switch":
+            p.add_argument(option.flag, dest=option.field, action=argparse.BooleanOptionalAction, help=text)
+        else:
+            p.add_argument(option.flag, dest=option.field, help=text)
     return p
 
 
@@ -215,71 +274,18 @@ def load_settings(argv: Sequence[str] | None = None, env: Mapping[str, str] | No
     """
     env = os.environ if env is None else env
     args = _parser().parse_args(list(argv or []))
-
-    def pick(flag: str | None, var: str) -> tuple[str | None, str]:
-        if flag is not None:
-            return flag, "--" + var[4:].lower().replace("_", "-")
-        return env.get(var), var
-
     values: dict[str, object] = {}
-    text, src = pick(args.host, "PPJ_HOST")
-    if text is not None:
-        values["host"] = text.strip()
-        if not values["host"]:
-            raise SettingsError(f"{src}={text!r}: must be a host name or IP address")
-    text, src = pick(args.port, "PPJ_PORT")
-    if text is not None:
-        values["port"] = parse_int(text, src, 1, 65535)
-    text, src = pick(args.backend, "PPJ_BACKEND")
-    if text is not None:
-        values["backend"] = text.strip()
-        if not values["backend"]:
-            raise SettingsError(f"{src}={text!r}: must be 'auto' or a backend name (see `ppj info`)")
-    text, src = pick(args.cache_bytes, "PPJ_CACHE_BYTES")
-    if text is not None:
-        values["cache_bytes"] = parse_bytes(text, src)
-    text, src = pick(args.max_count, "PPJ_MAX_COUNT")
-    if text is not None:
-        values["max_count"] = parse_int(text, src, 1, INDEX_SPACE)
-    text, src = pick(args.log_level, "PPJ_LOG_LEVEL")
-    if text is not None:
-        level = text.strip().lower()
-        if level not in LOG_LEVELS:
-            raise SettingsError(f"{src}={text!r}: allowed: {', '.join(LOG_LEVELS)}")
-        values["log_level"] = level
-    if args.access_log is not None:
-        values["access_log"] = args.access_log
-    elif "PPJ_ACCESS_LOG" in env:
-        flag = env["PPJ_ACCESS_LOG"].strip().lower()
-        if flag not in ("1", "0", "true", "false", "yes", "no", "on", "off"):
-            raise SettingsError(f"PPJ_ACCESS_LOG={env['PPJ_ACCESS_LOG']!r}: allowed: 1 or 0")
-        values["access_log"] = flag in ("1", "true", "yes", "on")
-    for name, low, high in (
-        ("rate_limit", 0, MAX_RATE),
-        ("rate_burst", 0, MAX_RATE),
-        ("max_connections", 1, MAX_CONNECTIONS),
-        ("keep_alive_timeout", 1, MAX_TIMEOUT),
-        ("request_timeout", 1, MAX_TIMEOUT),
-        ("send_timeout", 1, MAX_TIMEOUT),
-        ("shutdown_timeout", 1, MAX_TIMEOUT),
-        ("max_streams", 1, MAX_STREAMS),
-    ):
-        text, src = pick(getattr(args, name), "PPJ_" + name.upper())
-        if text is not None:
-            values[name] = parse_int(text, src, low, high)
-    text, src = pick(args.max_head_bytes, "PPJ_MAX_HEAD_BYTES")
-    if text is not None:
-        value = parse_bytes(text, src)
-        if not MIN_HEAD_BYTES <= value <= MAX_HEAD_BYTES:
-            raise SettingsError(f"{src}={text!r}: out of range; allowed: {MIN_HEAD_BYTES}..{MAX_HEAD_BYTES} bytes")
-        values["max_head_bytes"] = value
+    for option in OPTIONS:
+        given = getattr(args, option.field)
+        if given is not None:
+            values[option.field] = given if option.kind == "switch" else option.read(given, option.flag)
+        elif option.variable in env:
+            values[option.field] = option.read(env[option.variable], option.variable)
     return Settings(**values)  # type: ignore[arg-type]
 
 
 def check_backend(settings: Settings) -> None:
     """Refuse a backend that is unknown or cannot run here; 'auto' needs at least one available backend."""
-    import ppj
-
     infos = ppj.backends()
     names = [b["name"] for b in infos if b["name"] != "auto"]  # ppj.backends() lists auto itself; named once below
     available = [b["name"] for b in infos if b.get("available") and b["name"] != "auto"]
@@ -291,5 +297,5 @@ def check_backend(settings: Settings) -> None:
         raise SettingsError(f"backend {settings.backend!r}: unknown; allowed: auto, {', '.join(names)}")
     if settings.backend not in available:
         info = next(b for b in infos if b["name"] == settings.backend)
-        why = info.get("reason") or info.get("error") or "not available on this machine"
+        why = info.get("reason") or "not available on this machine"
         raise SettingsError(f"backend {settings.backend!r}: {why}; available: auto, {', '.join(available) or '(none)'}")

@@ -40,6 +40,10 @@ def test_stubs_match_the_module() -> None:
 def test_package_exports() -> None:
     assert set(ppj.__all__) == {
         "ALGORITHM",
+        "BACKENDS",
+        "DTYPES",
+        "INDEX_SPACE",
+        "MAX_SEED",
         "BackendUnavailableError",
         "__version__",
         "backends",

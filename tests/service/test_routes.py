@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from prometheus_client.parser import text_string_to_metric_families
 
 import ppj
 from ppj_service.problems import PROBLEM_TYPES
@@ -30,11 +31,16 @@ def test_metrics_count_what_happened(client):
     client.get("/v1/samples?count=50&seed=1&format=bin")
     client.get("/v1/samples?count=-1")
     text = client.get("/metrics").text
-    values = dict(line.rsplit(" ", 1) for line in text.splitlines() if line and not line.startswith("#"))
-    assert values["ppj_cache_misses_total"] == "1"
-    assert values["ppj_cache_hits_total"] == "1"
-    assert values["ppj_cache_bytes"] == str(100 * 8)
-    assert values['ppj_http_responses_total{code="400"}'] == "1"
+    # Read with prometheus_client's own parser: the exposition writes every value as a float ("1.0").
+    values = {
+        sample.name + "".join(f'{{{k}="{v}"}}' for k, v in sample.labels.items()): sample.value
+        for family in text_string_to_metric_families(text)
+        for sample in family.samples
+    }
+    assert values["ppj_cache_misses_total"] == 1
+    assert values["ppj_cache_hits_total"] == 1
+    assert values["ppj_cache_bytes"] == 100 * 8
+    assert values['ppj_http_responses_total{code="400"}'] == 1
     for line in text.splitlines():  # every sample line belongs to a declared metric
         if line and not line.startswith("#"):
             name = line.split("{")[0].split(" ")[0]

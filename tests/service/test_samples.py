@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import ppj
+from ppj_service.cache import BLOCK_ROWS
 
 from .conftest import TEST_MAX_COUNT, assert_problem, decode
 
@@ -206,7 +207,13 @@ def test_every_available_backend_serves_the_same_bytes(backend):
     from .conftest import app_client
 
     with app_client(backend=backend) as client:
-        assert client.get("/v1/info").json()["backend"]["name"] == backend
+        named = client.get("/v1/info").json()["backend"]
+        assert named["requested"] == backend
+        # What serves: the backend itself; for auto, the one the core picks for every generation the service asks
+        # for (1..BLOCK_ROWS samples), or auto where it picks by size.
+        picks = {ppj._core._resolve(backend, n) for n in (1, BLOCK_ROWS)}
+        assert named["name"] == (picks.pop() if len(picks) == 1 else "auto")
+        assert named["name"] == backend or backend == "auto"
         r = client.get("/v1/samples?count=5000&seed=12&offset=99&dtype=uint32&format=bin")
         assert r.status_code == 200
         want = ppj.generate(5000, 12, offset=99, dtype="uint32", backend="cpu-reference")

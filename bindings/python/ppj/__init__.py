@@ -8,6 +8,28 @@ cpu, vulkan), window, thread count and machine gives the same bits.
 (4, 2)
 """
 
-from ppj._core import ALGORITHM, BackendUnavailableError, __version__, backends, generate, generate_many
+from ppj._core import (
+    ALGORITHM,
+    BACKENDS,
+    DTYPES,
+    INDEX_SPACE,
+    MAX_SEED,
+    BackendUnavailableError,
+    __version__,
+    backends,
+    generate,
+    generate_many,
+)
 
-__all__ = ["ALGORITHM", "BackendUnavailableError", "__version__", "backends", "generate", "generate_many"]
+__all__ = [
+    "ALGORITHM",
+    "BACKENDS",
+    "DTYPES",
+    "INDEX_SPACE",
+    "MAX_SEED",
+    "BackendUnavailableError",
+    "__version__",
+    "backends",
+    "generate",
+    "generate_many",
+]

@@ -7,6 +7,14 @@ import numpy.typing as npt
 
 __version__: str
 ALGORITHM: str
+#: Sample indices run over 0 <= index < INDEX_SPACE (2^32): offset + count <= INDEX_SPACE.
+INDEX_SPACE: int
+#: The largest seed, 2^64 - 1.
+MAX_SEED: int
+#: The output types: ("float32", "float64", "uint32").
+DTYPES: tuple[str, ...]
+#: The backend names: ("cpu-reference", "cpu", "vulkan", "auto").
+BACKENDS: tuple[str, ...]
 
 DTypeName = Literal["float32", "float64", "uint32"]
 BackendName = Literal["auto", "cpu", "cpu-reference", "vulkan"]

@@ -24,10 +24,11 @@ import ppj
 from ppj.integers import IntegerError, parse_decimal
 
 FORMATS = ("csv", "json", "npy", "bin")
-DTYPES = ("float32", "float64", "uint32")
-BACKENDS = ("auto", "cpu", "cpu-reference", "vulkan")
-INDEX_SPACE = 1 << 32
-MAX_SEED = (1 << 64) - 1
+# The core's names and bounds (ppj.DTYPES, ppj.BACKENDS, ppj.INDEX_SPACE, ppj.MAX_SEED); backends listed a-z in --help.
+DTYPES = ppj.DTYPES
+BACKENDS = tuple(sorted(ppj.BACKENDS))
+INDEX_SPACE = ppj.INDEX_SPACE
+MAX_SEED = ppj.MAX_SEED
 # Past this many points a scatter plot is a uniform grey and slow to draw.
 PLOT_MAX_COUNT = 1 << 20
 PLOT_MAX_GRID = 10

@@ -13,14 +13,16 @@ __all__ = ["IntegerError", "parse_decimal"]
 class IntegerError(ValueError):
     """Text that is not an integer of the grammar, or one out of range; ``str()`` is the one-line message.
 
-    ``name`` is the parameter, ``text`` what was given, ``allowed`` the allowed values in words (as in the message).
+    ``name`` is the parameter, ``text`` what was given, ``allowed`` the allowed values in words (as in the message);
+    ``out_of_range`` tells an integer outside ``low..high`` from text that is not one.
     """
 
-    def __init__(self, message: str, name: str, text: str, allowed: str) -> None:
+    def __init__(self, message: str, name: str, text: str, allowed: str, out_of_range: bool = False) -> None:
         super().__init__(message)
         self.name = name
         self.text = text
         self.allowed = allowed
+        self.out_of_range = out_of_range
 
 
 def parse_decimal(text: str, name: str, high: int, low: int = 0, allowed: str | None = None) -> int:
@@ -36,7 +38,7 @@ def parse_decimal(text: str, name: str, high: int, low: int = 0, allowed: str | 
     # More digits than `high` has is out of range, without converting a huge string.
     value = int(digits) if len(digits) <= len(str(high)) else high + 1
     if not low <= value <= high:
-        raise IntegerError(f"{name} must be {allowed}, got {_shown(text)}", name, text, allowed)
+        raise IntegerError(f"{name} must be {allowed}, got {_shown(text)}", name, text, allowed, out_of_range=True)
     return value
 
 

@@ -41,6 +41,8 @@ class BackendError : public std::runtime_error {
 // Output element type. uint32: the raw coordinate u; float64: u * 2^-32 (exact);
 // float32: (u >> 8) * 2^-24 (exact truncation, always < 1.0).
 enum class DType { uint32, float32, float64 };
+// Every DType, in the order names are listed to users.
+inline constexpr DType kDTypes[] = {DType::float32, DType::float64, DType::uint32};
 
 // "uint32", "float32", "float64".
 const char* dtype_name(DType dtype) noexcept;

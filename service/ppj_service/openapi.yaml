@@ -1,0 +1,220 @@
+# The service's OpenAPI 3.1 document. openapi.py reads it once and fills in, per server:
+#   ${version} ${algorithm}        the core's (ppj.__version__, ppj.ALGORITHM)
+#   ${max_count}                   this server's limit (PPJ_MAX_COUNT)
+#   ${index_space} ${max_seed}     ppj.INDEX_SPACE, ppj.MAX_SEED
+#   ${dtypes} ${formats}           ppj.DTYPES, the service's formats (encoders.FORMATS)
+# A value that is a marker alone becomes that value (a number, a list); a marker inside text is written into it.
+# The 429 answer of GET /v1/samples is added by openapi.py when the server limits the request rate.
+openapi: 3.1.0
+info:
+  title: ppj
+  version: ${version}
+  summary: Progressive jittered (${algorithm}) 2D sample sequences by count and seed.
+  description: >-
+    Every sequence is a pure function of (seed, index), so responses never change: they carry a strong ETag and are
+    cacheable for a year. Errors are RFC 9457 problem details.
+  license:
+    name: see the project's license
+
+paths:
+  /v1/samples:
+    get:
+      operationId: getSamples
+      summary: A window of a pj-1 sample sequence
+      description: >-
+        Rows [offset, offset + count) of the sequence of `seed`, shape (count, 2), as (x, y) in [0, 1)^2 (or raw
+        uint32). Formats: json (numbers that parse back exactly), npy (the .npy format), bin (little-endian rows, 8
+        bytes per sample, 16 for float64), csv (a header `x,y`, then one line per sample). Unknown query parameters
+        are refused.
+      parameters: &sample-parameters
+        - name: count
+          in: query
+          required: true
+          description: Number of samples, 0..${max_count} (this server's limit).
+          schema: {type: integer, minimum: 0, maximum: "${max_count}"}
+        - name: seed
+          in: query
+          required: false
+          description: Any unsigned 64-bit integer.
+          schema: {type: integer, minimum: 0, maximum: "${max_seed}", default: 0}
+        - name: offset
+          in: query
+          required: false
+          description: Index of the first sample; offset + count must be at most ${index_space}.
+          schema: {type: integer, minimum: 0, maximum: "${index_space}", default: 0}
+        - name: dtype
+          in: query
+          required: false
+          description: >-
+            uint32: the raw fixed-point coordinates u; float64: u * 2^-32 (exact); float32: (u >> 8) * 2^-24 (exact,
+            never 1.0).
+          schema: {type: string, enum: "${dtypes}", default: float32}
+        - name: format
+          in: query
+          required: false
+          description: >-
+            Body format. When absent, the Accept header chooses (application/json, application/x-npy,
+            application/octet-stream, text/csv), and json when it does not say.
+          schema: {type: string, enum: "${formats}"}
+        - name: If-None-Match
+          in: header
+          required: false
+          description: Entity tags (or *) of a copy the client holds; a match answers 304.
+          schema: {type: string}
+      responses:
+        "200":
+          description: The samples.
+          headers: &cache-headers
+            ETag:
+              description: >-
+                Strong tag naming the algorithm and every parameter, e.g. "${algorithm}-s7-o0-c16-float32-json".
+              schema: {type: string}
+            Cache-Control:
+              description: "public, max-age=31536000, immutable: a sequence never changes."
+              schema: {type: string}
+            Vary:
+              description: Accept, when `format` was not given and the Accept header chose it.
+              schema: {type: string}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/SampleSet"}
+            application/x-npy:
+              schema: {type: string, format: binary}
+            application/octet-stream:
+              schema: {type: string, format: binary}
+            text/csv:
+              schema: {type: string}
+        "304":
+          description: "If-None-Match matched: the client's copy is current."
+          headers: *cache-headers
+        "400":
+          description: A parameter is missing, malformed, out of range, repeated or unknown.
+          content: &problem {application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}}
+        "406":
+          description: "`format` absent and the Accept header matches no format."
+          content: *problem
+        "503":
+          description: No backend could generate the samples, or too many connections.
+          content: *problem
+    head:
+      operationId: headSamples
+      summary: Headers of GET /v1/samples, no body
+      description: >-
+        The same headers as GET, with Content-Length. For bin and npy they follow from the parameters alone, so
+        nothing is generated.
+      parameters: *sample-parameters
+      responses:
+        "200":
+          description: Headers only.
+          headers: *cache-headers
+        "304":
+          description: If-None-Match matched.
+          headers: *cache-headers
+        "400":
+          description: Bad parameter (no body).
+        "406":
+          description: No acceptable format (no body).
+        "503":
+          description: No backend could generate (no body).
+
+  /healthz:
+    get:
+      operationId: getHealth
+      summary: Liveness
+      responses:
+        "200":
+          description: The server answers.
+          content:
+            application/json:
+              schema: {type: object, required: [status], properties: {status: {const: ok}}}
+
+  /v1/info:
+    get:
+      operationId: getInfo
+      summary: Version, algorithm, backend and device, limits, cache figures
+      responses:
+        "200":
+          description: About this server.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Info"}
+
+  /metrics:
+    get:
+      operationId: getMetrics
+      summary: Counters in the Prometheus text format
+      responses:
+        "200":
+          description: Prometheus text exposition format 0.0.4.
+          content:
+            text/plain:
+              schema: {type: string}
+
+  /openapi.json:
+    get:
+      operationId: getOpenApi
+      summary: This document
+      responses:
+        "200":
+          description: OK
+          content:
+            application/json:
+              schema: {type: object}
+
+  /docs:
+    get:
+      operationId: getDocs
+      summary: This document as a page
+      responses:
+        "200":
+          description: HTML.
+          content:
+            text/html:
+              schema: {type: string}
+
+components:
+  schemas:
+    SampleSet:
+      type: object
+      required: [algorithm, seed, offset, count, dtype, samples]
+      additionalProperties: false
+      properties:
+        algorithm: {const: "${algorithm}"}
+        seed: {type: integer, minimum: 0, maximum: "${max_seed}"}
+        offset: {type: integer, minimum: 0, maximum: "${index_space}"}
+        count: {type: integer, minimum: 0, maximum: "${max_count}"}
+        dtype: {type: string, enum: "${dtypes}"}
+        samples:
+          type: array
+          maxItems: "${max_count}"
+          items:
+            type: array
+            minItems: 2
+            maxItems: 2
+            # A coordinate: at most the largest uint32 (the raw dtype).
+            items: {type: number, minimum: 0, maximum: 4294967295}
+    Problem:
+      type: object
+      required: [type, title, status, detail]
+      properties:
+        type: {type: string, format: uri-reference}
+        title: {type: string}
+        status: {type: integer, minimum: 400, maximum: 599}
+        detail: {type: string}
+        instance: {type: string, format: uri-reference}
+        parameter: {type: string, description: The parameter at fault.}
+        allowed: {type: string, description: What the parameter may be.}
+    Info:
+      type: object
+      required: [service, version, algorithm, backend, backends, limits, cache]
+      properties:
+        service: {const: ppj}
+        version: {type: string}
+        algorithm: {type: string}
+        backend: {type: object, required: [requested]}
+        backends: {type: array, items: {type: object, required: [name, available]}}
+        limits: {type: object, required: [max_count, index_space, cache_bytes]}
+        cache:
+          type: object
+          required: [hits, misses, evictions, bytes, entries]
+          additionalProperties: {type: integer, minimum: 0}
