@@ -28,28 +28,22 @@ import os
 import platform
 import re
 import shutil
-import socket
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from ppj_service.testing import ServerError, free_port, running
+
 ROOT = Path(__file__).resolve().parents[2]
 BIG = 1 << 22
 
 
 # ---- the server -----------------------------------------------------------------------------------------------
-
-
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 @contextlib.contextmanager
@@ -91,31 +85,12 @@ def _serve_command(port: int, backend: str, cache_bytes: str) -> list[str]:
 
 @contextlib.contextmanager
 def process(cmd: list[str], port: int) -> Iterator[str]:
-    # The server's warnings go to a file: a pipe nobody reads could fill and stall it.
-    log = tempfile.TemporaryFile()  # noqa: SIM115 (closed in the finally below)
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log)
-    base = f"http://127.0.0.1:{port}"
+    """The server of `cmd` started and healthy (ppj_service.testing), its base URL; stopped after."""
     try:
-        deadline = time.monotonic() + 60
-        while True:
-            if proc.poll() is not None:
-                log.seek(0)
-                raise SystemExit(f"the server exited with {proc.returncode}: {log.read().decode()}")
-            with contextlib.suppress(OSError), urllib.request.urlopen(base + "/healthz", timeout=5) as r:
-                if r.status == 200:
-                    break
-            if time.monotonic() > deadline:
-                raise SystemExit("the server did not answer within 60 s")
-            time.sleep(0.1)
-        yield base
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
+        with running(cmd, port) as proc:
+            yield proc.base
+    except ServerError as exc:
+        raise SystemExit(str(exc)) from None
 
 
 def fetch(base: str, path: str) -> bytes:

@@ -98,15 +98,16 @@ class Service:
         self.responses[status] += 1
 
     def backend_info(self) -> dict[str, Any]:
-        """The backend requested, the one that serves and its device.
+        """The backend requested, the one that serves, and the requested one's device (for auto, the core's words
+        for what it picks: "cpu: <device>", or which below what size).
 
         For `auto`, `name` is the backend it picks for every generation this service asks for (1 to BLOCK_ROWS
-        samples), and stays `auto` where it picks by size (its device then says which below what size)."""
-        name = self.serving or self.settings.backend
-        match = next((b for b in self.backends if b["name"] == name), {})
+        samples); it stays `auto` where the pick depends on the size."""
+        requested = self.settings.backend
+        match = next((b for b in self.backends if b["name"] == requested), {})
         return {
-            "requested": self.settings.backend,
-            "name": name,
+            "requested": requested,
+            "name": self.serving or requested,
             "device": match.get("device"),
             "available": bool(match.get("available")),
         }

@@ -10,32 +10,21 @@ import contextlib
 import http.client
 import io
 import json
-import os
 import shutil
-import signal
-import socket
-import subprocess
 import sys
-import tempfile
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import ppj
+from ppj_service.testing import LOOPBACK, ServerProcess, free_port
+
 REPO = Path(__file__).resolve().parents[2]
-LOOPBACK = "127.0.0.1"
 PROBLEM_JSON = "application/problem+json"
-DTYPES = ("float32", "float64", "uint32")
+DTYPES = ppj.DTYPES
 FORMATS = ("json", "npy", "bin", "csv")
-
-
-def free_port() -> int:
-    """A TCP port on the loopback interface that nothing listens on right now."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind((LOOPBACK, 0))
-        return s.getsockname()[1]
 
 
 def ppj_command() -> list[str]:
@@ -122,8 +111,10 @@ def assert_problem(status: int, headers: dict[str, str], body: bytes, lo: int = 
     return doc
 
 
-class Server:
-    """A `ppj serve` process on a loopback port, its output in a log file."""
+class Server(ServerProcess):
+    """A `ppj serve` process on a loopback port (ppj_service.testing), its output in a log file.
+
+    `env` adds to (or, with None, removes from) this environment; `args` default to `--port PORT`."""
 
     def __init__(
         self,
@@ -132,80 +123,25 @@ class Server:
         port: int | None = None,
         command: list[str] | None = None,
     ):
-        self.port = port or free_port()
-        self.args = args if args is not None else ["--port", str(self.port)]
-        self.command = command
-        self.env = dict(os.environ)
+        port = port or free_port()
+        args = args if args is not None else ["--port", str(port)]
+        super().__init__(command or [*ppj_command(), "serve", *args], port)
+        self.args = args
         self.env.setdefault("XDG_RUNTIME_DIR", "/tmp")
         for name, value in (env or {}).items():  # None: leave the variable out
             if value is None:
                 self.env.pop(name, None)
             else:
                 self.env[name] = value
-        self.log = tempfile.NamedTemporaryFile(prefix="ppj-serve-", suffix=".log", delete=False)  # noqa: SIM115
-        self.proc: subprocess.Popen[bytes] | None = None
-
-    @property
-    def pid(self) -> int:
-        assert self.proc is not None
-        return self.proc.pid
-
-    def start(self, wait: bool = True) -> Server:
-        self.proc = subprocess.Popen(
-            self.command or [*ppj_command(), "serve", *self.args],
-            env=self.env,
-            stdin=subprocess.DEVNULL,
-            stdout=self.log,
-            stderr=subprocess.STDOUT,
-        )
-        if wait:
-            self.wait_ready()
-        return self
-
-    def output(self) -> str:
-        self.log.flush()
-        return Path(self.log.name).read_text(errors="replace")
-
-    def wait_ready(self, timeout: float = 60.0, host: str = LOOPBACK) -> None:
-        assert self.proc is not None
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if self.proc.poll() is not None:
-                raise AssertionError(f"ppj serve exited with {self.proc.returncode}:\n{self.output()[-3000:]}")
-            try:
-                status, _, _ = get(self.port, "/healthz", timeout=2, host=host)
-                if status == 200:
-                    return
-            except OSError:
-                pass
-            time.sleep(0.1)
-        raise AssertionError(f"ppj serve not healthy after {timeout} s:\n{self.output()[-3000:]}")
 
     def info(self) -> dict:
         status, _, body = get(self.port, "/v1/info")
         assert status == 200, body
         return json.loads(body)
 
-    def terminate(self, timeout: float = 30.0) -> int:
-        """SIGTERM and wait; a server still alive after `timeout` seconds is killed and the test fails."""
-        assert self.proc is not None
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                self.proc.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-                raise AssertionError(f"ppj serve ignored SIGTERM for {timeout} s") from None
-        return self.proc.returncode
-
     def close(self) -> None:
-        if self.proc is not None and self.proc.poll() is None:
-            self.proc.kill()
-            self.proc.wait()
-        self.log.close()
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(self.log.name)
+        """Kills the process if it still runs (the tests that stop it gracefully call terminate() first)."""
+        self.stop(grace=0)
 
 
 @contextlib.contextmanager

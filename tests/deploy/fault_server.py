@@ -7,6 +7,7 @@ create_app's `generate` hook set to the core's generator wrapped so that:
 - seed 666 fails on its first two generations, then works;
 - seed 668 fails once after 0.5 s (while concurrent identical requests wait for it), then works;
 - seed 669 always raises MemoryError;
+- seed 670 always raises TypeError (a stand-in for a bug in the service: 500, not 503);
 every other seed is generated normally by ppj.generate.
 """
 
@@ -31,6 +32,8 @@ def main() -> None:
     def generate(count: int, seed: int, offset: int, dtype: str, out: np.ndarray | None) -> np.ndarray:
         if seed == 669:
             raise MemoryError("injected: out of memory")
+        if seed == 670:
+            raise TypeError("injected bug")
         with lock:
             fail = failures_left.get(seed, 0) > 0
             if fail:

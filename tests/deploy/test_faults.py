@@ -87,6 +87,23 @@ def test_failed_generation_is_503_and_not_cached() -> None:
         server.close()
 
 
+def test_a_bug_is_a_500_logged_with_its_traceback_not_a_retryable_503() -> None:
+    server = fault_server()
+    try:
+        server.start()
+        # Made in one piece, and streamed window by window (its first window fails before the head goes out).
+        for path in ("/v1/samples?count=10&seed=670", "/v1/samples?count=300000&seed=670&format=bin"):
+            status, headers, body = get(server.port, path)
+            doc = assert_problem(status, headers, body, 500, 500)
+            assert doc["detail"] == "internal error: TypeError", doc
+            assert "retry-after" not in headers, headers
+        out = server.output()
+        assert out.count("Traceback") >= 2 and "TypeError: injected bug" in out, out[-3000:]
+        assert get(server.port, "/v1/samples?count=10&seed=1")[0] == 200
+    finally:
+        server.close()
+
+
 def test_concurrent_waiters_on_a_failing_generation_all_get_503_then_recover() -> None:
     server = fault_server()
     try:

@@ -55,6 +55,18 @@ def test_package_exports() -> None:
         assert getattr(ppj, name) is getattr(_core, name)
 
 
+def test_the_cores_constants() -> None:
+    assert ppj.INDEX_SPACE == 2**32 and ppj.MAX_SEED == 2**64 - 1
+    assert ppj.DTYPES == ("float32", "float64", "uint32")
+    assert tuple(b["name"] for b in ppj.backends()) == ppj.BACKENDS
+    for dtype in ppj.DTYPES:
+        assert ppj.generate(1, ppj.MAX_SEED, offset=ppj.INDEX_SPACE - 1, dtype=dtype).dtype == dtype
+    with pytest.raises(ValueError, match="offset"):
+        ppj.generate(1, offset=ppj.INDEX_SPACE)
+    with pytest.raises((ValueError, OverflowError), match="seed"):
+        ppj.generate(1, ppj.MAX_SEED + 1)
+
+
 def stub_signatures() -> dict[str, list[tuple[str, str, str | None]]]:
     """name -> [(parameter, kind, default source)] of each function in the stub."""
     tree = ast.parse((PACKAGE / "_core.pyi").read_text())

@@ -7,21 +7,17 @@ import csv
 import io
 import json
 import os
-import shutil
-import socket
 import subprocess
-import sys
-import time
 import urllib.error
 import urllib.request
 from collections.abc import Iterator
-from pathlib import Path
 
 import numpy as np
 import pytest
 from starlette.testclient import TestClient
 
 from ppj_service import Settings, create_app
+from ppj_service.testing import ServerProcess, free_port, serve_command
 
 TEST_MAX_COUNT = 1 << 22
 TEST_CACHE_BYTES = 256 << 20
@@ -74,26 +70,13 @@ def assert_problem(response: object, status: int) -> dict[str, object]:
 # ---- a real server -------------------------------------------------------------------------------------------
 
 
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+class LiveServer(ServerProcess):
+    """A `ppj serve` process (ppj_service.testing) with a client: get() and info()."""
 
-
-def serve_command() -> list[str]:
-    """`ppj serve` of this environment (the command line delegates to ppj_service), else `python -m ppj_service`."""
-    ppj = Path(sys.executable).with_name("ppj")
-    if ppj.exists():
-        return [str(ppj), "serve"]
-    found = shutil.which("ppj")
-    return [found, "serve"] if found else [sys.executable, "-m", "ppj_service"]
-
-
-class LiveServer:
-    def __init__(self, port: int, process: subprocess.Popen[bytes]) -> None:
-        self.port = port
-        self.process = process
-        self.base = f"http://127.0.0.1:{port}"
+    @property
+    def process(self) -> subprocess.Popen[bytes]:
+        assert self.proc is not None
+        return self.proc
 
     def get(
         self, path: str, headers: dict[str, str] | None = None, method: str = "GET"
@@ -114,34 +97,13 @@ class LiveServer:
 @contextlib.contextmanager
 def live_server(*flags: str, env: dict[str, str] | None = None) -> Iterator[LiveServer]:
     port = free_port()
-    run_env = dict(os.environ, **(env or {}))
     cmd = [*serve_command(), "--port", str(port), "--no-access-log", *flags]
-    proc = subprocess.Popen(cmd, env=run_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    server = LiveServer(port, proc)
+    server = LiveServer(cmd, port, env=dict(os.environ, **(env or {})))
     try:
-        deadline = time.monotonic() + 60
-        while True:
-            if proc.poll() is not None:
-                out = proc.stdout.read().decode() if proc.stdout else ""
-                raise AssertionError(f"server exited with {proc.returncode}: {out}")
-            try:
-                if server.get("/healthz")[0] == 200:
-                    break
-            except OSError:
-                pass
-            if time.monotonic() > deadline:
-                raise AssertionError("server did not answer /healthz within 60 s")
-            time.sleep(0.1)
+        server.start()
         yield server
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        if proc.stdout:
-            proc.stdout.close()
+        server.stop()
 
 
 @pytest.fixture(scope="module")

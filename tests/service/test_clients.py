@@ -313,7 +313,7 @@ def test_pipelined_requests_whose_client_leaves_log_nothing_and_count_what_was_s
         assert server.get("/healthz")[0] == 200
         server.process.send_signal(signal.SIGTERM)
         assert server.process.wait(timeout=30) == 0
-        log = server.process.stdout.read().decode()  # type: ignore[union-attr]
+        log = server.output()
     assert "Traceback" not in log and "Exception" not in log, log[-3000:]
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from ppj_service import Settings, SettingsError, load_settings
@@ -47,6 +49,11 @@ def test_byte_counts(text, value):
         ([], {"PPJ_CACHE_BYTES": "9" * 40}, "out of range"),
         ([], {"PPJ_MAX_COUNT": "0"}, "PPJ_MAX_COUNT='0': out of range; allowed: 1..4294967296"),
         ([], {"PPJ_MAX_COUNT": "1e6"}, "not an integer"),
+        # The one integer grammar (ppj.integers): decimal digits and nothing else.
+        ([], {"PPJ_PORT": " 16"}, "PPJ_PORT=' 16': not an integer; allowed: 1..65535"),
+        ([], {"PPJ_MAX_STREAMS": "+16"}, "PPJ_MAX_STREAMS='+16': not an integer; allowed: 1..4096"),
+        (["--rate-limit", "1_000"], {}, "--rate-limit='1_000': not an integer; allowed: 0..1000000"),
+        (["--send-timeout", "0x10"], {}, "--send-timeout='0x10': not an integer"),
         ([], {"PPJ_LOG_LEVEL": "loud"}, "PPJ_LOG_LEVEL"),
         ([], {"PPJ_ACCESS_LOG": "maybe"}, "PPJ_ACCESS_LOG"),
         (["--host", ""], {}, "--host"),
@@ -84,3 +91,21 @@ def test_backend_must_exist_and_be_available(monkeypatch):
     monkeypatch.setattr(ppj, "backends", lambda: [dict(b, available=False) for b in real])
     with pytest.raises(SettingsError, match="no backend is available"):
         check_backend(Settings(backend="auto"))
+
+
+def test_leading_zeros_are_decimal_digits_too():
+    assert load_settings(["--port", "08000"], {}).port == 8000
+
+
+def test_every_option_has_its_flag_variable_and_row_in_the_docs():
+    from pathlib import Path
+
+    from ppj_service.settings import OPTIONS
+
+    table = (Path(__file__).resolve().parents[2] / "docs" / "HTTP.md").read_text()
+    fields = {f.name for f in dataclasses.fields(Settings)}
+    assert {o.field for o in OPTIONS} == fields
+    for option in OPTIONS:
+        assert f"`{option.variable}`" in table, option.variable
+        flag = "--[no-]" + option.flag[2:] if option.kind == "switch" else option.flag
+        assert f"`{flag}" in table, flag
