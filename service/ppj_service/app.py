@@ -13,7 +13,7 @@ from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
 from starlette.middleware import Middleware
 
-from . import openapi, problems
+from . import docs, openapi, problems
 from .cache import Generator
 from .limits import RateLimit
 from .problems import Problem
@@ -57,7 +57,7 @@ def create_app(settings: Settings | None = None, *, generate: Generator | None =
     service = Service(settings, generate)
     spec = openapi.document(service)
     service.openapi_bytes = orjson.dumps(spec)
-    service.docs_html = openapi.docs_page(spec)
+    service.docs = docs.for_service(spec, service.algorithm, settings.max_count)
     middleware = [Middleware(_CountResponses, counts=service.responses)]
     if settings.rate_limit:  # inside the counter, so 429s are counted too
         middleware.append(Middleware(RateLimit, rate=settings.rate_limit, burst=settings.burst))

@@ -4,7 +4,8 @@
 #   ${index_space} ${max_seed}     ppj.INDEX_SPACE, ppj.MAX_SEED
 #   ${dtypes} ${formats}           ppj.DTYPES, the service's formats (encoders.FORMATS)
 # A value that is a marker alone becomes that value (a number, a list); a marker inside text is written into it.
-# The 429 answer of GET /v1/samples is added by openapi.py when the server limits the request rate.
+# The 429 answer of GET /v1/samples is added by openapi.py when the server limits the request rate, and the explorer's
+# paths (/, /explorer.js, /explorer.css) from explorer.py.
 openapi: 3.1.0
 info:
   title: ppj
@@ -171,6 +172,8 @@ paths:
           content:
             text/html:
               schema: {type: string}
+        "304":
+          description: "If-None-Match matched: the client's copy is current."
 
 components:
   schemas:

@@ -77,3 +77,8 @@ def parse_sample_query(query_string: bytes, max_count: int) -> SampleQuery:
             allowed,
         )
     return SampleQuery(count, seed, offset, dtype, fmt)
+
+
+def etag_for(algorithm: str, q: SampleQuery, fmt: str) -> str:
+    """The strong ETag of a response: the algorithm and every parameter that decides its bytes."""
+    return f'"{algorithm}-s{q.seed}-o{q.offset}-c{q.count}-{q.dtype}-{fmt}"'

@@ -9,13 +9,14 @@ from collections.abc import AsyncIterator
 import numpy as np
 import orjson
 from starlette.requests import Request
-from starlette.responses import HTMLResponse, Response
+from starlette.responses import Response
 from starlette.routing import Route
 
-from . import encoders, metrics
+from . import docs as docs_page
+from . import encoders, explorer, metrics
 from .negotiation import choose, none_match
 from .problems import Problem
-from .query import SampleQuery, parse_sample_query
+from .query import SampleQuery, etag_for, parse_sample_query
 from .responses import BodyResponse, LargeResponse
 from .state import Service, generation_failed
 
@@ -38,10 +39,6 @@ TEXT_ON_LOOP = 4096
 #: Up to this many, in one piece in a worker thread (sent with Content-Length, which HEAD repeats); beyond, streamed
 #: window by window, and HEAD leaves the length out (RFC 9110 9.3.2) rather than encode the body to count it.
 TEXT_ONE_PIECE = 1 << 17
-
-
-def etag_for(algorithm: str, q: SampleQuery, fmt: str) -> str:
-    return f'"{algorithm}-s{q.seed}-o{q.offset}-c{q.count}-{q.dtype}-{fmt}"'
 
 
 def _service(request: Request) -> Service:
@@ -209,9 +206,22 @@ async def openapi_json(request: Request) -> Response:
     return Response(svc.openapi_bytes, media_type="application/json")
 
 
-async def docs(request: Request) -> HTMLResponse:
-    svc = _service(request)
-    return HTMLResponse(svc.docs_html)
+_DOCS_HEADERS = (
+    (b"content-type", b"text/html; charset=utf-8"),
+    (b"cache-control", b"no-cache"),  # made for the origin asked for: revalidated each time (nginx does not keep it)
+    (b"content-security-policy", docs_page.POLICY.encode()),
+    (b"x-content-type-options", b"nosniff"),
+)
+
+
+async def docs(request: Request) -> BodyResponse:
+    body, etag = _service(request).docs.render(docs_page.request_origin(request.scope))
+    headers = [*_DOCS_HEADERS, (b"etag", etag.encode())]
+    inm = request.headers.get("if-none-match")
+    if inm is not None and none_match(inm, etag):
+        return BodyResponse(304, headers)
+    headers.append((b"content-length", str(len(body)).encode()))
+    return BodyResponse(200, headers, body)
 
 
 def routes() -> list[Route]:
@@ -222,6 +232,7 @@ def routes() -> list[Route]:
         Route("/metrics", prometheus, methods=["GET", "HEAD"], name="metrics"),
         Route("/openapi.json", openapi_json, methods=["GET", "HEAD"], name="openapi"),
         Route("/docs", docs, methods=["GET", "HEAD"], name="docs"),
+        *explorer.routes(),
     ]
 
 

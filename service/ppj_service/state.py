@@ -56,9 +56,9 @@ class Service:
         self.streams = Slots(settings.max_streams)
         #: (query string, Accept) -> what they resolve to (routes.samples); bounded there.
         self.resolved: dict[tuple[bytes, bytes | None], Any] = {}
-        #: The bodies of /openapi.json and /docs, made from this service by create_app (openapi.py).
+        #: /openapi.json's body and the /docs page (docs.DocsPage), made from this service by create_app.
         self.openapi_bytes = b""
-        self.docs_html = ""
+        self.docs: Any = None
 
     async def samples(self, q: SampleQuery) -> np.ndarray:
         """The rows asked for, from the cache or newly made; 503 when no backend can make them."""
