@@ -97,8 +97,11 @@ def test_a_bug_is_a_500_logged_with_its_traceback_not_a_retryable_503() -> None:
             doc = assert_problem(status, headers, body, 500, 500)
             assert doc["detail"] == "internal error: TypeError", doc
             assert "retry-after" not in headers, headers
-        out = server.output()
-        assert out.count("Traceback") >= 2 and "TypeError: injected bug" in out, out[-3000:]
+        # Logged once the answer has gone out: wait for the two tracebacks (a bounded wait).
+        deadline = time.monotonic() + 10
+        while (out := server.output()).count("TypeError: injected bug") < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert out.count("Traceback") >= 2 and out.count("TypeError: injected bug") >= 2, out[-3000:]
         assert get(server.port, "/v1/samples?count=10&seed=1")[0] == 200
     finally:
         server.close()
