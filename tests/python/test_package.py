@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import ppj
-from ppj import _core
+from ppj import _core, _shaders
 
 PACKAGE = Path(ppj.__file__).resolve().parent
 ROOT = Path(__file__).resolve().parents[2]
@@ -40,24 +40,29 @@ def test_stubs_match_the_module() -> None:
 def test_package_exports() -> None:
     assert set(ppj.__all__) == {
         "ALGORITHM",
+        "ALGORITHMS",
         "BACKENDS",
         "DTYPES",
         "INDEX_SPACE",
+        "MAX_DIMENSIONS",
         "MAX_SEED",
         "BackendUnavailableError",
         "__version__",
         "backends",
         "generate",
         "generate_many",
+        "shader_include_dir",
     }
     assert (PACKAGE / "py.typed").exists()
-    for name in ppj.__all__:
+    for name in set(ppj.__all__) - {"shader_include_dir"}:
         assert getattr(ppj, name) is getattr(_core, name)
+    assert ppj.shader_include_dir is _shaders.shader_include_dir
 
 
 def test_the_cores_constants() -> None:
     assert ppj.INDEX_SPACE == 2**32 and ppj.MAX_SEED == 2**64 - 1
     assert ppj.DTYPES == ("float32", "float64", "uint32")
+    assert ppj.MAX_DIMENSIONS == 64
     assert tuple(b["name"] for b in ppj.backends()) == ppj.BACKENDS
     for dtype in ppj.DTYPES:
         assert ppj.generate(1, ppj.MAX_SEED, offset=ppj.INDEX_SPACE - 1, dtype=dtype).dtype == dtype
