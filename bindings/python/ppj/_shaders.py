@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 _FILES = ("pj1.glsl", "owen.glsl", "pmj02.glsl", "padding.glsl", "float.glsl")
@@ -19,10 +20,8 @@ def shader_include_dir() -> str:
     >>> (pathlib.Path(ppj.shader_include_dir()) / "ppj" / "pj1.glsl").is_file()
     True
     """
-    import ppj
-
     looked = []
-    for location in ppj.__path__:
+    for location in sys.modules[__package__].__path__:  # the package's own folders, without importing it back
         include = Path(location) / "include"
         if all((include / "ppj" / name).is_file() for name in _FILES):
             return str(include)
