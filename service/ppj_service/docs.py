@@ -82,7 +82,7 @@ def example_response(algorithm: str, max_count: int) -> str:
     """What GET /v1/samples?count=4&seed=7 answers, as `curl -i` shows it (Date and the like left out)."""
     import ppj
 
-    from .routes import etag_for, parse_sample_query
+    from .query import etag_for, parse_sample_query
 
     q = parse_sample_query(EXAMPLE_QUERY.encode(), max(max_count, 4))
     text = encoders.JsonText(q.seed, q.offset, q.count, q.dtype, algorithm)

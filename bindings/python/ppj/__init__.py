@@ -14,12 +14,30 @@ The same samples inside a shader: ``ppj.shader_include_dir()`` is the directory 
 glslang (``-I``) for ``#include "ppj/pj1.glsl"``.
 """
 
-from ppj._core import ALGORITHM, ALGORITHMS, BackendUnavailableError, __version__, backends, generate, generate_many
+from ppj._core import (
+    ALGORITHM,
+    ALGORITHMS,
+    BACKENDS,
+    DTYPES,
+    INDEX_SPACE,
+    MAX_DIMENSIONS,
+    MAX_SEED,
+    BackendUnavailableError,
+    __version__,
+    backends,
+    generate,
+    generate_many,
+)
 from ppj._shaders import shader_include_dir
 
 __all__ = [
     "ALGORITHM",
     "ALGORITHMS",
+    "BACKENDS",
+    "DTYPES",
+    "INDEX_SPACE",
+    "MAX_DIMENSIONS",
+    "MAX_SEED",
     "BackendUnavailableError",
     "__version__",
     "backends",
