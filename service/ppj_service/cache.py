@@ -1,7 +1,9 @@
 """The in-process sample cache.
 
-What it holds: *segments*, each a run of rows [start, end) of one sequence (seed, dtype), stored as *blocks* of
-BLOCK_ROWS rows (the last may be shorter), each its own numpy array.
+What it holds: *segments*, each a run of rows [start, end) of one sequence (seed, form), stored as *blocks* of
+`form.block_rows` rows (the last may be shorter), each its own numpy array. A form is what a row is: the dtype, the
+algorithm and the padded pairs per row (Form); a block is BLOCK_ROWS pairs or fewer whatever the form, so a block
+is at most 1 MiB of float32 or uint32, 2 MiB of float64.
 - The *prefix* segment of a sequence starts at 0 and is the longest prefix made so far. A request whose window
   [offset, offset + count) lies inside it needs no generation: rows within one block are a view of it.
 - A request that reaches past the prefix extends it when the gap between the prefix's end and the window's start is
@@ -10,7 +12,7 @@ BLOCK_ROWS rows (the last may be shorter), each its own numpy array.
   (`ppj.generate(offset=...)` makes any window).
 - A window further out (e.g. offset 2^32 - 10) is generated alone and kept as its own *window* segment; a later request
   inside it needs no generation. Window segments are never extended: a request beyond one makes a new window.
-- One entry per (seed, dtype): a hit is sent as it is, with no conversion per request.
+- One entry per (seed, form): a hit is sent as it is, with no conversion per request.
 
 Bounds: the blocks held plus the bytes reserved by generations under way add up to at most `capacity`; least recently
 used segments go first. A window whose segment would not fit is never made whole: `windows()` makes it a block at a
@@ -33,24 +35,76 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-#: generate(count, seed, offset, dtype, out) -> array of shape (count, 2); `out`, when given, is filled and returned.
-Generator = Callable[[int, int, int, str, "np.ndarray | None"], np.ndarray]
+#: generate(count, seed, offset, dtype, out, **form.extra()) -> array of shape form.shape(count); `out`, when
+#: given, is filled and returned. The extra keywords (algorithm, dimensions) are passed only where the form is not
+#: the plain pj-1 one, so a generator of plain rows takes the five arguments alone.
+Generator = Callable[..., np.ndarray]
 
-Stream = tuple[int, str]  # (seed, dtype)
-
-#: Rows per block of a segment, and per window a response holds: 1 MiB of float32 or uint32, 2 MiB of float64.
+#: Pairs per block of a segment, and per window a response holds: 1 MiB of float32 or uint32, 2 MiB of float64.
 BLOCK_ROWS = 1 << 17
 
+#: The default algorithm (ppj.ALGORITHM): a form of it without dimensions is today's plain (count, 2) rows.
+PLAIN_ALGORITHM = "pj-1"
 
-def row_bytes(dtype: str) -> int:
-    """Bytes of one output row (an (x, y) pair)."""
-    return 2 * np.dtype(dtype).itemsize
+
+@dataclasses.dataclass(frozen=True)
+class Form:
+    """What one row of a sequence is: dtype, algorithm, and `dimensions` pairs (None: a plain (x, y) row)."""
+
+    dtype: str
+    algorithm: str = PLAIN_ALGORITHM
+    dimensions: int | None = None
+
+    @property
+    def pairs(self) -> int:
+        return self.dimensions or 1
+
+    @property
+    def plain(self) -> bool:
+        return self.algorithm == PLAIN_ALGORITHM and self.dimensions is None
+
+    @property
+    def row_bytes(self) -> int:
+        """Bytes of one output row: `pairs` (x, y) pairs."""
+        return self.pairs * 2 * np.dtype(self.dtype).itemsize
+
+    @property
+    def block_rows(self) -> int:
+        """Rows per block: BLOCK_ROWS over the pairs per row, rounded down to a power of two (>= 1)."""
+        return BLOCK_ROWS >> (self.pairs - 1).bit_length()
+
+    @property
+    def name(self) -> str:
+        """The dtype for a plain form, else e.g. "float32 pmj02-1 dimensions=4"."""
+        if self.plain:
+            return self.dtype
+        return f"{self.dtype} {self.algorithm}" + (f" dimensions={self.dimensions}" if self.dimensions else "")
+
+    def shape(self, rows: int) -> tuple[int, ...]:
+        return (rows, 2) if self.dimensions is None else (rows, self.dimensions, 2)
+
+    def extra(self) -> dict[str, object]:
+        """The generator's keywords beyond the plain five."""
+        out: dict[str, object] = {}
+        if self.algorithm != PLAIN_ALGORITHM:
+            out["algorithm"] = self.algorithm
+        if self.dimensions is not None:
+            out["dimensions"] = self.dimensions
+        return out
+
+
+def as_form(form: Form | str) -> Form:
+    """A Form; a dtype name alone stands for plain pj-1 rows of it."""
+    return form if isinstance(form, Form) else Form(form)
+
+
+Stream = tuple[int, Form]  # (seed, form)
 
 
 @dataclasses.dataclass
 class Segment:
     seed: int
-    dtype: str
+    form: Form
     start: int
     blocks: list[np.ndarray]
 
@@ -63,7 +117,7 @@ class Segment:
 
     def window(self, start: int, end: int) -> np.ndarray:
         """A view of rows [start, min(end, the end of start's block)): never more than one block."""
-        i, within = divmod(start - self.start, BLOCK_ROWS)
+        i, within = divmod(start - self.start, self.form.block_rows)
         block = self.blocks[i]
         return block[within : min(len(block), within + end - start)]
 
@@ -105,7 +159,7 @@ class SampleCache:
         self._generate = generate
         self._workers = workers
         self._executor: ThreadPoolExecutor | None = None  # made on first use, again after close()
-        self._lru: OrderedDict[tuple[int, str, int], Segment] = OrderedDict()
+        self._lru: OrderedDict[tuple[int, Form, int], Segment] = OrderedDict()
         self._streams: dict[Stream, dict[int, Segment]] = {}
         self._jobs: dict[Stream, list[_Job]] = {}
         self.bytes = 0
@@ -129,8 +183,9 @@ class SampleCache:
         return d
 
     def segments(self) -> list[tuple[int, str, int, int]]:
-        """(seed, dtype, start, end) of each held segment, least recently used first."""
-        return [(s.seed, s.dtype, s.start, s.end) for s in self._lru.values()]
+        """(seed, form name, start, end) of each held segment, least recently used first (the name of a plain
+        form is its dtype)."""
+        return [(s.seed, s.form.name, s.start, s.end) for s in self._lru.values()]
 
     def close(self) -> None:
         """Stop the worker threads (at the app's shutdown); the held segments stay, a later miss starts new ones."""
@@ -148,7 +203,7 @@ class SampleCache:
     def _held(self, stream: Stream, start: int, end: int) -> Segment | None:
         for seg in self._streams.get(stream, {}).values():
             if seg.covers(start, end):
-                self._lru.move_to_end((seg.seed, seg.dtype, seg.start))
+                self._lru.move_to_end((seg.seed, seg.form, seg.start))
                 return seg
         return None
 
@@ -158,25 +213,27 @@ class SampleCache:
                 return job
         return None
 
-    def keeps(self, seed: int, offset: int, count: int, dtype: str) -> bool:
+    def keeps(self, seed: int, offset: int, count: int, form: Form | str) -> bool:
         """Whether a miss for this window would be kept: its segment fits in the whole capacity."""
-        start, _ = self._extent((seed, dtype), offset, offset + count)
-        return (offset + count - start) * row_bytes(dtype) <= self.capacity
+        form = as_form(form)
+        start, _ = self._extent((seed, form), offset, offset + count)
+        return (offset + count - start) * form.row_bytes <= self.capacity
 
-    async def get(self, seed: int, offset: int, count: int, dtype: str) -> np.ndarray:
-        """Rows [offset, offset + count) of sequence (seed, dtype), held whole: for responses of a few blocks."""
+    async def get(self, seed: int, offset: int, count: int, form: Form | str) -> np.ndarray:
+        """Rows [offset, offset + count) of sequence (seed, form), held whole: for responses of a few blocks."""
+        form = as_form(form)
         end = offset + count
         if count == 0:
-            return np.empty((0, 2), dtype=dtype)
-        if not self.keeps(seed, offset, count, dtype):
+            return np.empty(form.shape(0), dtype=form.dtype)
+        if not self.keeps(seed, offset, count, form):
             self.count_uncached()
-            return await self.make(seed, dtype, offset, end)
-        seg = await self.ensure(seed, offset, count, dtype)
+            return await self.make(seed, form, offset, end)
+        seg = await self.ensure(seed, offset, count, form)
         return seg.rows(offset, end)
 
-    async def ensure(self, seed: int, offset: int, count: int, dtype: str) -> Segment:
+    async def ensure(self, seed: int, offset: int, count: int, form: Form | str) -> Segment:
         """The segment holding rows [offset, offset + count): held, being made, or made now (a miss)."""
-        stream = (seed, dtype)
+        stream = (seed, as_form(form))
         end = offset + count
         seg = self._held(stream, offset, end)
         if seg is not None:
@@ -190,11 +247,11 @@ class SampleCache:
             job = self._start(stream, offset, end)
         return await asyncio.shield(job.task)
 
-    def peek(self, seed: int, dtype: str, start: int, end: int) -> np.ndarray | None:
+    def peek(self, seed: int, form: Form | str, start: int, end: int) -> np.ndarray | None:
         """A view of held rows from `start` on, at most one block and not past `end`; None if not held."""
-        for seg in self._streams.get((seed, dtype), {}).values():
+        for seg in self._streams.get((seed, as_form(form)), {}).values():
             if seg.start <= start < seg.end:
-                self._lru.move_to_end((seg.seed, seg.dtype, seg.start))
+                self._lru.move_to_end((seg.seed, seg.form, seg.start))
                 return seg.window(start, end)
         return None
 
@@ -203,21 +260,25 @@ class SampleCache:
         self.stats.misses += 1
         self.stats.uncached += 1
 
-    async def make(self, seed: int, dtype: str, start: int, end: int) -> np.ndarray:
+    def _call(self, count: int, seed: int, offset: int, form: Form, out: np.ndarray | None) -> np.ndarray:
+        return self._generate(count, seed, offset, form.dtype, out, **form.extra())
+
+    async def make(self, seed: int, form: Form | str, start: int, end: int) -> np.ndarray:
         """Rows [start, end) made in the worker pool and not kept."""
         loop = asyncio.get_running_loop()
-        array = await loop.run_in_executor(self._pool(), self._generate, end - start, seed, start, dtype, None)
+        array = await loop.run_in_executor(self._pool(), self._call, end - start, seed, start, as_form(form), None)
         self.stats.generated_samples += end - start
         return array
 
-    async def windows(self, seed: int, dtype: str, start: int, end: int) -> AsyncIterator[np.ndarray]:
+    async def windows(self, seed: int, form: Form | str, start: int, end: int) -> AsyncIterator[np.ndarray]:
         """Rows [start, end) in order, a block at a time: views of held blocks, made where none is held (never
         held or evicted meanwhile)."""
+        form = as_form(form)
         pos = start
         while pos < end:
-            rows = self.peek(seed, dtype, pos, end)
+            rows = self.peek(seed, form, pos, end)
             if rows is None:
-                rows = await self.make(seed, dtype, pos, min(end, pos + BLOCK_ROWS))
+                rows = await self.make(seed, form, pos, min(end, pos + form.block_rows))
             yield rows
             pos += len(rows)
 
@@ -232,35 +293,36 @@ class SampleCache:
         return offset, None
 
     def _start(self, stream: Stream, offset: int, end: int) -> _Job:
-        seed, dtype = stream
+        seed, form = stream
         start, base = self._extent(stream, offset, end)
         base_end = base.end if base is not None else start
-        extra = (end - start) * row_bytes(dtype) - (base.nbytes if base is not None else 0)
+        extra = (end - start) * form.row_bytes - (base.nbytes if base is not None else 0)
         self._make_room(extra, keep=base)
         self.reserved += extra
         blocks = list(base.blocks) if base is not None else []
         loop = asyncio.get_running_loop()
-        fut = loop.run_in_executor(self._pool(), self._make, seed, dtype, start, end, blocks)
+        fut = loop.run_in_executor(self._pool(), self._make, seed, form, start, end, blocks)
         task = asyncio.ensure_future(self._finish(stream, start, end - base_end, extra, fut))
         job = _Job(start, end, task)
         self._jobs.setdefault(stream, []).append(job)
         task.add_done_callback(lambda t: self._forget(stream, job, t))
         return job
 
-    def _make(self, seed: int, dtype: str, start: int, end: int, blocks: list[np.ndarray]) -> list[np.ndarray]:
+    def _make(self, seed: int, form: Form, start: int, end: int, blocks: list[np.ndarray]) -> list[np.ndarray]:
         """In a worker thread: blocks of rows [start, end), reusing `blocks` (rows from `start` on)."""
         # A short last block is completed below, its rows copied.
-        partial = blocks.pop() if blocks and len(blocks[-1]) < BLOCK_ROWS else None
-        pos = start + len(blocks) * BLOCK_ROWS
+        size = form.block_rows
+        partial = blocks.pop() if blocks and len(blocks[-1]) < size else None
+        pos = start + len(blocks) * size
         while pos < end:
-            n = min(BLOCK_ROWS, end - pos)
-            out = np.empty((n, 2), dtype=dtype)
+            n = min(size, end - pos)
+            out = np.empty(form.shape(n), dtype=form.dtype)
             done = 0
             if partial is not None:
                 done = len(partial)
                 out[:done] = partial
                 partial = None
-            self._generate(n - done, seed, pos + done, dtype, out[done:])
+            self._call(n - done, seed, pos + done, form, out[done:])
             blocks.append(out)
             pos += n
         return blocks
@@ -293,8 +355,8 @@ class SampleCache:
     # ---- storage -----------------------------------------------------------------------------------------------
 
     def _remove(self, seg: Segment) -> None:
-        del self._lru[(seg.seed, seg.dtype, seg.start)]
-        stream = (seg.seed, seg.dtype)
+        del self._lru[(seg.seed, seg.form, seg.start)]
+        stream = (seg.seed, seg.form)
         del self._streams[stream][seg.start]
         if not self._streams[stream]:
             del self._streams[stream]
@@ -310,7 +372,7 @@ class SampleCache:
             self.stats.evictions += 1
 
     def _store(self, seg: Segment) -> None:
-        stream = (seg.seed, seg.dtype)
+        stream = (seg.seed, seg.form)
         held = self._streams.get(stream, {})
         # A held segment that already covers this one (a longer job finished first) makes it redundant.
         if any(s.covers(seg.start, seg.end) for s in held.values()):
@@ -321,7 +383,7 @@ class SampleCache:
         if self.bytes + self.reserved + seg.nbytes > self.capacity:
             self.stats.uncached += 1  # no room beside the other jobs' reservations: served, not kept
             return
-        self._lru[(seg.seed, seg.dtype, seg.start)] = seg
+        self._lru[(seg.seed, seg.form, seg.start)] = seg
         self._streams.setdefault(stream, {})[seg.start] = seg
         self.bytes += seg.nbytes
 

@@ -90,7 +90,7 @@ def example_response(algorithm: str, max_count: int) -> str:
     body = text.opening + text.rows(ppj.generate(q.count, q.seed, backend="cpu")) + text.closing
     head = [
         "HTTP/1.1 200 OK",
-        f"etag: {etag_for(algorithm, q, 'json')}",
+        f"etag: {etag_for(q, 'json')}",
         "cache-control: public, max-age=31536000, immutable",
         "vary: Accept",
         f"content-type: {encoders.MEDIA_TYPES['json']}",

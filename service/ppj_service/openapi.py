@@ -54,6 +54,8 @@ def document(service: Service) -> dict[str, Any]:
         "max_seed": ppj.MAX_SEED,
         "dtypes": list(ppj.DTYPES),
         "formats": list(encoders.FORMATS),
+        "algorithms": list(ppj.ALGORITHMS),
+        "max_dimensions": ppj.MAX_DIMENSIONS,
     }
     spec: dict[str, Any] = _fill(_template(), values)
     spec["paths"].update(explorer.openapi_paths())

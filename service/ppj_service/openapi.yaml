@@ -1,5 +1,6 @@
 # The service's OpenAPI 3.1 document. openapi.py reads it once and fills in, per server:
-#   ${version} ${algorithm}        the core's (ppj.__version__, ppj.ALGORITHM)
+#   ${version} ${algorithm}        the core's (ppj.__version__, ppj.ALGORITHM, the default algorithm)
+#   ${algorithms} ${max_dimensions}  ppj.ALGORITHMS, ppj.MAX_DIMENSIONS
 #   ${max_count}                   this server's limit (PPJ_MAX_COUNT)
 #   ${index_space} ${max_seed}     ppj.INDEX_SPACE, ppj.MAX_SEED
 #   ${dtypes} ${formats}           ppj.DTYPES, the service's formats (encoders.FORMATS)
@@ -10,10 +11,10 @@ openapi: 3.1.0
 info:
   title: ppj
   version: ${version}
-  summary: Progressive jittered (${algorithm}) 2D sample sequences by count and seed.
+  summary: Progressive 2D sample sequences (${algorithm} by default) by count and seed.
   description: >-
-    Every sequence is a pure function of (seed, index), so responses never change: they carry a strong ETag and are
-    cacheable for a year. Errors are RFC 9457 problem details.
+    Every sequence is a pure function of (algorithm, seed, index), so responses never change: they carry a strong
+    ETag and are cacheable for a year. Errors are RFC 9457 problem details.
   license:
     name: see the project's license
 
@@ -21,17 +22,20 @@ paths:
   /v1/samples:
     get:
       operationId: getSamples
-      summary: A window of a pj-1 sample sequence
+      summary: A window of a sample sequence (pj-1 or pmj02-1)
       description: >-
-        Rows [offset, offset + count) of the sequence of `seed`, shape (count, 2), as (x, y) in [0, 1)^2 (or raw
-        uint32). Formats: json (numbers that parse back exactly), npy (the .npy format), bin (little-endian rows, 8
-        bytes per sample, 16 for float64), csv (a header `x,y`, then one line per sample). Unknown query parameters
-        are refused.
+        Rows [offset, offset + count) of the sequence of `seed` of `algorithm`, shape (count, 2), as (x, y) in
+        [0, 1)^2 (or raw uint32); with `dimensions` D, shape (count, D, 2): D decorrelated pairs per sample, pair 0
+        the plain sequence. Formats: json (numbers that parse back exactly; `samples` nested as the array), npy (the
+        .npy format), bin (little-endian rows in C order, 8 bytes per pair, 16 for float64), csv (a header `x,y`, or
+        `x0,y0,x1,y1,...` with dimensions, then one line per sample). Unknown query parameters are refused.
       parameters: &sample-parameters
         - name: count
           in: query
           required: true
-          description: Number of samples, 0..${max_count} (this server's limit).
+          description: >-
+            Number of samples, 0..${max_count} (this server's limit); with dimensions, count x dimensions must be at
+            most ${max_count}.
           schema: {type: integer, minimum: 0, maximum: "${max_count}"}
         - name: seed
           in: query
@@ -50,6 +54,20 @@ paths:
             uint32: the raw fixed-point coordinates u; float64: u * 2^-32 (exact); float32: (u >> 8) * 2^-24 (exact,
             never 1.0).
           schema: {type: string, enum: "${dtypes}", default: float32}
+        - name: algorithm
+          in: query
+          required: false
+          description: >-
+            The sequence. pj-1: progressive jittered (every prefix 4^k stratified on the 2^k grid); pmj02-1: a
+            progressive (0,2)-sequence (Owen-scrambled Sobol', every prefix 2^m a (0,m,2)-net).
+          schema: {type: string, enum: "${algorithms}", default: "${algorithm}"}
+        - name: dimensions
+          in: query
+          required: false
+          description: >-
+            Padded pairs per sample, 1..${max_dimensions}: the answer's shape is (count, dimensions, 2), pair 0 the
+            plain sequence and each other pair decorrelated from it. Absent: shape (count, 2).
+          schema: {type: integer, minimum: 1, maximum: "${max_dimensions}"}
         - name: format
           in: query
           required: false
@@ -68,7 +86,8 @@ paths:
           headers: &cache-headers
             ETag:
               description: >-
-                Strong tag naming the algorithm and every parameter, e.g. "${algorithm}-s7-o0-c16-float32-json".
+                Strong tag naming the algorithm and every parameter, e.g. "${algorithm}-s7-o0-c16-float32-json", or
+                "pmj02-1-s7-o0-c16-d4-float32-json" with algorithm=pmj02-1&dimensions=4.
               schema: {type: string}
             Cache-Control:
               description: "public, max-age=31536000, immutable: a sequence never changes."
@@ -132,7 +151,7 @@ paths:
   /v1/info:
     get:
       operationId: getInfo
-      summary: Version, algorithm, backend and device, limits, cache figures
+      summary: Version, algorithms, backend and device, limits, cache figures
       responses:
         "200":
           description: About this server.
@@ -182,20 +201,32 @@ components:
       required: [algorithm, seed, offset, count, dtype, samples]
       additionalProperties: false
       properties:
-        algorithm: {const: "${algorithm}"}
+        algorithm: {type: string, enum: "${algorithms}"}
         seed: {type: integer, minimum: 0, maximum: "${max_seed}"}
         offset: {type: integer, minimum: 0, maximum: "${index_space}"}
         count: {type: integer, minimum: 0, maximum: "${max_count}"}
         dtype: {type: string, enum: "${dtypes}"}
+        dimensions:
+          description: Present when the request gave it; then every sample is a list of that many pairs.
+          type: integer
+          minimum: 1
+          maximum: "${max_dimensions}"
         samples:
           type: array
           maxItems: "${max_count}"
           items:
-            type: array
-            minItems: 2
-            maxItems: 2
-            # A coordinate: at most the largest uint32 (the raw dtype).
-            items: {type: number, minimum: 0, maximum: 4294967295}
+            oneOf:
+              - $ref: "#/components/schemas/Pair"
+              - type: array
+                minItems: 1
+                maxItems: "${max_dimensions}"
+                items: {$ref: "#/components/schemas/Pair"}
+    Pair:
+      type: array
+      minItems: 2
+      maxItems: 2
+      # A coordinate: at most the largest uint32 (the raw dtype).
+      items: {type: number, minimum: 0, maximum: 4294967295}
     Problem:
       type: object
       required: [type, title, status, detail]
@@ -209,14 +240,15 @@ components:
         allowed: {type: string, description: What the parameter may be.}
     Info:
       type: object
-      required: [service, version, algorithm, backend, backends, limits, cache]
+      required: [service, version, algorithm, algorithms, backend, backends, limits, cache]
       properties:
         service: {const: ppj}
         version: {type: string}
-        algorithm: {type: string}
+        algorithm: {type: string, description: The default algorithm (a request without `algorithm`).}
+        algorithms: {type: array, items: {type: string, enum: "${algorithms}"}, description: Every algorithm served.}
         backend: {type: object, required: [requested]}
         backends: {type: array, items: {type: object, required: [name, available]}}
-        limits: {type: object, required: [max_count, index_space, cache_bytes]}
+        limits: {type: object, required: [max_count, max_dimensions, index_space, cache_bytes]}
         cache:
           type: object
           required: [hits, misses, evictions, bytes, entries]

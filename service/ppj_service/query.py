@@ -8,10 +8,11 @@ from urllib.parse import parse_qsl
 import ppj
 from ppj.integers import IntegerError, parse_decimal
 
+from .cache import Form
 from .encoders import FORMATS
 from .problems import invalid_parameter
 
-PARAMETERS = ("count", "seed", "offset", "dtype", "format")
+PARAMETERS = ("count", "seed", "offset", "dtype", "format", "algorithm", "dimensions")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -21,12 +22,24 @@ class SampleQuery:
     offset: int
     dtype: str
     format: str | None  # None: not given, the Accept header decides
+    algorithm: str = "pj-1"
+    dimensions: int | None = None  # None: not given, plain (count, 2) rows
+
+    @property
+    def form(self) -> Form:
+        """What a row of the answer is (the sample cache's key beside the seed)."""
+        return Form(self.dtype, self.algorithm, self.dimensions)
+
+    @property
+    def pairs(self) -> int:
+        """(x, y) pairs the answer holds: count x max(1, dimensions)."""
+        return self.count * (self.dimensions or 1)
 
 
-def _integer(name: str, raw: str, high: int) -> int:
-    """Decimal digits only, 0..high: the grammar of ppj.integers, its messages as the problem's detail."""
+def _integer(name: str, raw: str, high: int, low: int = 0) -> int:
+    """Decimal digits only, low..high: the grammar of ppj.integers, its messages as the problem's detail."""
     try:
-        return parse_decimal(raw, name, high)
+        return parse_decimal(raw, name, high, low)
     except IntegerError as e:
         raise invalid_parameter(e.name, str(e), e.allowed) from None
 
@@ -40,7 +53,8 @@ def _choice(name: str, raw: str, options: tuple[str, ...]) -> str:
 
 def parse_sample_query(query_string: bytes, max_count: int) -> SampleQuery:
     """The query of /v1/samples, checked in full before any work: unknown, repeated and missing parameters,
-    ranges (count <= max_count, seed within uint64, offset + count <= 2^32) and the dtype and format names."""
+    ranges (count x max(1, dimensions) <= max_count, seed within uint64, offset + count <= 2^32, dimensions
+    1..64) and the dtype, format and algorithm names."""
     text = query_string.decode("latin-1")
     try:
         if "%" in text or "+" in text:
@@ -49,7 +63,7 @@ def parse_sample_query(query_string: bytes, max_count: int) -> SampleQuery:
             pairs = [(k, v) for k, _, v in (item.partition("=") for item in text.split("&") if item)]
     except (UnicodeDecodeError, ValueError):
         raise invalid_parameter(
-            "query", "the query string is not valid UTF-8 form encoding", "count, seed, offset, dtype, format"
+            "query", "the query string is not valid UTF-8 form encoding", ", ".join(PARAMETERS)
         ) from None
     raw: dict[str, str] = {}
     for key, value in pairs:
@@ -68,6 +82,16 @@ def parse_sample_query(query_string: bytes, max_count: int) -> SampleQuery:
     offset = _integer("offset", raw["offset"], index_space) if "offset" in raw else 0
     dtype = _choice("dtype", raw["dtype"], ppj.DTYPES) if "dtype" in raw else "float32"
     fmt = _choice("format", raw["format"], FORMATS) if "format" in raw else None
+    algorithm = _choice("algorithm", raw["algorithm"], ppj.ALGORITHMS) if "algorithm" in raw else ppj.ALGORITHM
+    dimensions = _integer("dimensions", raw["dimensions"], ppj.MAX_DIMENSIONS, 1) if "dimensions" in raw else None
+    if dimensions is not None and count * dimensions > max_count:
+        allowed = f"count x dimensions <= {max_count}"
+        raise invalid_parameter(
+            "count",
+            f"count x dimensions must be at most {max_count} (this server's limit on the pairs of one request), "
+            f"got {count} x {dimensions} = {count * dimensions}",
+            allowed,
+        )
     if offset + count > index_space:
         allowed = f"offset + count <= {index_space}"
         raise invalid_parameter(
@@ -76,9 +100,11 @@ def parse_sample_query(query_string: bytes, max_count: int) -> SampleQuery:
             f"got {offset} + {count} = {offset + count}",
             allowed,
         )
-    return SampleQuery(count, seed, offset, dtype, fmt)
+    return SampleQuery(count, seed, offset, dtype, fmt, algorithm, dimensions)
 
 
-def etag_for(algorithm: str, q: SampleQuery, fmt: str) -> str:
-    """The strong ETag of a response: the algorithm and every parameter that decides its bytes."""
-    return f'"{algorithm}-s{q.seed}-o{q.offset}-c{q.count}-{q.dtype}-{fmt}"'
+def etag_for(q: SampleQuery, fmt: str) -> str:
+    """The strong ETag of a response: the algorithm and every parameter that decides its bytes (dimensions only
+    when given, so a plain request keeps the tag it always had)."""
+    dims = "" if q.dimensions is None else f"-d{q.dimensions}"
+    return f'"{q.algorithm}-s{q.seed}-o{q.offset}-c{q.count}{dims}-{q.dtype}-{fmt}"'

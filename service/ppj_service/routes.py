@@ -34,7 +34,8 @@ MEDIA_TYPES = {name: media.encode() for name, media in encoders.MEDIA_TYPES.item
 
 #: Binary bodies up to this many bytes are made and sent in one piece; larger ones are streamed window by window.
 SMALL_BINARY = 1 << 16
-#: Text bodies up to this many samples are encoded on the event loop in one piece (well under a millisecond).
+#: Text bodies up to this many pairs (samples x max(1, dimensions)) are encoded on the event loop in one piece (well
+#: under a millisecond).
 TEXT_ON_LOOP = 4096
 #: Up to this many, in one piece in a worker thread (sent with Content-Length, which HEAD repeats); beyond, streamed
 #: window by window, and HEAD leaves the length out (RFC 9110 9.3.2) rather than encode the body to count it.
@@ -73,7 +74,7 @@ def _resolve(svc: Service, query_string: bytes, accept: bytes | None) -> _Resolv
                 headers={"Vary": "Accept"},
                 allowed=ACCEPTABLE,
             )
-    etag = etag_for(svc.algorithm, q, fmt)
+    etag = etag_for(q, fmt)
     headers = [(b"etag", etag.encode()), (b"cache-control", CACHE_CONTROL)]
     if q.format is None:
         headers.append((b"vary", b"Accept"))
@@ -104,29 +105,32 @@ async def samples(request: Request) -> BodyResponse | LargeResponse:
     headers.append((b"content-type", MEDIA_TYPES[fmt]))
 
     if fmt in ("bin", "npy"):
-        length = encoders.binary_length(fmt, q.dtype, q.count)
+        length = encoders.binary_length(fmt, q.dtype, q.count, q.dimensions)
         headers.append((b"content-length", str(length).encode()))
         if head:  # the length follows from the parameters: nothing to generate
             return BodyResponse(200, headers)
-        npy = encoders.npy_header(q.dtype, q.count) if fmt == "npy" else b""
+        npy = encoders.npy_header(q.dtype, q.count, q.dimensions) if fmt == "npy" else b""
         if length <= SMALL_BINARY:  # one message; copying a few KiB costs less than streaming them
             array = await svc.samples(q)
             return BodyResponse(200, headers, npy + bytes(encoders.binary_view(array)))
         return LargeResponse(headers, svc.streams, svc.busy, pieces=lambda: _binary_pieces(svc, q, npy))
 
-    if q.count <= TEXT_ONE_PIECE and (body := svc.bodies.get(etag)) is not None:
+    pairs = q.pairs
+    if pairs <= TEXT_ONE_PIECE and (body := svc.bodies.get(etag)) is not None:
         headers.append((b"content-length", b"%d" % len(body)))
         return BodyResponse(200, headers, b"" if head else body)
     text: encoders.JsonText | encoders.CsvText = (
-        encoders.JsonText(q.seed, q.offset, q.count, q.dtype, svc.algorithm) if fmt == "json" else encoders.CsvText()
+        encoders.JsonText(q.seed, q.offset, q.count, q.dtype, q.algorithm, q.dimensions)
+        if fmt == "json"
+        else encoders.CsvText(q.dimensions)
     )
-    if q.count <= TEXT_ON_LOOP:
+    if pairs <= TEXT_ON_LOOP:
         array = await svc.samples(q)
         body = text.opening + text.rows(array) + text.closing
         svc.bodies.put(etag, body)
         headers.append((b"content-length", str(len(body)).encode()))
         return BodyResponse(200, headers, b"" if head else body)
-    if q.count <= TEXT_ONE_PIECE:
+    if pairs <= TEXT_ONE_PIECE:
 
         async def make() -> bytes:
             array = await svc.samples(q)
@@ -146,12 +150,13 @@ async def _windows(svc: Service, q: SampleQuery) -> AsyncIterator[np.ndarray]:
     where the window is kept (made first, once, if it fits), made block by block where it is not."""
     cache = svc.cache
     start, end = q.offset, q.offset + q.count
+    form = q.form
     try:
-        if cache.keeps(q.seed, q.offset, q.count, q.dtype):
-            await cache.ensure(q.seed, q.offset, q.count, q.dtype)
+        if cache.keeps(q.seed, q.offset, q.count, form):
+            await cache.ensure(q.seed, q.offset, q.count, form)
         else:
             cache.count_uncached()
-        async for rows in cache.windows(q.seed, q.dtype, start, end):
+        async for rows in cache.windows(q.seed, form, start, end):
             yield rows
     except Exception as exc:
         if not generation_failed(exc):
@@ -175,9 +180,10 @@ async def _text_pieces(
 ) -> AsyncIterator[bytes]:
     loop = asyncio.get_running_loop()
     opened = False
+    step = encoders.text_rows(q.dimensions)
     async for rows in _windows(svc, q):
-        for at in range(0, len(rows), encoders.TEXT_ROWS):
-            piece = await loop.run_in_executor(None, text.rows, rows[at : at + encoders.TEXT_ROWS])
+        for at in range(0, len(rows), step):
+            piece = await loop.run_in_executor(None, text.rows, rows[at : at + step])
             if not opened:
                 piece, opened = text.opening + piece, True
             yield piece

@@ -21,8 +21,9 @@ def ppj_generator(backend: str) -> Generator:
     """The core's generate() bound to one backend, in the cache's calling convention."""
     import ppj
 
-    def generate(count: int, seed: int, offset: int, dtype: str, out: np.ndarray | None) -> np.ndarray:
-        return ppj.generate(count, seed, offset=offset, dtype=dtype, backend=backend, out=out)
+    def generate(count: int, seed: int, offset: int, dtype: str, out: np.ndarray | None, **form: Any) -> np.ndarray:
+        # form: algorithm= and dimensions=, where the request names them (cache.Form.extra)
+        return ppj.generate(count, seed, offset=offset, dtype=dtype, backend=backend, out=out, **form)
 
     return generate
 
@@ -63,7 +64,7 @@ class Service:
     async def samples(self, q: SampleQuery) -> np.ndarray:
         """The rows asked for, from the cache or newly made; 503 when no backend can make them."""
         try:
-            return await self.cache.get(q.seed, q.offset, q.count, q.dtype)
+            return await self.cache.get(q.seed, q.offset, q.count, q.form)
         except Exception as exc:
             if not generation_failed(exc):
                 raise  # a bug: the app answers 500 and the server logs the traceback
@@ -119,10 +120,12 @@ class Service:
             "service": "ppj",
             "version": self.version,
             "algorithm": self.algorithm,
+            "algorithms": list(ppj.ALGORITHMS),
             "backend": self.backend_info(),
             "backends": self.backends,
             "limits": {
                 "max_count": self.settings.max_count,
+                "max_dimensions": ppj.MAX_DIMENSIONS,
                 "index_space": ppj.INDEX_SPACE,
                 "cache_bytes": self.settings.cache_bytes,
             },

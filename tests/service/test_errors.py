@@ -44,6 +44,18 @@ BAD_QUERIES = [
     ("count=4&cont=5", 400, "cont", "unknown query parameter"),
     ("count=4&seed=1&Seed=2", 400, "Seed", "unknown query parameter"),
     ("count=4&%FF=1", 400, "query", "UTF-8"),
+    ("count=4&algorithm=pj-2", 400, "algorithm", "pj-1, pmj02-1"),
+    ("count=4&algorithm=PMJ02-1", 400, "algorithm", "pj-1, pmj02-1"),
+    ("count=4&algorithm=", 400, "algorithm", "pj-1, pmj02-1"),
+    ("count=4&algorithm=pj-1&algorithm=pj-1", 400, "algorithm", "more than once"),
+    ("count=4&dimensions=0", 400, "dimensions", "1..64"),
+    ("count=4&dimensions=65", 400, "dimensions", "1..64"),
+    ("count=4&dimensions=1.5", 400, "dimensions", "1..64"),
+    ("count=4&dimensions=abc", 400, "dimensions", "1..64"),
+    ("count=4&dimensions=-1", 400, "dimensions", "1..64"),
+    ("count=4&dimensions=", 400, "dimensions", "1..64"),
+    ("count=4&dimensions=" + "9" * 500, 400, "dimensions", "1..64"),
+    (f"count={TEST_MAX_COUNT // 4 + 1}&dimensions=4", 400, "count", "count x dimensions must be at most"),
 ]
 
 

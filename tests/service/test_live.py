@@ -125,7 +125,7 @@ def test_live_info_and_metrics(server):
 def test_settings_from_the_environment():
     with live_server(env={"PPJ_MAX_COUNT": "100", "PPJ_CACHE_BYTES": "1MiB", "PPJ_BACKEND": "cpu"}) as s:
         info = s.info()
-        assert info["limits"] == {"max_count": 100, "index_space": 2**32, "cache_bytes": 1 << 20}
+        assert info["limits"] == {"max_count": 100, "max_dimensions": 64, "index_space": 2**32, "cache_bytes": 1 << 20}
         assert info["backend"]["name"] == "cpu"
         assert s.get("/v1/samples?count=100")[0] == 200
         status, _, body = s.get("/v1/samples?count=101")

@@ -21,7 +21,12 @@ def test_info_names_version_algorithm_backend_limits_and_cache(client):
     assert (info["version"], info["algorithm"]) == (ppj.__version__, ppj.ALGORITHM)
     assert info["backend"]["requested"] == "auto" and info["backend"]["device"]
     assert {b["name"] for b in info["backends"]} >= {"cpu", "cpu-reference"}
-    assert info["limits"] == {"max_count": TEST_MAX_COUNT, "index_space": 2**32, "cache_bytes": 256 << 20}
+    assert info["limits"] == {
+        "max_count": TEST_MAX_COUNT,
+        "max_dimensions": 64,
+        "index_space": 2**32,
+        "cache_bytes": 256 << 20,
+    }
     for key in ("hits", "misses", "evictions", "bytes", "entries", "generations", "coalesced"):
         assert isinstance(info["cache"][key], int)
 
