@@ -96,3 +96,24 @@ def test_a_response_too_large_to_cache_holds_a_window_not_its_array(fmt, dtype):
     assert sent >= COUNT * 2 * np.dtype(dtype).itemsize
     assert peak <= WINDOW_SLACK, f"{fmt} {dtype}: peak {peak} bytes for a {sent}-byte body"
     assert app.state.service.cache.figures()["uncached"] == 1
+
+
+@pytest.mark.parametrize("fmt", ["bin", "json", "csv"])
+@pytest.mark.parametrize(("algorithm", "dimensions"), [("pmj02-1", 64), ("pj-1", 3)])
+def test_a_padded_response_too_large_to_cache_holds_a_window_too(fmt, algorithm, dimensions):
+    """Rows of D pairs: a window and a piece of text hold at most as many pairs as a plain one does, so the bound
+    is the same (the limit bounds count x dimensions: here COUNT pairs, 64 MiB of float64)."""
+    count = COUNT // dimensions
+    app = create_app(Settings(max_count=COUNT, cache_bytes=1 << 20))
+    tracemalloc.start()
+    try:
+        query = f"count={count}&seed=8&dtype=float64&format={fmt}&algorithm={algorithm}&dimensions={dimensions}"
+        status, sent = asyncio.run(_drive(app, query))
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+        app.state.service.close()
+    assert status == 200
+    assert sent >= count * dimensions * 2 * 8
+    assert peak <= WINDOW_SLACK, f"{fmt} D={dimensions}: peak {peak} bytes for a {sent}-byte body"
+    assert app.state.service.cache.figures()["uncached"] == 1
