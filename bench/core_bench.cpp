@@ -5,9 +5,12 @@
 //   ppj_core_bench --points METHOD --count N [--seed S] [--seeds K]   raw float64 points on stdout
 //
 // Timing: every (count, run) pass times each method once, in an order that rotates from run to
-// run, so slow drifts of a shared machine fall on all methods alike; median and minimum over the
-// runs are reported. Output goes into one buffer allocated and touched before any timing; a
-// second, end-to-end figure allocates a fresh buffer per call (malloc + first-touch page faults
+// run, so slow drifts of a shared machine fall on all methods alike; each timed call follows one
+// untimed call of the same method (the steady state of a loop of its calls); median and minimum
+// over the runs are reported. Output goes into one buffer allocated and touched before any
+// timing, as the Python package allocates its arrays (2 MiB aligned, huge-page advice:
+// memory.hpp); memset-4k alone writes into a buffer of 4 KiB pages. A second, end-to-end figure
+// allocates a fresh buffer per call the same way (allocation + first-touch page faults
 // included, as a caller who asks for a new array pays). Small counts repeat the call inside one
 // timed run (the per-call time is reported). One-time costs of the Vulkan backend are measured in
 // child processes: instance + device creation, and backend creation with an empty shader cache
@@ -48,6 +51,9 @@
 #include "validation.hpp"  // ppj::vulkan_setup_times(): the backend's own one-time cost breakdown
 #endif
 
+#include "cpu/cpu_kernels.hpp"
+#include "cpu/thread_pool.hpp"
+#include "memory.hpp"
 #include "output.hpp"
 #include "paper_pj.hpp"
 #include "ppj/ppj.hpp"
@@ -192,8 +198,8 @@ Timing (default mode):
   --max-level K       largest count 4^K, 0..13 (default 12, or 11 with --quick)
   --counts A,B,...    explicit counts instead of 4^min..4^max, each 1..67108864
   --dtype D           output dtype of the backends and memset: float32 (default), float64, uint32
-  --methods A,B,...   subset of: paper-cpu-pj, cpu-reference, cpu, cpu-index, vulkan-level,
-                      vulkan-index, memset, memset-nt (default: all)
+  --methods A,B,...   subset of: paper-cpu-pj, cpu-reference, cpu, cpu-1t, cpu-index,
+                      vulkan-level, vulkan-index, memset, memset-4k, memset-nt (default: all)
   --seed S            sequence seed, 0..2^64-1 (default 1)
   --target-ms T       repeat calls inside one timed run until it lasts about T ms (default 1)
   --no-e2e            skip the end-to-end (fresh buffer per call) figures
@@ -241,8 +247,9 @@ struct Options {
 };
 
 const std::vector<std::string>& all_methods() {
-    static const std::vector<std::string> names = {"paper-cpu-pj", "cpu-reference", "cpu",    "cpu-index",
-                                                   "vulkan-level", "vulkan-index",  "memset", "memset-nt"};
+    static const std::vector<std::string> names = {"paper-cpu-pj", "cpu-reference", "cpu",       "cpu-1t",
+                                                   "cpu-index",    "vulkan-level",  "vulkan-index", "memset",
+                                                   "memset-4k",    "memset-nt"};
     return names;
 }
 
@@ -280,8 +287,8 @@ Options parse(int argc, char** argv) {
         } else if (a == "--methods") {
             for (const auto& m : split(value(i), ',')) {
                 if (std::find(all_methods().begin(), all_methods().end(), m) == all_methods().end()) {
-                    usage_error("--methods must be a comma list of paper-cpu-pj, cpu-reference, cpu, cpu-index, "
-                                "vulkan-level, vulkan-index, memset, memset-nt; got '" + m + "'");
+                    usage_error("--methods must be a comma list of paper-cpu-pj, cpu-reference, cpu, cpu-1t, "
+                                "cpu-index, vulkan-level, vulkan-index, memset, memset-4k, memset-nt; got '" + m + "'");
                 }
                 o.methods.push_back(m);
             }
@@ -422,6 +429,8 @@ struct Method {
     std::size_t bytes_per_sample = 0;
     bool available = true;
     bool pj1 = false;  // output must equal cpu-reference's
+    // The pages of its buffers: huge (2 MiB, as the Python package allocates) or 4 KiB.
+    ppj::memory::Pages pages = ppj::memory::Pages::automatic;
     std::string reason;
     std::function<void(void* out, std::uint64_t count, std::uint64_t seed)> run;
 };
@@ -489,6 +498,19 @@ std::vector<Method> make_methods(const Options& o) {
                                              "backend cpu-reference (the specification loop)"));
         } else if (name == "cpu") {
             methods.push_back(backend_method(name, "cpu", ppj::Kernel::automatic, o.dtype, "backend cpu"));
+        } else if (name == "cpu-1t") {
+            // The cpu backend's kernels and code path with a pool of one thread: the figure per core.
+            Method m;
+            m.name = name;
+            m.what = std::string("backend cpu on one thread [") + ppj::cpu::best_kernels().name + "]";
+            m.pj1 = true;
+            m.bytes_per_sample = 2 * ppj::dtype_size(o.dtype);
+            m.run = [dtype = o.dtype](void* out, std::uint64_t count, std::uint64_t seed) {
+                static ppj::ThreadPool one_thread(1);
+                ppj::cpu::generate(ppj::cpu::best_kernels(), one_thread, &seed, 1,
+                                   make_request(count, dtype, ppj::Kernel::automatic), out);
+            };
+            methods.push_back(m);
         } else if (name == "cpu-index") {
             methods.push_back(
                 backend_method(name, "cpu", ppj::Kernel::index, o.dtype, "backend cpu, index kernel"));
@@ -498,10 +520,12 @@ std::vector<Method> make_methods(const Options& o) {
         } else if (name == "vulkan-index") {
             methods.push_back(
                 backend_method(name, "vulkan", ppj::Kernel::index, o.dtype, "backend vulkan, index kernel"));
-        } else if (name == "memset") {
+        } else if (name == "memset" || name == "memset-4k") {
             Method m;
             m.name = name;
-            m.what = "memset of the same bytes into the same buffer (the floor)";
+            m.what = name == "memset" ? "memset of the same bytes into the same buffer (the floor; 2 MiB pages)"
+                                      : "memset of the same bytes into a buffer of 4 KiB pages (MADV_NOHUGEPAGE)";
+            m.pages = name == "memset" ? ppj::memory::Pages::automatic : ppj::memory::Pages::small;
             m.bytes_per_sample = 2 * ppj::dtype_size(o.dtype);
             m.run = [bytes = m.bytes_per_sample](void* out, std::uint64_t count, std::uint64_t seed) {
                 std::memset(out, static_cast<int>(seed & 0x7f), static_cast<std::size_t>(count) * bytes);
@@ -559,21 +583,81 @@ struct Point {
     std::string error;
 };
 
-// A buffer of `bytes`, 64-byte aligned, every page written.
+void* allocate_or_throw(std::size_t bytes, ppj::memory::Pages pages) {
+    const ppj::memory::Block block = ppj::memory::allocate(bytes, pages);
+    if (block.data == nullptr) {
+        throw std::runtime_error("cannot allocate " + std::to_string(bytes) + " bytes");
+    }
+    return block.data;
+}
+
+// A buffer of `bytes` allocated as the Python package allocates its arrays (or of 4 KiB pages),
+// every page written; what the kernel gave it is read back after the first touch.
 struct Buffer {
-    explicit Buffer(std::size_t bytes) : size(bytes) {
-        void* p = nullptr;
-        if (posix_memalign(&p, 64, std::max<std::size_t>(bytes, 64)) != 0) {
+    Buffer(std::size_t bytes, ppj::memory::Pages pages_) : size(bytes), pages(pages_) {
+        const long long fallbacks = ppj::memory::vmstat("thp_fault_fallback");
+        const ppj::memory::Block block = ppj::memory::allocate(bytes, pages);
+        if (block.data == nullptr) {
             throw std::runtime_error("cannot allocate " + std::to_string(bytes) + " bytes");
         }
-        data = static_cast<unsigned char*>(p);
+        data = static_cast<unsigned char*>(block.data);
+        alignment = block.alignment;
+        huge_advice = block.huge_advice;
         std::memset(data, 0, bytes);
+        huge_bytes = ppj::memory::huge_bytes(data, bytes);
+        fallbacks_while_touched = fallbacks < 0 ? -1 : ppj::memory::vmstat("thp_fault_fallback") - fallbacks;
     }
-    ~Buffer() { std::free(data); }
+    ~Buffer() { ppj::memory::release(data); }
     Buffer(const Buffer&) = delete;
     Buffer& operator=(const Buffer&) = delete;
+
+    const char* page_name() const { return pages == ppj::memory::Pages::small ? "4 KiB" : "2 MiB"; }
+
+    // Why the huge-page buffer is not (all) huge pages, or "" when it is.
+    std::string why_not_huge() const {
+        if (pages == ppj::memory::Pages::small) {
+            return "4 KiB pages asked for (MADV_NOHUGEPAGE)";
+        }
+        const std::string mode = ppj::memory::thp_mode();
+        if (mode.empty()) {
+            return "this kernel has no transparent huge pages (no /sys/kernel/mm/transparent_hugepage/enabled)";
+        }
+        if (mode == "never") {
+            return "transparent huge pages are off (/sys/kernel/mm/transparent_hugepage/enabled: never)";
+        }
+        if (!huge_advice) {
+            return "madvise(MADV_HUGEPAGE) failed or the buffer is under 4 MiB";
+        }
+        if (huge_bytes < 0) {
+            return "/proc/self/smaps cannot be read";
+        }
+        if (static_cast<std::size_t>(huge_bytes) < size / ppj::memory::kHugePage * ppj::memory::kHugePage) {
+            return "the kernel gave " + std::to_string(huge_bytes >> 20) + " MiB of huge pages (thp_fault_fallback rose by " +
+                   std::to_string(fallbacks_while_touched) + " during the first touch: no free 2 MiB pages)";
+        }
+        return "";
+    }
+
+    std::string json() const {
+        return Json::object()
+            .str("pages", page_name())
+            .integer("bytes", size)
+            .integer("alignment", alignment)
+            .boolean("huge_page_advice", huge_advice)
+            .str("thp_enabled", ppj::memory::thp_mode())
+            .add("huge_bytes", std::to_string(huge_bytes))
+            .add("thp_fault_fallback_during_touch", std::to_string(fallbacks_while_touched))
+            .str("why_not_huge", why_not_huge())
+            .text();
+    }
+
     unsigned char* data = nullptr;
     std::size_t size = 0;
+    ppj::memory::Pages pages;
+    std::size_t alignment = 0;
+    bool huge_advice = false;
+    long long huge_bytes = -1;  // from /proc/self/smaps after the first touch; -1: unknown
+    long long fallbacks_while_touched = -1;
 };
 
 // Calls per timed run so that one run lasts about target_ms (at least 1).
@@ -598,30 +682,25 @@ double time_in_place(const Method& m, void* out, std::uint64_t count, std::uint6
     return ms / static_cast<double>(reps);
 }
 
-// Time one run of `reps` calls, each into a fresh malloc'd buffer; ms per call. The clock covers
-// malloc and the generation; free is outside it when reps == 1 (large buffers).
+// Time one run of `reps` calls, each into a fresh buffer allocated as the Python package does
+// (memory.hpp); ms per call. The clock covers the allocation and the generation; the free is
+// outside it when reps == 1 (large buffers).
 double time_e2e(const Method& m, std::size_t bytes, std::uint64_t count, std::uint64_t seed, std::uint64_t reps) {
     if (reps == 1) {
         const auto start = Clock::now();
-        void* p = std::malloc(bytes);
-        if (p == nullptr) {
-            throw std::runtime_error("cannot allocate " + std::to_string(bytes) + " bytes");
-        }
+        void* p = allocate_or_throw(bytes, m.pages);
         m.run(p, count, seed);
         const double ms = ms_since(start);
         g_sink = static_cast<unsigned char*>(p)[bytes - 1];
-        std::free(p);
+        ppj::memory::release(p);
         return ms;
     }
     const auto start = Clock::now();
     for (std::uint64_t r = 0; r < reps; ++r) {
-        void* p = std::malloc(bytes);
-        if (p == nullptr) {
-            throw std::runtime_error("cannot allocate " + std::to_string(bytes) + " bytes");
-        }
+        void* p = allocate_or_throw(bytes, m.pages);
         m.run(p, count, seed);
         g_sink = static_cast<unsigned char*>(p)[bytes - 1];
-        std::free(p);
+        ppj::memory::release(p);
     }
     return ms_since(start) / static_cast<double>(reps);
 }
@@ -1031,10 +1110,23 @@ int time_mode(const Options& o) {
     std::vector<Method> methods = make_methods(o);
     const std::uint64_t max_count = *std::max_element(o.counts.begin(), o.counts.end());
     std::size_t max_bps = 16;
+    std::size_t small_bps = 0;
     for (const auto& m : methods) {
         max_bps = std::max(max_bps, m.bytes_per_sample);
+        if (m.pages == ppj::memory::Pages::small) {
+            small_bps = std::max(small_bps, m.bytes_per_sample);
+        }
     }
-    Buffer buffer(static_cast<std::size_t>(max_count) * max_bps);
+    Buffer buffer(static_cast<std::size_t>(max_count) * max_bps, ppj::memory::Pages::automatic);
+    // The 4 KiB-page buffer only when a method writes into it.
+    std::unique_ptr<Buffer> small_buffer;
+    if (small_bps != 0) {
+        small_buffer = std::make_unique<Buffer>(static_cast<std::size_t>(max_count) * small_bps,
+                                                ppj::memory::Pages::small);
+    }
+    auto buffer_of = [&](const Method& m) -> unsigned char* {
+        return m.pages == ppj::memory::Pages::small ? small_buffer->data : buffer.data;
+    };
 
 #ifdef PPJ_BENCH_RAW_VULKAN
     const std::uint64_t one_time_steps = 9;  // 3 plain-API, 3 cold and 3 warm child processes
@@ -1058,6 +1150,14 @@ int time_mode(const Options& o) {
         std::printf("  %-14s %s%s\n", m.name.c_str(), m.available ? "" : "UNAVAILABLE: ",
                     m.available ? m.what.c_str() : m.reason.c_str());
     }
+    for (const Buffer* b : {&buffer, small_buffer.get()}) {
+        if (b != nullptr) {
+            const std::string why = b->why_not_huge();
+            std::printf("  buffer, %s pages: %zu MiB, %lld MiB of it in huge pages%s%s\n", b->page_name(),
+                        b->size >> 20, b->huge_bytes < 0 ? -1 : b->huge_bytes >> 20, why.empty() ? "" : ": ",
+                        why.c_str());
+        }
+    }
     std::fflush(stdout);
 
     std::map<std::pair<std::string, std::uint64_t>, Point> points;
@@ -1079,9 +1179,9 @@ int time_mode(const Options& o) {
                 continue;
             }
             try {
-                m.run(buffer.data, c, o.seed);  // warm-up
+                m.run(buffer_of(m), c, o.seed);  // warm-up
                 if (o.verify && m.pj1 &&
-                    std::memcmp(buffer.data, reference.data(), reference.size()) != 0) {
+                    std::memcmp(buffer_of(m), reference.data(), reference.size()) != 0) {
                     p.error = "output differs from cpu-reference";
                     all_equal = false;
                     std::fprintf(stderr, "ppj_core_bench: %s at count %llu differs from cpu-reference\n",
@@ -1089,7 +1189,7 @@ int time_mode(const Options& o) {
                     continue;
                 }
                 const auto t = Clock::now();
-                m.run(buffer.data, c, o.seed);
+                m.run(buffer_of(m), c, o.seed);
                 p.reps = calibrate(ms_since(t), o.target_ms);
                 if (o.e2e) {
                     const double e2e_one = time_e2e(m, static_cast<std::size_t>(c) * m.bytes_per_sample, c, o.seed, 1);
@@ -1108,7 +1208,11 @@ int time_mode(const Options& o) {
                     continue;
                 }
                 try {
-                    p.in_place.push_back(time_in_place(m, buffer.data, c, o.seed, p.reps));
+                    // One untimed call first: the timed ones then find the caches as a loop of this
+                    // method's own calls leaves them, not as the previous method did (a memset after
+                    // a method that streamed 64 MiB to memory is about 3x slower than after itself).
+                    m.run(buffer_of(m), c, o.seed);
+                    p.in_place.push_back(time_in_place(m, buffer_of(m), c, o.seed, p.reps));
                     if (o.e2e) {
                         p.e2e.push_back(
                             time_e2e(m, static_cast<std::size_t>(c) * m.bytes_per_sample, c, o.seed, p.e2e_reps));
@@ -1137,8 +1241,8 @@ int time_mode(const Options& o) {
                 points, false, false);
     print_table("Minimum ms per call (same runs)", methods, o.counts, points, false, true);
     if (o.e2e) {
-        print_table("End to end, median ms per call (fresh malloc'd buffer per call: allocation and page faults "
-                    "included)",
+        print_table("End to end, median ms per call (a fresh buffer per call, allocated as the Python package "
+                    "does: allocation and page faults included)",
                     methods, o.counts, points, true, false);
     }
     if (!one_time.lines.empty()) {
@@ -1164,6 +1268,7 @@ int time_mode(const Options& o) {
                                   .boolean("available", m.available)
                                   .str("reason", m.reason)
                                   .integer("bytes_per_sample", m.bytes_per_sample)
+                                  .str("pages", m.pages == ppj::memory::Pages::small ? "4 KiB" : "2 MiB")
                                   .text());
         }
         Json results = Json::array();
@@ -1217,8 +1322,18 @@ int time_mode(const Options& o) {
                                      .integer("runs", o.runs)
                                      .num("target_ms_per_run", o.target_ms)
                                      .boolean("quick", o.quick)
-                                     .str("buffer", "in-place figures write into one buffer allocated and touched "
-                                                    "before timing; e2e figures malloc a fresh buffer per call")
+                                     .str("buffer", "in-place figures write into one buffer allocated (2 MiB "
+                                                    "aligned, MADV_HUGEPAGE, as the Python package) and touched "
+                                                    "before timing, memset-4k into one of 4 KiB pages; e2e figures "
+                                                    "allocate a fresh buffer the same way per call")
+                                     .add("buffers", [&] {
+                                         Json list = Json::array();
+                                         list.push(buffer.json());
+                                         if (small_buffer) {
+                                             list.push(small_buffer->json());
+                                         }
+                                         return list.text();
+                                     }())
                                      .boolean("verified_equal_to_cpu_reference", all_verified)
                                      .add("counts", counts.text())
                                      .add("methods", methods_json.text())
