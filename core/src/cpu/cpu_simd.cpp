@@ -67,7 +67,7 @@ void window_scalar(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, st
 
 #define PPJ_VEC_FN inline __attribute__((always_inline))
 #ifndef PPJ_CPU_STREAM_BYTES
-#define PPJ_CPU_STREAM_BYTES (1u << 22)
+#define PPJ_CPU_STREAM_BYTES (std::uint64_t{1} << 25)
 #endif
 
 // ---- AVX2: 8 lanes ------------------------------------------------------------------------
@@ -92,6 +92,11 @@ struct V {
     static PPJ_VEC_FN R or_(R a, R b) { return _mm256_or_si256(a, b); }
     static PPJ_VEC_FN R srl(R a, unsigned n) { return _mm256_srl_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
     static PPJ_VEC_FN R sll(R a, unsigned n) { return _mm256_sll_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
+    // Shifts by a count in every lane (one instruction; a count in a register is two on AVX-512).
+    static PPJ_VEC_FN R srlv(R a, R n) { return _mm256_srlv_epi32(a, n); }
+    static PPJ_VEC_FN R sllv(R a, R n) { return _mm256_sllv_epi32(a, n); }
+    // (a ^ b) | c
+    static PPJ_VEC_FN R xor_or(R a, R b, R c) { return _mm256_or_si256(_mm256_xor_si256(a, b), c); }
     // Full 64-bit products of every lane with m (the same constant in every lane).
     static PPJ_VEC_FN void mulhilo(R a, R m, R& hi, R& lo) {
         const R even = _mm256_mul_epu32(a, m);
@@ -138,6 +143,11 @@ struct Io<DType::uint32> {
         Stream ? _mm256_stream_si256(p, u) : _mm256_storeu_si256(p, u);
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates (see cpu_vector.hpp): the words themselves.
+    static constexpr unsigned kShift = 0;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
 };
 
 template <>
@@ -154,6 +164,17 @@ struct Io<DType::float32> {
         Stream ? _mm256_stream_ps(p, f) : _mm256_storeu_ps(p, f);
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates: the 24 bits a float32 keeps (u >> 8), converted without a shift.
+    static constexpr unsigned kShift = 8;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) {
+        return _mm256_cvttps_epi32(_mm256_mul_ps(_mm256_loadu_ps(static_cast<const float*>(out) + w), _mm256_set1_ps(0x1p24f)));
+    }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
+        const __m256 f = _mm256_mul_ps(_mm256_cvtepi32_ps(v), _mm256_set1_ps(0x1p-24f));
+        float* p = static_cast<float*>(out) + w;
+        Stream ? _mm256_stream_ps(p, f) : _mm256_storeu_ps(p, f);
+    }
 };
 
 template <>
@@ -189,6 +210,11 @@ struct Io<DType::float64> {
         }
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates (see cpu_vector.hpp): the words themselves.
+    static constexpr unsigned kShift = 0;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
 };
 
 #include "cpu_vector.hpp"
@@ -224,6 +250,9 @@ struct V {
     static PPJ_VEC_FN R or_(R a, R b) { return _mm512_or_si512(a, b); }
     static PPJ_VEC_FN R srl(R a, unsigned n) { return _mm512_srl_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
     static PPJ_VEC_FN R sll(R a, unsigned n) { return _mm512_sll_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
+    static PPJ_VEC_FN R srlv(R a, R n) { return _mm512_srlv_epi32(a, n); }
+    static PPJ_VEC_FN R sllv(R a, R n) { return _mm512_sllv_epi32(a, n); }
+    static PPJ_VEC_FN R xor_or(R a, R b, R c) { return _mm512_ternarylogic_epi32(a, b, c, 0xBE); }
     static PPJ_VEC_FN void mulhilo(R a, R m, R& hi, R& lo) {
         const R even = _mm512_mul_epu32(a, m);
         const R odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), m);
@@ -269,6 +298,11 @@ struct Io<DType::uint32> {
         Stream ? _mm512_stream_si512(reinterpret_cast<__m512i*>(p), u) : _mm512_storeu_si512(p, u);
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates (see cpu_vector.hpp): the words themselves.
+    static constexpr unsigned kShift = 0;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
 };
 
 template <>
@@ -285,6 +319,17 @@ struct Io<DType::float32> {
         Stream ? _mm512_stream_ps(p, f) : _mm512_storeu_ps(p, f);
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates: the 24 bits a float32 keeps (u >> 8), converted without a shift.
+    static constexpr unsigned kShift = 8;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) {
+        return _mm512_cvttps_epi32(_mm512_mul_ps(_mm512_loadu_ps(static_cast<const float*>(out) + w), _mm512_set1_ps(0x1p24f)));
+    }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
+        const __m512 f = _mm512_mul_ps(_mm512_cvtepi32_ps(v), _mm512_set1_ps(0x1p-24f));
+        float* p = static_cast<float*>(out) + w;
+        Stream ? _mm512_stream_ps(p, f) : _mm512_storeu_ps(p, f);
+    }
 };
 
 template <>
@@ -312,6 +357,11 @@ struct Io<DType::float64> {
         }
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates (see cpu_vector.hpp): the words themselves.
+    static constexpr unsigned kShift = 0;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
 };
 
 #include "cpu_vector.hpp"

@@ -120,10 +120,15 @@ PPJ_VEC_FN void level_randoms(const Keys& k, R lanes, const std::uint64_t* first
 
 // Stream = true: the children go out with non-temporal stores (every store address must be
 // aligned to the vector size).
+//
+// The coordinates are computed shifted right by Io<D>::kShift (8 for float32, whose 24 bits are
+// then converted without a shift; the cell bits of a level <= 15 are all above bit 15), each child
+// in one ternary-logic instruction, (cell ^ flips) | jitter, with shifts by per-lane counts.
 template <DType D, bool Stream>
 void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
                   std::uint64_t phase, void* out) {
     constexpr std::uint64_t G = 2 * V::W;
+    constexpr unsigned sh = Io<D>::kShift;
     const std::uint64_t n = std::uint64_t{1} << (2 * level);
     // Parents whose child of kind t (t * N + s) is inside the request.
     std::uint64_t limit[4] = {0, 0, 0, 0};
@@ -143,17 +148,18 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
         const Keys k(key);
         const R lanes = level_lane_blocks();
         const unsigned bit = 31 - level;
-        const R keep = V::set1(~0u << bit);  // the cell and the sub-quadrant bit of the parent
-        const R sub = V::set1(1u << bit);
+        const R keep = V::set1((~0u << bit) >> sh);  // the cell and the sub-quadrant bit of the parent
+        const R sub = V::set1((1u << bit) >> sh);
         const R one = V::set1(1u);
-        // Flip patterns of kinds 2 and 3 before the coin: the x word for kind 2, y for kind 3.
+        const R jitter = V::set1(level + 1 + sh);
+        const R coin_at = V::set1(bit - sh);
+        // Flip patterns of kinds 2 and 3 after the coin: the x word for kind 2, y for kind 3.
         const R flip_x = V::unpacklo(sub, V::set1(0u));
         const R flip_y = V::unpacklo(V::set1(0u), sub);
-        const unsigned jitter = level + 1;
         for (; s + G <= end; s += G) {
             R cell[4];
             for (int b = 0; b < 4; ++b) {
-                cell[b] = V::and_(Io<D>::load(out, 2 * s + b * V::W), keep);
+                cell[b] = V::and_(Io<D>::load_cell(out, 2 * s + b * V::W), keep);
             }
             R r[3][4];
             const std::uint64_t first[3] = {n + s, 2 * n + s, 3 * n + s};
@@ -168,18 +174,18 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
                 kinds = 1;
             }
             for (int b = 0; b < 4; ++b) {
-                Io<D>::template put<Stream>(out, 2 * first[0] + b * V::W,
-                                            V::or_(V::xor_(cell[b], sub), V::srl(r[0][b], jitter)));
+                Io<D>::template put_cell<Stream>(out, 2 * first[0] + b * V::W,
+                                                 V::xor_or(cell[b], sub, V::srlv(r[0][b], jitter)));
             }
             if (kinds >= 2) {
                 for (int b = 0; b < 4; ++b) {
-                    const R coin = V::sll(V::and_(V::dup_even(r[1][b]), one), bit);
+                    const R coin = V::sllv(V::and_(V::dup_even(r[1][b]), one), coin_at);
                     const R flipped = V::xor_(cell[b], coin);
-                    Io<D>::template put<Stream>(out, 2 * first[1] + b * V::W,
-                                                V::or_(V::xor_(flipped, flip_x), V::srl(r[1][b], jitter)));
+                    Io<D>::template put_cell<Stream>(out, 2 * first[1] + b * V::W,
+                                                     V::xor_or(flipped, flip_x, V::srlv(r[1][b], jitter)));
                     if (kinds == 3) {
-                        Io<D>::template put<Stream>(out, 2 * first[2] + b * V::W,
-                                                    V::or_(V::xor_(flipped, flip_y), V::srl(r[2][b], jitter)));
+                        Io<D>::template put_cell<Stream>(out, 2 * first[2] + b * V::W,
+                                                         V::xor_or(flipped, flip_y, V::srlv(r[2][b], jitter)));
                     }
                 }
             }
@@ -193,15 +199,17 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
         scalar::parent_children<D>(key, level, n, s, count, 1, out);
     }
     if (Stream) {
-        // Non-temporal stores are weakly ordered: make them visible before the next level (on
-        // any thread) reads these rows as parents.
+        // Non-temporal stores are weakly ordered: make them visible before another thread reads
+        // these rows.
         _mm_sfence();
     }
 }
 
-// Levels whose children take at least this many bytes are written with non-temporal stores:
-// they do not fit in the caches, and most of them are not read again (only the first quarter
-// of the output is read back, as parents of the next level).
+// Requests whose output is larger than this are written, at their last level, with
+// non-temporal stores: they do not stay in the cache anyway. The levels before are read back as
+// parents of the next one, and a smaller output stays in the cache for the caller, so they
+// take ordinary stores (on the shared 2-vCPU development machine a 32 MiB buffer written with
+// ordinary stores stays in its cache, 64 MiB no longer does).
 constexpr std::uint64_t kStreamBytes = std::uint64_t{PPJ_CPU_STREAM_BYTES};
 
 template <DType D>
@@ -210,12 +218,12 @@ void children_any(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     constexpr std::uint64_t row = 2 * sizeof(typename Io<D>::Word);
     constexpr std::uint64_t vector_bytes = V::W * 4;
     const std::uint64_t n = std::uint64_t{1} << (2 * level);
-    const std::uint64_t children = std::min(3 * n, count > n ? count - n : 0);
+    const bool last_level = 4 * n >= count;
     const std::uint64_t misalign = reinterpret_cast<std::uintptr_t>(out) % vector_bytes;
     // The first aligned row, when there is one with an even parent index (groups start at even parents).
     const std::uint64_t lead = (vector_bytes - misalign) % vector_bytes;
     const bool alignable = lead % row == 0 && (lead / row) % 2 == 0 && n * row % vector_bytes == 0;
-    if (children * row >= kStreamBytes && alignable) {
+    if (last_level && count * row > kStreamBytes && alignable) {
         children_vec<D, true>(key, level, begin, end, count, lead / row, out);
     } else {
         children_vec<D, false>(key, level, begin, end, count, 0, out);
