@@ -70,7 +70,11 @@ void split(ThreadPool* pool, std::uint64_t begin, std::uint64_t end, std::uint64
 // loop (each level split over the pool when there is one and the level is large).
 void prefix(const Kernels& k, ThreadPool* pool, uvec2 key, const Request& request, void* out) {
     const std::uint64_t count = request.count;
-    k.window(key, 0, 0, std::min(count, k.first_level_samples), request.dtype, out);
+    if (k.first != nullptr) {
+        k.first(key, std::min(count, k.first_level_samples), request.dtype, out);
+    } else {
+        k.window(key, 0, 0, std::min(count, k.first_level_samples), request.dtype, out);
+    }
     std::uint64_t n = k.first_level_samples;
     const std::uint64_t grain = std::max<std::uint64_t>(64, k.parent_group);
     for (unsigned level = pj1::level_of(n); n < count; n *= 4, ++level) {

@@ -7,7 +7,8 @@
 //   children_window: the same for one kind of child inside a window;
 //   window:          samples [offset + begin, offset + end) each from its ancestors
 //                    (pj1_sample), vectorised over consecutive indices;
-//   seeds:           small requests of many seeds, one seed per vector lane.
+//   seeds:           small requests of many seeds, one seed per vector lane;
+//   first:           the first samples of a prefix (below the level kernel's first level).
 // The level kernel reads its parents back from the output: a float32 coordinate keeps the top 24
 // bits and a float64 all 32, and a child at level k <= 15 needs only its parent's top k + 1
 // bits, so every dtype gives the bits of the uint32 loop.
@@ -52,6 +53,9 @@ struct Kernels {
                   void* out);
     std::size_t seed_lanes;
     std::uint64_t seeds_max_count;
+    // Samples [0, count) of one seed, count <= first_level_samples, by the level loop on
+    // scalars fed with vectors of Philox blocks. Null where not vectorised (window is used).
+    void (*first)(pj1::uvec2 key, std::uint64_t count, DType dtype, void* out);
 };
 
 // Whether this build and this processor can run `isa`.

@@ -114,6 +114,24 @@ struct V {
         c = _mm256_unpacklo_epi64(t1, t3);
         d = _mm256_unpackhi_epi64(t1, t3);
     }
+    // W x W in place: lane c of r[i] becomes lane i of r[c].
+    static PPJ_VEC_FN void transpose(R* r) {
+        R b[8];
+        for (int g = 0; g < 8; g += 4) {
+            const R a0 = _mm256_unpacklo_epi32(r[g], r[g + 1]);
+            const R a1 = _mm256_unpackhi_epi32(r[g], r[g + 1]);
+            const R a2 = _mm256_unpacklo_epi32(r[g + 2], r[g + 3]);
+            const R a3 = _mm256_unpackhi_epi32(r[g + 2], r[g + 3]);
+            b[g] = _mm256_unpacklo_epi64(a0, a2);
+            b[g + 1] = _mm256_unpackhi_epi64(a0, a2);
+            b[g + 2] = _mm256_unpacklo_epi64(a1, a3);
+            b[g + 3] = _mm256_unpackhi_epi64(a1, a3);
+        }
+        for (int c = 0; c < 4; ++c) {
+            r[c] = _mm256_permute2x128_si256(b[c], b[4 + c], 0x20);
+            r[4 + c] = _mm256_permute2x128_si256(b[c], b[4 + c], 0x31);
+        }
+    }
     static PPJ_VEC_FN R dup_even(R a) { return _mm256_shuffle_epi32(a, 0xA0); }
     static PPJ_VEC_FN R unpacklo(R a, R b) { return _mm256_unpacklo_epi32(a, b); }
     static PPJ_VEC_FN R unpackhi(R a, R b) { return _mm256_unpackhi_epi32(a, b); }
@@ -270,6 +288,31 @@ struct V {
         c = _mm512_unpacklo_epi64(t1, t3);
         d = _mm512_unpackhi_epi64(t1, t3);
     }
+    static PPJ_VEC_FN void transpose(R* r) {
+        // 4 x 4 within each 128-bit part, then the parts: b[4g + c] holds, in part p, column
+        // 4p + c of rows 4g .. 4g + 3.
+        R b[16];
+        for (int g = 0; g < 16; g += 4) {
+            const R a0 = _mm512_unpacklo_epi32(r[g], r[g + 1]);
+            const R a1 = _mm512_unpackhi_epi32(r[g], r[g + 1]);
+            const R a2 = _mm512_unpacklo_epi32(r[g + 2], r[g + 3]);
+            const R a3 = _mm512_unpackhi_epi32(r[g + 2], r[g + 3]);
+            b[g] = _mm512_unpacklo_epi64(a0, a2);
+            b[g + 1] = _mm512_unpackhi_epi64(a0, a2);
+            b[g + 2] = _mm512_unpacklo_epi64(a1, a3);
+            b[g + 3] = _mm512_unpackhi_epi64(a1, a3);
+        }
+        for (int c = 0; c < 4; ++c) {
+            const R c0 = _mm512_shuffle_i32x4(b[c], b[4 + c], 0x44);
+            const R c1 = _mm512_shuffle_i32x4(b[c], b[4 + c], 0xEE);
+            const R c2 = _mm512_shuffle_i32x4(b[8 + c], b[12 + c], 0x44);
+            const R c3 = _mm512_shuffle_i32x4(b[8 + c], b[12 + c], 0xEE);
+            r[c] = _mm512_shuffle_i32x4(c0, c2, 0x88);
+            r[4 + c] = _mm512_shuffle_i32x4(c0, c2, 0xDD);
+            r[8 + c] = _mm512_shuffle_i32x4(c1, c3, 0x88);
+            r[12 + c] = _mm512_shuffle_i32x4(c1, c3, 0xDD);
+        }
+    }
     static PPJ_VEC_FN R dup_even(R a) { return _mm512_shuffle_epi32(a, _MM_PERM_CCAA); }
     static PPJ_VEC_FN R unpacklo(R a, R b) { return _mm512_unpacklo_epi32(a, b); }
     static PPJ_VEC_FN R unpackhi(R a, R b) { return _mm512_unpackhi_epi32(a, b); }
@@ -378,13 +421,14 @@ namespace {
 
 // Fields in the order of struct Kernels (cpu_kernels.hpp).
 const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, children_window_scalar, window_scalar,
-                         nullptr, 1, 0};
+                         nullptr, 1, 0, nullptr};
 #if PPJ_CPU_X86
 const Kernels kAvx2 = {Isa::avx2, "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::children_window_entry,
-                       avx2::window_entry, avx2::seeds_entry, avx2::V::W, avx2::kSeedLanesMaxCount};
+                       avx2::window_entry, avx2::seeds_entry, avx2::V::W, avx2::kSeedLanesMaxCount,
+                       avx2::first_entry};
 const Kernels kAvx512 = {Isa::avx512, "avx512", 2 * avx512::V::W, 64, avx512::children_entry,
                          avx512::children_window_entry, avx512::window_entry, avx512::seeds_entry, avx512::V::W,
-                         avx512::kSeedLanesMaxCount};
+                         avx512::kSeedLanesMaxCount, avx512::first_entry};
 #endif
 
 }  // namespace
