@@ -10,8 +10,8 @@ ARG BASE=debian:bookworm-slim
 
 FROM ${BASE} AS build
 ENV DEBIAN_FRONTEND=noninteractive PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_CACHE_DIR=1
-# System packages through the same script the README and CI use.
-COPY scripts/install-deps.sh /src/scripts/install-deps.sh
+# System packages through the same script the README and CI use (check-deps.sh: it checks them after installing).
+COPY scripts/install-deps.sh scripts/check-deps.sh /src/scripts/
 RUN bash /src/scripts/install-deps.sh build && rm -rf /var/lib/apt/lists/*
 COPY . /src
 WORKDIR /src
@@ -26,8 +26,8 @@ RUN --mount=type=secret,id=ca_bundle,required=false \
 
 FROM ${BASE} AS runtime
 ENV DEBIAN_FRONTEND=noninteractive PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_CACHE_DIR=1
-COPY scripts/install-deps.sh /tmp/install-deps.sh
-RUN bash /tmp/install-deps.sh runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh
+COPY scripts/install-deps.sh scripts/check-deps.sh /tmp/deps/
+RUN bash /tmp/deps/install-deps.sh runtime && rm -rf /var/lib/apt/lists/* /tmp/deps
 COPY --from=build /wheels /wheels
 RUN --mount=type=secret,id=ca_bundle,required=false \
     if [ -f /run/secrets/ca_bundle ]; then export PIP_CERT=/run/secrets/ca_bundle; fi \
@@ -55,7 +55,7 @@ EXPOSE 8000
 # No curl in the image: the health check is the image's own Python.
 HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
     CMD ["python3", "-c", "import os, sys, urllib.request; r = urllib.request.urlopen('http://127.0.0.1:%s/healthz' % os.environ.get('PPJ_PORT', '8000'), timeout=4); sys.exit(0 if r.status == 200 else 1)"]
-# Exec form: ppj (uvicorn) is the process that gets SIGTERM and stops at once, finishing in-flight requests.
+# Exec form: ppj is the process that gets SIGTERM: it finishes what it can within PPJ_SHUTDOWN_TIMEOUT and exits 0.
 # Run with --init (docker/podman) so a minimal init reaps children and forwards signals.
 STOPSIGNAL SIGTERM
 CMD ["ppj", "serve", "--host", "0.0.0.0"]

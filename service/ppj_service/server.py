@@ -1,41 +1,47 @@
-"""`ppj serve`: read the settings, check them, and run the app on uvicorn."""
+"""`ppj serve`: read the settings, check them, and run the app on the service's HTTP/1.1 layer."""
 
 from __future__ import annotations
 
+import logging
 import sys
 from collections.abc import Mapping, Sequence
 
-from .settings import SettingsError, check_backend, load_settings
+from .settings import Settings, SettingsError, check_backend, load_settings
 
 
-def _server_class():
-    import contextlib
-    import signal
-    import threading
+def limits_of(settings: Settings):  # -> protocol.Limits
+    from .protocol import Limits
 
-    import uvicorn
+    return Limits(
+        request_timeout=settings.request_timeout,
+        keep_alive_timeout=settings.keep_alive_timeout,
+        send_timeout=settings.send_timeout,
+        max_head_bytes=settings.max_head_bytes,
+        max_connections=settings.max_connections,
+    )
 
-    class Server(uvicorn.Server):
-        """uvicorn's server, except that a graceful stop on SIGTERM or SIGINT exits 0.
 
-        uvicorn re-raises the signal after draining, so the process would end as killed by SIGTERM (143) although
-        every in-flight request finished; supervisors (Kubernetes, podman, systemd) read that as a failure.
-        """
+def _cannot_listen(host: str, port: int) -> str | None:
+    """Why the server could not listen on host:port (e.g. the port is in use), or None.
 
-        @contextlib.contextmanager
-        def capture_signals(self):
-            if threading.current_thread() is not threading.main_thread():
-                yield
-                return
-            handled = (signal.SIGINT, signal.SIGTERM)
-            original = {sig: signal.signal(sig, self.handle_exit) for sig in handled}
+    Checked before the app starts, so a taken port is one line and exit 1.
+    """
+    import socket
+
+    try:
+        addresses = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except OSError as exc:
+        return f"cannot resolve host {host!r}: {exc.strerror or exc}"
+    for family, kind, proto, _, address in addresses:
+        with socket.socket(family, kind, proto) as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server's own socket
+            if family == socket.AF_INET6:
+                probe.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 1)
             try:
-                yield
-            finally:
-                for sig, handler in original.items():
-                    signal.signal(sig, handler)
-
-    return Server
+                probe.bind(address)
+            except OSError as exc:
+                return f"cannot listen on {host}:{port}: {exc.strerror or exc}"
+    return None
 
 
 def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None) -> int:
@@ -48,28 +54,33 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
         print(f"ppj serve: error: {exc}", file=sys.stderr)
         return 2
 
-    import uvicorn
+    problem = _cannot_listen(settings.host, settings.port)
+    if problem is not None:
+        print(f"ppj serve: error: {problem}", file=sys.stderr)
+        return 1
 
     from .app import create_app
-    from .limits import protocol_class
 
-    app = create_app(settings)
-    config = uvicorn.Config(
-        app,
-        host=settings.host,
-        port=settings.port,
-        log_level=settings.log_level,
-        access_log=settings.access_log,
-        server_header=False,
-        proxy_headers=False,
-        lifespan="on",
-        http=protocol_class(settings.request_timeout),
-        # uvicorn answers 503 once `connections >= limit_concurrency`, counting the asking one: +1 serves exactly
-        # max_connections at once.
-        limit_concurrency=settings.max_connections + 1,
-        timeout_keep_alive=settings.keep_alive_timeout,
+    logging.basicConfig(level=settings.log_level.upper(), format="%(levelname)s: %(message)s", stream=sys.stderr)
+    return run_app(create_app(settings), settings)
+
+
+def run_app(app, settings: Settings) -> int:  # app: the Starlette app of create_app
+    """Serves `app` with the bounds of `settings` until SIGTERM or SIGINT; the exit status."""
+    from . import serving
+    from .problems import http_refusals
+    from .protocol import MAX_BODY_BYTES
+
+    refusals = http_refusals(
+        settings.request_timeout, settings.max_head_bytes, settings.max_connections, MAX_BODY_BYTES
     )
-    server = _server_class()(config)
-    server.run()
-    # uvicorn leaves the status in `started`/exit paths: a failed bind (port in use) never started.
-    return 0 if server.started else 1
+    return serving.run(
+        app,
+        settings.host,
+        settings.port,
+        limits_of(settings),
+        refusals,
+        shutdown_timeout=settings.shutdown_timeout,
+        count=app.state.service.count_response,
+        access_log=settings.access_log,
+    )
