@@ -6,6 +6,7 @@ add_executable(ppj_core_tests
   cpp/test_backends.cpp
   cpp/test_arguments.cpp
   cpp/test_cpu.cpp
+  cpp/test_memory.cpp
 )
 target_link_libraries(ppj_core_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
 target_compile_options(ppj_core_tests PRIVATE -Wall -Wextra -Wpedantic)

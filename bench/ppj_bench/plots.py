@@ -11,10 +11,12 @@ CORE_STYLE = {
     "paper-cpu-pj": ("tab:red", "o"),
     "cpu-reference": ("tab:orange", "s"),
     "cpu": ("tab:blue", "D"),
+    "cpu-1t": ("lightsteelblue", "D"),
     "cpu-index": ("tab:cyan", "d"),
     "vulkan-level": ("tab:green", "^"),
     "vulkan-index": ("tab:olive", "v"),
     "memset": ("black", "x"),
+    "memset-4k": ("gray", "x"),
     "memset-nt": ("dimgray", "+"),
 }
 PEER_STYLE = {

@@ -11,10 +11,12 @@ CORE_ORDER = [
     "paper-cpu-pj",
     "cpu-reference",
     "cpu",
+    "cpu-1t",
     "cpu-index",
     "vulkan-level",
     "vulkan-index",
     "memset",
+    "memset-4k",
     "memset-nt",
 ]
 PEER_ORDER = list(PEERS)
@@ -111,8 +113,8 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
                 line.append(ms(r.get("e2e_median_ms")) if r else "-")
             body.append(line)
         out += [
-            "## End to end: a fresh malloc'd buffer per call (allocation and first-touch page faults included), "
-            "median ms",
+            "## End to end: a fresh buffer per call, allocated as ppj.generate allocates its arrays (allocation and "
+            "first-touch page faults included), median ms",
             "",
             table(["samples", *methods], body),
             "",
@@ -199,6 +201,20 @@ def peers_markdown(result: dict[str, Any]) -> str:
             f"{ms(many['separate_calls']['median_ms'])} ms (medians).",
             "",
         ]
+        total = many["count"] * many["seeds"]
+        figures = [
+            (f"generate_many({many['count']}, seeds)", "generate_many"),
+            (f"generate_many({many['count']}, seeds, out=)", "generate_many_out"),
+            (f"generate({total})", "one_request"),
+            (f"generate({total}, out=)", "one_request_out"),
+        ]
+        body = [
+            [label, ms(many[key]["median_ms"]), f"{many[key]['median_ms'] * 1e6 / total:.3f}"]
+            for label, key in figures
+            if "median_ms" in many.get(key, {})
+        ]
+        if body:
+            out += [table(["call", "median ms", "ns per sample"], body), ""]
     return "\n".join(out)
 
 

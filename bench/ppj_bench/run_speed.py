@@ -61,7 +61,10 @@ def run(args: argparse.Namespace, command: str) -> int:
     counts = [4**k for k in range(2, max_level + 1)]
     binary = None if args.no_core else core.find(args.core_bench)
 
+    # The float64 pass: 4^11 only, the cpu backend against the floors (a second core run).
+    float64_pass = binary is not None and args.dtype == "float32" and max_level >= 11
     core_planned = len(counts) * runs + 9 if binary else 0  # the core's own count corrects this
+    core_planned += runs if float64_pass else 0
     peer_units = 0 if args.no_peers else len(counts) * runs + (runs if ppj is not None else 0)
     progress = Progress(not args.no_progress, core_planned + peer_units)
     result: dict[str, Any] = {
@@ -82,6 +85,16 @@ def run(args: argparse.Namespace, command: str) -> int:
                 binary, core_args, lambda d, t: progress.core(d, t, core_planned), progress.write
             )
             result["core_printed"] = printed
+            if float64_pass:
+                progress.phase("core benchmark, float64 at 4^11")
+                float64_args = ["--dtype", "float64", "--runs", str(runs), "--counts", str(4**11)]
+                float64_args += ["--methods", speed.FLOAT64_METHODS, "--no-e2e", "--no-one-time"]
+                result["core_float64"], _ = core.run_timing(
+                    binary,
+                    float64_args,
+                    lambda d, t: progress.core(core_planned - runs + d, core_planned, core_planned),
+                    progress.write,
+                )
         if not args.no_peers:
             progress.phase("Python peers")
             result["peers"] = speed.run_peers(counts, runs, 1e-3, ppj, progress.tick)
@@ -90,7 +103,9 @@ def run(args: argparse.Namespace, command: str) -> int:
                 result["generate_many"] = speed.batch_vs_loop(ppj, runs, progress.tick)
     finally:
         progress.close()
-    result["ratios"] = speed.ratios(result.get("core"), result.get("peers", []), result.get("generate_many"))
+    result["ratios"] = speed.ratios(
+        result.get("core"), result.get("peers", []), result.get("generate_many"), result.get("core_float64")
+    )
 
     json_path = directory / f"{label}.json"
     write_json(json_path, result)

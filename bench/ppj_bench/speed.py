@@ -19,6 +19,10 @@ PEERS = {
 }
 
 
+# The methods of the float64 pass of the core benchmark (4^11 only).
+FLOAT64_METHODS = "cpu,cpu-1t,memset,memset-4k,memset-nt"
+
+
 def vulkan_available(ppj: Any) -> bool:
     try:
         return any(b["name"] == "vulkan" and b["available"] for b in ppj.backends())
@@ -60,10 +64,14 @@ def run_peers(
 
 
 def batch_vs_loop(ppj: Any, runs: int, tick: Callable[[], None], seeds: int = 65536, count: int = 16) -> dict[str, Any]:
-    """One generate_many call for `seeds` seeds of `count` samples against one generate call per seed."""
+    """One generate_many call for `seeds` seeds of `count` samples against one generate call per seed,
+    and against one request of as many samples (each with a new array and with out=)."""
     import numpy as np
 
     seed_array = np.arange(seeds, dtype=np.uint64)
+    total = seeds * count
+    many_out = np.empty((seeds, count, 2), dtype=np.float32)
+    one_out = np.empty((total, 2), dtype=np.float32)
 
     def many() -> Any:
         return ppj.generate_many(count, seed_array)
@@ -78,12 +86,22 @@ def batch_vs_loop(ppj: Any, runs: int, tick: Callable[[], None], seeds: int = 65
     for s in (0, 1, seeds // 2, seeds - 1):
         if not np.array_equal(batch[s], ppj.generate(count, seed=s)):
             raise AssertionError(f"generate_many row {s} differs from generate(seed={s})")
-    measured = timing.interleaved({"generate_many": many, "loop": loop}, runs, 0.0, tick)
+    methods = {
+        "generate_many": many,
+        "loop": loop,
+        "generate_many_out": lambda: ppj.generate_many(count, seed_array, out=many_out),
+        "one_request": lambda: ppj.generate(total),
+        "one_request_out": lambda: ppj.generate(total, out=one_out),
+    }
+    measured = timing.interleaved(methods, runs, 0.0, tick)
     return {
         "seeds": seeds,
         "count": count,
         "generate_many": measured["generate_many"],
         "separate_calls": measured["loop"],
+        "generate_many_out": measured["generate_many_out"],
+        "one_request": measured["one_request"],
+        "one_request_out": measured["one_request_out"],
     }
 
 
@@ -94,14 +112,19 @@ def _median(rows: list[dict[str, Any]], method: str, count: int) -> float | None
     return None
 
 
-def ratios(core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict[str, Any] | None) -> list[dict]:
+def ratios(
+    core: dict[str, Any] | None,
+    peers: list[dict[str, Any]],
+    batch: dict[str, Any] | None,
+    core_float64: dict[str, Any] | None = None,
+) -> list[dict]:
     """The comparisons quoted in the README, at 4^11 samples (float32 where there is a choice)."""
     n = 4**11
     core_rows = core.get("results", []) if core else []
-    c = {
-        m: _median(core_rows, m, n)
-        for m in ("paper-cpu-pj", "cpu", "memset", "memset-nt", "vulkan-level", "vulkan-index")
-    }
+    names = ("paper-cpu-pj", "cpu", "cpu-1t", "memset", "memset-4k", "memset-nt", "vulkan-level", "vulkan-index")
+    c = {m: _median(core_rows, m, n) for m in names}
+    rows64 = core_float64.get("results", []) if core_float64 else []
+    c64 = {m: _median(rows64, m, n) for m in ("cpu", "cpu-1t", "memset", "memset-nt")}
     p = {m: _median(peers, m, n) for m in ("sobol-f64", "numpy-f32", "ppj-auto-f32", "ppj-cpu-f32")}
     out: list[dict[str, Any]] = []
 
@@ -124,7 +147,28 @@ def ratios(core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict
         c["paper-cpu-pj"],
         c["cpu"],
     )
-    add("cpu/memset", "cpu backend time in units of a memset of the same bytes (core, 4^11)", c["cpu"], c["memset"])
+    add(
+        "cpu/memset",
+        "cpu backend (all threads) time in units of a memset of the same bytes into 2 MiB pages (core, 4^11)",
+        c["cpu"],
+        c["memset"],
+    )
+    add("cpu-1t/memset", "the same on one thread", c["cpu-1t"], c["memset"])
+    add(
+        "memset-4k/memset",
+        "memset into 4 KiB pages over memset into 2 MiB pages (core, 4^11)",
+        c["memset-4k"],
+        c["memset"],
+    )
+    if core_float64 is not None:
+        add("cpu/memset float64", "cpu backend over memset, float64 (64 MiB; core, 4^11)", c64["cpu"], c64["memset"])
+        add("cpu-1t/memset float64", "the same on one thread", c64["cpu-1t"], c64["memset"])
+        add(
+            "cpu/memset-nt float64",
+            "cpu backend over non-temporal stores of the same bytes, float64 (core, 4^11)",
+            c64["cpu"],
+            c64["memset-nt"],
+        )
     add(
         "cpu/memset-nt",
         "cpu backend time in units of non-temporal stores of the same bytes (core, 4^11)",
@@ -177,4 +221,17 @@ def ratios(core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict
             batch["separate_calls"]["median_ms"],
             batch["generate_many"]["median_ms"],
         )
+        total = batch["count"] * batch["seeds"]
+        for many, one, what in (
+            ("generate_many", "one_request", "new arrays"),
+            ("generate_many_out", "one_request_out", "out="),
+        ):
+            if "median_ms" in batch.get(many, {}) and "median_ms" in batch.get(one, {}):
+                add(
+                    f"{many}/{one}",
+                    f"generate_many({batch['count']}, {batch['seeds']} seeds) over generate({total}) ({what}):"
+                    " the per-sample cost of a batch over that of one request of as many samples",
+                    batch[many]["median_ms"],
+                    batch[one]["median_ms"],
+                )
     return out

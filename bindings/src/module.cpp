@@ -10,18 +10,14 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <limits>
 #include <new>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "arguments.hpp"
+#include "memory.hpp"
 #include "ppj/ppj.hpp"
-
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 
 namespace py = pybind11;
 
@@ -49,37 +45,20 @@ py::dtype numpy_dtype(ppj::DType dtype) {
     return py::dtype::of<float>();
 }
 
-// A new buffer for `bytes` of samples, aligned to a cache line (a page for large ones, so a
-// backend can map it), owned by a capsule that frees it.
+// A new buffer for `bytes` of samples (memory.hpp: from 4 MiB aligned to 2 MiB with huge-page
+// advice, so its first touch faults once per 2 MiB), owned by a capsule that frees it.
 struct Buffer {
     void* data;
     py::capsule owner;
 };
 
-// Buffers of 4 MiB and more are aligned to 2 MiB and asked to be backed by transparent huge
-// pages: their first touch then faults once per 2 MiB instead of once per 4 KiB, which otherwise
-// costs more than making the samples (bench/README.md).
 Buffer allocate(std::size_t bytes) {
-    constexpr std::size_t kHugePage = std::size_t{2} << 20;
-    const std::size_t alignment = bytes >= 2 * kHugePage           ? kHugePage
-                                  : bytes >= (std::size_t{1} << 16) ? 4096
-                                                                    : 64;
-    std::size_t size = bytes == 0 ? alignment : bytes;
-    if (size > std::numeric_limits<std::size_t>::max() - alignment) {
-        throw std::bad_alloc();
-    }
-    size = (size + alignment - 1) / alignment * alignment;
-    void* data = std::aligned_alloc(alignment, size);
-    if (data == nullptr) {
-        PyErr_Format(PyExc_MemoryError, "cannot allocate %zu bytes for the samples", size);
+    const ppj::memory::Block block = ppj::memory::allocate(bytes);
+    if (block.data == nullptr) {
+        PyErr_Format(PyExc_MemoryError, "cannot allocate %zu bytes for the samples", bytes);
         throw py::error_already_set();
     }
-#if defined(MADV_HUGEPAGE)
-    if (alignment == kHugePage) {
-        (void)madvise(data, size, MADV_HUGEPAGE);  // advice only: without it, 4 KiB pages
-    }
-#endif
-    return {data, py::capsule(data, "ppj.samples", [](void* p) { std::free(p); })};
+    return {block.data, py::capsule(block.data, "ppj.samples", [](void* p) { ppj::memory::release(p); })};
 }
 
 std::string shape_text(const py::array& array) {

@@ -8,6 +8,7 @@ what the sequence guarantees (zero stratification failures) and what the naive f
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -58,3 +59,45 @@ def test_accuracy_run_sees_exact_pj1_and_a_broken_float_loop(tmp_path: Path, cle
         pj = methods["pj-1"][integrand]["rmse_at_powers"]["1024"]
         random = methods["random"][integrand]["rmse_at_powers"]["1024"]
         assert pj < random / 3, (integrand, pj, random)
+
+
+def _thp_mode() -> str:
+    """The kernel's transparent huge page mode ('always', 'madvise', 'never'), or '' without one."""
+    try:
+        text = Path("/sys/kernel/mm/transparent_hugepage/enabled").read_text()
+    except OSError:
+        return ""
+    found = re.search(r"\[(\w+)\]", text)
+    return found.group(1) if found else ""
+
+
+def test_core_bench_buffers_are_huge_pages_where_the_kernel_grants_them(tmp_path: Path, clean_env) -> None:
+    from ppj_bench import core
+
+    out = tmp_path / "core.json"
+    command = [str(core.find()), "--methods", "memset,memset-4k", "--counts", str(2**21), "--runs", "1"]
+    result = subprocess.run(
+        [*command, "--no-e2e", "--no-one-time", "--json", str(out)],
+        env=clean_env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    report = json.loads(out.read_text())
+    pages = {m["name"]: m["pages"] for m in report["methods"]}
+    assert pages == {"memset": "2 MiB", "memset-4k": "4 KiB"}
+    huge, small = report["buffers"]
+    assert (huge["pages"], huge["alignment"], small["pages"]) == ("2 MiB", 2 << 20, "4 KiB")
+    assert small["huge_bytes"] == 0, small
+    mode = _thp_mode()
+    assert huge["thp_enabled"] == mode
+    if huge["huge_bytes"] == huge["bytes"]:
+        assert mode in ("always", "madvise") and huge["why_not_huge"] == "", huge
+    elif mode in ("always", "madvise"):
+        # Granted unless the kernel had no free 2 MiB page, and then the report says so.
+        assert huge["thp_fault_fallback_during_touch"] > 0, huge
+        assert "thp_fault_fallback rose by" in huge["why_not_huge"], huge
+    else:
+        assert huge["huge_bytes"] == 0 and "transparent huge pages" in huge["why_not_huge"], huge
+    assert f"{huge['huge_bytes'] >> 20} MiB of it in huge pages" in result.stdout
