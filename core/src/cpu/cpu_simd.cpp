@@ -97,6 +97,8 @@ struct V {
     static PPJ_VEC_FN R sllv(R a, R n) { return _mm256_sllv_epi32(a, n); }
     // (a ^ b) | c
     static PPJ_VEC_FN R xor_or(R a, R b, R c) { return _mm256_or_si256(_mm256_xor_si256(a, b), c); }
+    // a ^ (b & c)
+    static PPJ_VEC_FN R xor_and(R a, R b, R c) { return _mm256_xor_si256(a, _mm256_and_si256(b, c)); }
     // Full 64-bit products of every lane with m (the same constant in every lane).
     static PPJ_VEC_FN void mulhilo(R a, R m, R& hi, R& lo) {
         const R even = _mm256_mul_epu32(a, m);
@@ -271,6 +273,7 @@ struct V {
     static PPJ_VEC_FN R srlv(R a, R n) { return _mm512_srlv_epi32(a, n); }
     static PPJ_VEC_FN R sllv(R a, R n) { return _mm512_sllv_epi32(a, n); }
     static PPJ_VEC_FN R xor_or(R a, R b, R c) { return _mm512_ternarylogic_epi32(a, b, c, 0xBE); }
+    static PPJ_VEC_FN R xor_and(R a, R b, R c) { return _mm512_ternarylogic_epi32(a, b, c, 0x78); }
     static PPJ_VEC_FN void mulhilo(R a, R m, R& hi, R& lo) {
         const R even = _mm512_mul_epu32(a, m);
         const R odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), m);

@@ -5,7 +5,7 @@
 // no #include and no include guard: everything it uses is included before the region.
 //
 // V provides, over W lanes of uint32 (R) and lane masks (M): set1, load, store, add, sub, xor_,
-// and_, or_, srl, sll (runtime counts), srlv, sllv (per-lane counts), xor_or ((a ^ b) | c),
+// and_, or_, srl, sll (runtime counts), srlv, sllv (per-lane counts), xor_or ((a ^ b) | c), xor_and (a ^ (b & c)),
 // mulhilo (32 x 32 -> 64 of each lane by a constant), transpose4 (4 x 4 within each 128-bit
 // part), transpose (W x W), dup_even, unpacklo/unpackhi (per 128-bit part), eq, nonzero, select,
 // mand, mor, mnot, any, all_zero. Io<D> loads and stores W words of the output in dtype D, and
@@ -119,17 +119,67 @@ PPJ_VEC_FN void level_randoms(const Keys& k, R lanes, const std::uint64_t* first
     }
 }
 
-// Stream = true: the children go out with non-temporal stores (every store address must be
-// aligned to the vector size).
+// The constants of one level in the level kernel's coordinates (shifted right by Io<D>::kShift).
+struct LevelConstants {
+    R keep;     // the cell and the sub-quadrant bit of the parent
+    R sub;      // the sub-quadrant bit
+    R jitter;   // the shift of the random words
+    R coin_at;  // where the coin (bit 0 of kind 2's x word) goes: the sub-quadrant bit
+    R flip_x;   // kind 2 after the coin: x flips (y for kind 3)
+    R flip_y;
+    LevelConstants(unsigned level, unsigned shift) {
+        const unsigned bit = 31 - level;
+        keep = V::set1((~0u << bit) >> shift);
+        sub = V::set1((1u << bit) >> shift);
+        jitter = V::set1(level + 1 + shift);
+        coin_at = V::set1(bit - shift);
+        flip_x = V::unpacklo(sub, V::set1(0u));
+        flip_y = V::unpacklo(V::set1(0u), sub);
+    }
+};
+
+// The children of kinds 1..Kinds of the 2W parents [s, s + 2W) (s even), each child one
+// ternary-logic instruction, (cell ^ flips) | jitter. Stream = true: non-temporal stores (every
+// store address must be aligned to the vector size).
+template <DType D, bool Stream, int Kinds>
+PPJ_VEC_FN void level_group(const Keys& k, R lanes, const LevelConstants& c, std::uint64_t n, std::uint64_t s,
+                            void* out) {
+    R cell[4];
+    for (int b = 0; b < 4; ++b) {
+        cell[b] = V::and_(Io<D>::load_cell(out, 2 * s + b * V::W), c.keep);
+    }
+    R r[Kinds][4];
+    const std::uint64_t first[3] = {n + s, 2 * n + s, 3 * n + s};
+    level_randoms<Kinds>(k, lanes, first, r);
+    for (int b = 0; b < 4; ++b) {
+        Io<D>::template put_cell<Stream>(out, 2 * first[0] + b * V::W,
+                                         V::xor_or(cell[b], c.sub, V::srlv(r[0][b], c.jitter)));
+    }
+    if constexpr (Kinds >= 2) {
+        for (int b = 0; b < 4; ++b) {
+            // cell ^ coin: the x word's bit 0 shifted to the sub-quadrant bit, in both halves.
+            const R flipped = V::xor_and(cell[b], V::sllv(V::dup_even(r[1][b]), c.coin_at), c.sub);
+            Io<D>::template put_cell<Stream>(out, 2 * first[1] + b * V::W,
+                                             V::xor_or(flipped, c.flip_x, V::srlv(r[1][b], c.jitter)));
+            if constexpr (Kinds == 3) {
+                Io<D>::template put_cell<Stream>(out, 2 * first[2] + b * V::W,
+                                                 V::xor_or(flipped, c.flip_y, V::srlv(r[2][b], c.jitter)));
+            }
+        }
+    }
+}
+
+// The level kernel for parents [begin, end) of `level`, children below `count`. Vector groups
+// of 2W parents start at parents = phase (mod the rows of one vector store), so that their stores
+// are aligned; the parents before that and the kinds a group's parents lack (count cuts them)
+// are made one at a time.
 //
 // The coordinates are computed shifted right by Io<D>::kShift (8 for float32, whose 24 bits are
-// then converted without a shift; the cell bits of a level <= 15 are all above bit 15), each child
-// in one ternary-logic instruction, (cell ^ flips) | jitter, with shifts by per-lane counts.
+// then converted without a shift; the cell bits of a level <= 15 are all above bit 15).
 template <DType D, bool Stream>
 void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
                   std::uint64_t phase, void* out) {
     constexpr std::uint64_t G = 2 * V::W;
-    constexpr unsigned sh = Io<D>::kShift;
     const std::uint64_t n = std::uint64_t{1} << (2 * level);
     // Parents whose child of kind t (t * N + s) is inside the request.
     std::uint64_t limit[4] = {0, 0, 0, 0};
@@ -138,8 +188,6 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     }
     end = std::min(end, limit[1]);
     std::uint64_t s = begin;
-    // Vector groups start at parents = phase (mod `rows_per_vector`), so that their stores are
-    // aligned; the parents before that one at a time.
     constexpr std::uint64_t rows_per_vector = V::W * 4 / (2 * sizeof(typename Io<D>::Word));
     const std::uint64_t head = std::min(end, s + (phase + rows_per_vector - s % rows_per_vector) % rows_per_vector);
     for (; s < head; ++s) {
@@ -148,51 +196,20 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     if (n >= G && s + G <= end) {
         const Keys k(key);
         const R lanes = level_lane_blocks();
-        const unsigned bit = 31 - level;
-        const R keep = V::set1((~0u << bit) >> sh);  // the cell and the sub-quadrant bit of the parent
-        const R sub = V::set1((1u << bit) >> sh);
-        const R one = V::set1(1u);
-        const R jitter = V::set1(level + 1 + sh);
-        const R coin_at = V::set1(bit - sh);
-        // Flip patterns of kinds 2 and 3 after the coin: the x word for kind 2, y for kind 3.
-        const R flip_x = V::unpacklo(sub, V::set1(0u));
-        const R flip_y = V::unpacklo(V::set1(0u), sub);
+        const LevelConstants c(level, Io<D>::kShift);
+        for (; s + G <= std::min(end, limit[3]); s += G) {
+            level_group<D, Stream, 3>(k, lanes, c, n, s, out);
+        }
+        for (; s + G <= std::min(end, limit[2]); s += G) {
+            level_group<D, Stream, 2>(k, lanes, c, n, s, out);
+            for (std::uint64_t p = s; p < std::min(s + G, limit[3]); ++p) {
+                scalar::parent_children<D>(key, level, n, p, count, 3, out);
+            }
+        }
         for (; s + G <= end; s += G) {
-            R cell[4];
-            for (int b = 0; b < 4; ++b) {
-                cell[b] = V::and_(Io<D>::load_cell(out, 2 * s + b * V::W), keep);
-            }
-            R r[3][4];
-            const std::uint64_t first[3] = {n + s, 2 * n + s, 3 * n + s};
-            int kinds = 3;
-            if (s + G <= limit[3]) {
-                level_randoms<3>(k, lanes, first, r);
-            } else if (s + G <= limit[2]) {
-                level_randoms<2>(k, lanes, first, r);
-                kinds = 2;
-            } else {
-                level_randoms<1>(k, lanes, first, r);
-                kinds = 1;
-            }
-            for (int b = 0; b < 4; ++b) {
-                Io<D>::template put_cell<Stream>(out, 2 * first[0] + b * V::W,
-                                                 V::xor_or(cell[b], sub, V::srlv(r[0][b], jitter)));
-            }
-            if (kinds >= 2) {
-                for (int b = 0; b < 4; ++b) {
-                    const R coin = V::sllv(V::and_(V::dup_even(r[1][b]), one), coin_at);
-                    const R flipped = V::xor_(cell[b], coin);
-                    Io<D>::template put_cell<Stream>(out, 2 * first[1] + b * V::W,
-                                                     V::xor_or(flipped, flip_x, V::srlv(r[1][b], jitter)));
-                    if (kinds == 3) {
-                        Io<D>::template put_cell<Stream>(out, 2 * first[2] + b * V::W,
-                                                         V::xor_or(flipped, flip_y, V::srlv(r[2][b], jitter)));
-                    }
-                }
-            }
-            // The kinds cut short by count, one parent at a time.
-            for (std::uint64_t p = s; kinds < 3 && p < std::min(s + G, limit[kinds + 1]); ++p) {
-                scalar::parent_children<D>(key, level, n, p, count, static_cast<unsigned>(kinds + 1), out);
+            level_group<D, Stream, 1>(k, lanes, c, n, s, out);
+            for (std::uint64_t p = s; p < std::min(s + G, limit[2]); ++p) {
+                scalar::parent_children<D>(key, level, n, p, count, 2, out);
             }
         }
     }
