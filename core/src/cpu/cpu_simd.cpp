@@ -383,10 +383,13 @@ struct Io<DType::float64> {
     using Word = double;
     static PPJ_VEC_FN R load(const void* out, std::uint64_t w) {
         const double* d = static_cast<const double*>(out) + w;
-        const __m512d scale = _mm512_set1_pd(0x1p32);
-        const __m256i a = _mm512_cvttpd_epu32(_mm512_mul_pd(_mm512_loadu_pd(d), scale));
-        const __m256i b = _mm512_cvttpd_epu32(_mm512_mul_pd(_mm512_loadu_pd(d + 8), scale));
-        return _mm512_inserti64x4(_mm512_castsi256_si512(a), b, 1);
+        // u * 2^-32 + 2^20 is exact, and its low 32 bits are u: one add, then the low words of
+        // both vectors in one two-source permute.
+        const __m512d magic = _mm512_set1_pd(0x1p20);
+        const __m512i a = _mm512_castpd_si512(_mm512_add_pd(_mm512_loadu_pd(d), magic));
+        const __m512i b = _mm512_castpd_si512(_mm512_add_pd(_mm512_loadu_pd(d + 8), magic));
+        const __m512i low_words = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+        return _mm512_permutex2var_epi32(a, low_words, b);
     }
     template <bool Stream>
     static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
