@@ -1,11 +1,11 @@
 // cpu_simd.cpp - the kernel tables of backend "cpu": scalar, AVX2 (8 lanes) and AVX-512
 // (16 lanes), chosen at run time.
 //
-// The vector kernels are written once (cpu_vector.hpp) over a lane type and compiled here once per
-// instruction set inside `#pragma GCC target` regions, so the rest of the library stays baseline
-// x86-64 and the binary runs on any x86-64 (no -march flags). Everything in a region has internal
-// linkage, so no inline function compiled for a wider instruction set can be picked by the
-// linker for code that runs on a narrower one.
+// The vector kernels are written once (cpu_vector.hpp, cpu_vector_few.hpp) over a lane type and
+// compiled here once per instruction set inside `#pragma GCC target` regions, so the rest of the
+// library stays baseline x86-64 and the binary runs on any x86-64 (no -march flags). Everything
+// in a region has internal linkage, so no inline function compiled for a wider instruction set
+// can be picked by the linker for code that runs on a narrower one.
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
@@ -238,6 +238,7 @@ struct Io<DType::float64> {
 };
 
 #include "cpu_vector.hpp"
+#include "cpu_vector_few.hpp"
 
 }  // namespace
 }  // namespace avx2
@@ -414,6 +415,7 @@ struct Io<DType::float64> {
 };
 
 #include "cpu_vector.hpp"
+#include "cpu_vector_few.hpp"
 
 }  // namespace
 }  // namespace avx512
