@@ -93,7 +93,7 @@ def batch_vs_loop(ppj: Any, runs: int, tick: Callable[[], None], seeds: int = 65
         "one_request": lambda: ppj.generate(total),
         "one_request_out": lambda: ppj.generate(total, out=one_out),
     }
-    measured = timing.interleaved(methods, runs, 0.0, tick)
+    measured = timing.interleaved(methods, runs, 0.0, tick, warm=True)
     return {
         "seeds": seeds,
         "count": count,

@@ -1,8 +1,10 @@
 """Interleaved timing of Python callables: the same rules as the core benchmark.
 
 Every run times each method once, in an order that rotates from run to run; a run repeats the
-call until it lasts about ``target_s`` (small counts), and the time per call is kept. Median and
-minimum over the runs are reported.
+call until it lasts about ``target_s`` (small counts), and the time per call is kept. With
+``warm``, each timed run follows one untimed call of the same method (as the core benchmark
+does), so a method does not pay for the state the previous one left (cold caches, a thread pool
+asleep after a long single-threaded method). Median and minimum over the runs are reported.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ def interleaved(
     runs: int,
     target_s: float,
     tick: Callable[[], None] | None = None,
+    warm: bool = False,
 ) -> dict[str, dict[str, Any]]:
     """{name: {median_ms, min_ms, runs_ms, calls_per_run}} (or {error} for a method that raised)."""
     names = list(methods)
@@ -56,6 +59,8 @@ def interleaved(
                 name = names[(k + run) % len(names)]
                 if name in errors:
                     continue
+                if warm:
+                    methods[name]()
                 samples[name].append(time_call(methods[name], reps[name]) * 1e3)
             if tick is not None:
                 tick()
