@@ -100,6 +100,28 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
             "The last two columns are the seed paper's own Table 1 (its hardware, not this machine).",
             "",
         ]
+        for buffer in core.get("buffers", []):
+            why = f": {buffer['why_not_huge']}" if buffer.get("why_not_huge") else ""
+            out.append(
+                f"- buffer of {buffer['pages']} pages ({buffer['bytes'] >> 20} MiB): "
+                f"{max(buffer['huge_bytes'], 0) >> 20} MiB of it in huge pages{why}"
+            )
+        if core.get("buffers"):
+            out.append("")
+        wide = result.get("core_float64")
+        if wide:
+            rows64 = _lookup(wide["results"])
+            names = [m["name"] for m in wide["methods"] if m["available"]]
+            line = [count_label(4**11)]
+            for m in names:
+                r = rows64.get((m, 4**11))
+                line.append(f"{ms(r['median_ms'])} ({ms(r['min_ms'])})" if r and "median_ms" in r else "-")
+            out += [
+                f"## float64 at 4^11 (64 MiB of output): ms, median of {wide['runs']} interleaved runs (minimum)",
+                "",
+                table(["samples", *names], [line]),
+                "",
+            ]
         unavailable = [m for m in methods if not available[m]["available"]]
         for m in unavailable:
             out.append(f"- `{m}` unavailable: {available[m]['reason']}")
