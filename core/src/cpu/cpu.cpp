@@ -2,7 +2,8 @@
 //
 // pmj02-1 and padded pairs go to pairs.cpp. For pj-1, three paths, all with the vector kernels of cpu_vector.hpp writing the output dtype directly
 // and with the arithmetic of pj1.glsl, so the result equals cpu-reference bit for bit:
-//   - a prefix (offset 0): the first few samples from their ancestors, then the level loop;
+//   - a prefix (offset 0): the first few samples by the level loop on scalars (Kernels::first;
+//     from their ancestors where there is none), then the level kernel;
 //   - a window (offset > 0): the level loop restricted to the window, each child made from its
 //     parent where the parent is in the window and from its ancestors where it lies before;
 //   - Kernel::index: every sample from its ancestors.
