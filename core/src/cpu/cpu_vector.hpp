@@ -5,10 +5,11 @@
 // no #include and no include guard: everything it uses is included before the region.
 //
 // V provides, over W lanes of uint32 (R) and lane masks (M): set1, load, store, add, sub, xor_,
-// and_, or_, srl, sll (runtime counts), mulhilo (32 x 32 -> 64 of each lane by a constant),
-// transpose4 (4 x 4 within each 128-bit part), dup_even, unpacklo/unpackhi (per 128-bit part),
-// eq, nonzero, select, mand, mor, mnot, any, all_zero. Io<D> loads and stores W words of the
-// output in dtype D.
+// and_, or_, srl, sll (runtime counts), srlv, sllv (per-lane counts), xor_or ((a ^ b) | c), xor_and (a ^ (b & c)),
+// mulhilo (32 x 32 -> 64 of each lane by a constant), transpose4 (4 x 4 within each 128-bit
+// part), transpose (W x W), dup_even, unpacklo/unpackhi (per 128-bit part), eq, nonzero, select,
+// mand, mor, mnot, any, all_zero. Io<D> loads and stores W words of the output in dtype D, and
+// load_cell/put_cell in the level kernel's coordinates (shifted right by Io<D>::kShift).
 
 // The Philox4x32-10 keys of W lanes (one seed in every lane, or one seed per lane): the round
 // keys, and round 1's product of word 0, which is the key itself (counter words 1..3 are 0).
@@ -118,8 +119,63 @@ PPJ_VEC_FN void level_randoms(const Keys& k, R lanes, const std::uint64_t* first
     }
 }
 
-// Stream = true: the children go out with non-temporal stores (every store address must be
-// aligned to the vector size).
+// The constants of one level in the level kernel's coordinates (shifted right by Io<D>::kShift).
+struct LevelConstants {
+    R keep;     // the cell and the sub-quadrant bit of the parent
+    R sub;      // the sub-quadrant bit
+    R jitter;   // the shift of the random words
+    R coin_at;  // where the coin (bit 0 of kind 2's x word) goes: the sub-quadrant bit
+    R flip_x;   // kind 2 after the coin: x flips (y for kind 3)
+    R flip_y;
+    LevelConstants(unsigned level, unsigned shift) {
+        const unsigned bit = 31 - level;
+        keep = V::set1((~0u << bit) >> shift);
+        sub = V::set1((1u << bit) >> shift);
+        jitter = V::set1(level + 1 + shift);
+        coin_at = V::set1(bit - shift);
+        flip_x = V::unpacklo(sub, V::set1(0u));
+        flip_y = V::unpacklo(V::set1(0u), sub);
+    }
+};
+
+// The children of kinds 1..Kinds of the 2W parents [s, s + 2W) (s even), each child one
+// ternary-logic instruction, (cell ^ flips) | jitter. Stream = true: non-temporal stores (every
+// store address must be aligned to the vector size).
+template <DType D, bool Stream, int Kinds>
+PPJ_VEC_FN void level_group(const Keys& k, R lanes, const LevelConstants& c, std::uint64_t n, std::uint64_t s,
+                            void* out) {
+    R cell[4];
+    for (int b = 0; b < 4; ++b) {
+        cell[b] = V::and_(Io<D>::load_cell(out, 2 * s + b * V::W), c.keep);
+    }
+    R r[Kinds][4];
+    const std::uint64_t first[3] = {n + s, 2 * n + s, 3 * n + s};
+    level_randoms<Kinds>(k, lanes, first, r);
+    for (int b = 0; b < 4; ++b) {
+        Io<D>::template put_cell<Stream>(out, 2 * first[0] + b * V::W,
+                                         V::xor_or(cell[b], c.sub, V::srlv(r[0][b], c.jitter)));
+    }
+    if constexpr (Kinds >= 2) {
+        for (int b = 0; b < 4; ++b) {
+            // cell ^ coin: the x word's bit 0 shifted to the sub-quadrant bit, in both halves.
+            const R flipped = V::xor_and(cell[b], V::sllv(V::dup_even(r[1][b]), c.coin_at), c.sub);
+            Io<D>::template put_cell<Stream>(out, 2 * first[1] + b * V::W,
+                                             V::xor_or(flipped, c.flip_x, V::srlv(r[1][b], c.jitter)));
+            if constexpr (Kinds == 3) {
+                Io<D>::template put_cell<Stream>(out, 2 * first[2] + b * V::W,
+                                                 V::xor_or(flipped, c.flip_y, V::srlv(r[2][b], c.jitter)));
+            }
+        }
+    }
+}
+
+// The level kernel for parents [begin, end) of `level`, children below `count`. Vector groups
+// of 2W parents start at parents = phase (mod the rows of one vector store), so that their stores
+// are aligned; the parents before that and the kinds a group's parents lack (count cuts them)
+// are made one at a time.
+//
+// The coordinates are computed shifted right by Io<D>::kShift (8 for float32, whose 24 bits are
+// then converted without a shift; the cell bits of a level <= 15 are all above bit 15).
 template <DType D, bool Stream>
 void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,
                   std::uint64_t phase, void* out) {
@@ -132,8 +188,6 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     }
     end = std::min(end, limit[1]);
     std::uint64_t s = begin;
-    // Vector groups start at parents = phase (mod `rows_per_vector`), so that their stores are
-    // aligned; the parents before that one at a time.
     constexpr std::uint64_t rows_per_vector = V::W * 4 / (2 * sizeof(typename Io<D>::Word));
     const std::uint64_t head = std::min(end, s + (phase + rows_per_vector - s % rows_per_vector) % rows_per_vector);
     for (; s < head; ++s) {
@@ -142,50 +196,20 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     if (n >= G && s + G <= end) {
         const Keys k(key);
         const R lanes = level_lane_blocks();
-        const unsigned bit = 31 - level;
-        const R keep = V::set1(~0u << bit);  // the cell and the sub-quadrant bit of the parent
-        const R sub = V::set1(1u << bit);
-        const R one = V::set1(1u);
-        // Flip patterns of kinds 2 and 3 before the coin: the x word for kind 2, y for kind 3.
-        const R flip_x = V::unpacklo(sub, V::set1(0u));
-        const R flip_y = V::unpacklo(V::set1(0u), sub);
-        const unsigned jitter = level + 1;
+        const LevelConstants c(level, Io<D>::kShift);
+        for (; s + G <= std::min(end, limit[3]); s += G) {
+            level_group<D, Stream, 3>(k, lanes, c, n, s, out);
+        }
+        for (; s + G <= std::min(end, limit[2]); s += G) {
+            level_group<D, Stream, 2>(k, lanes, c, n, s, out);
+            for (std::uint64_t p = s; p < std::min(s + G, limit[3]); ++p) {
+                scalar::parent_children<D>(key, level, n, p, count, 3, out);
+            }
+        }
         for (; s + G <= end; s += G) {
-            R cell[4];
-            for (int b = 0; b < 4; ++b) {
-                cell[b] = V::and_(Io<D>::load(out, 2 * s + b * V::W), keep);
-            }
-            R r[3][4];
-            const std::uint64_t first[3] = {n + s, 2 * n + s, 3 * n + s};
-            int kinds = 3;
-            if (s + G <= limit[3]) {
-                level_randoms<3>(k, lanes, first, r);
-            } else if (s + G <= limit[2]) {
-                level_randoms<2>(k, lanes, first, r);
-                kinds = 2;
-            } else {
-                level_randoms<1>(k, lanes, first, r);
-                kinds = 1;
-            }
-            for (int b = 0; b < 4; ++b) {
-                Io<D>::template put<Stream>(out, 2 * first[0] + b * V::W,
-                                            V::or_(V::xor_(cell[b], sub), V::srl(r[0][b], jitter)));
-            }
-            if (kinds >= 2) {
-                for (int b = 0; b < 4; ++b) {
-                    const R coin = V::sll(V::and_(V::dup_even(r[1][b]), one), bit);
-                    const R flipped = V::xor_(cell[b], coin);
-                    Io<D>::template put<Stream>(out, 2 * first[1] + b * V::W,
-                                                V::or_(V::xor_(flipped, flip_x), V::srl(r[1][b], jitter)));
-                    if (kinds == 3) {
-                        Io<D>::template put<Stream>(out, 2 * first[2] + b * V::W,
-                                                    V::or_(V::xor_(flipped, flip_y), V::srl(r[2][b], jitter)));
-                    }
-                }
-            }
-            // The kinds cut short by count, one parent at a time.
-            for (std::uint64_t p = s; kinds < 3 && p < std::min(s + G, limit[kinds + 1]); ++p) {
-                scalar::parent_children<D>(key, level, n, p, count, static_cast<unsigned>(kinds + 1), out);
+            level_group<D, Stream, 1>(k, lanes, c, n, s, out);
+            for (std::uint64_t p = s; p < std::min(s + G, limit[2]); ++p) {
+                scalar::parent_children<D>(key, level, n, p, count, 2, out);
             }
         }
     }
@@ -193,15 +217,17 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
         scalar::parent_children<D>(key, level, n, s, count, 1, out);
     }
     if (Stream) {
-        // Non-temporal stores are weakly ordered: make them visible before the next level (on
-        // any thread) reads these rows as parents.
+        // Non-temporal stores are weakly ordered: make them visible before another thread reads
+        // these rows.
         _mm_sfence();
     }
 }
 
-// Levels whose children take at least this many bytes are written with non-temporal stores:
-// they do not fit in the caches, and most of them are not read again (only the first quarter
-// of the output is read back, as parents of the next level).
+// Requests whose output is larger than this are written, at their last level, with
+// non-temporal stores: they do not stay in the cache anyway. The levels before are read back as
+// parents of the next one, and a smaller output stays in the cache for the caller, so they
+// take ordinary stores (on the shared 2-vCPU development machine a 32 MiB buffer written with
+// ordinary stores stays in its cache, 64 MiB no longer does).
 constexpr std::uint64_t kStreamBytes = std::uint64_t{PPJ_CPU_STREAM_BYTES};
 
 template <DType D>
@@ -210,12 +236,12 @@ void children_any(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     constexpr std::uint64_t row = 2 * sizeof(typename Io<D>::Word);
     constexpr std::uint64_t vector_bytes = V::W * 4;
     const std::uint64_t n = std::uint64_t{1} << (2 * level);
-    const std::uint64_t children = std::min(3 * n, count > n ? count - n : 0);
+    const bool last_level = 4 * n >= count;
     const std::uint64_t misalign = reinterpret_cast<std::uintptr_t>(out) % vector_bytes;
     // The first aligned row, when there is one with an even parent index (groups start at even parents).
     const std::uint64_t lead = (vector_bytes - misalign) % vector_bytes;
     const bool alignable = lead % row == 0 && (lead / row) % 2 == 0 && n * row % vector_bytes == 0;
-    if (children * row >= kStreamBytes && alignable) {
+    if (last_level && count * row > kStreamBytes && alignable) {
         children_vec<D, true>(key, level, begin, end, count, lead / row, out);
     } else {
         children_vec<D, false>(key, level, begin, end, count, 0, out);
@@ -417,119 +443,6 @@ void window_vec(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::
     }
     for (; i < end; ++i) {
         scalar::store_row<D>(out, i, pj1::pj1_sample(key, static_cast<pj1::uint>(offset + i)));
-    }
-}
-
-// ---- many seeds, few samples --------------------------------------------------------------
-//
-// W seeds at once, one per lane (each lane its own key), for requests of at most
-// kSeedLanesMaxCount samples: the level loop of the published listing runs on vectors whose
-// lanes are the seeds, so even the first levels are vectorised. The rows are gathered per seed
-// on the stack and written out in memory order.
-
-constexpr std::uint64_t kSeedLanesMaxCount = 64;
-
-template <DType D>
-void seeds_vec(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t offset, bool windowed, void* out) {
-    if (count == 0 || count > kSeedLanesMaxCount) {
-        return;
-    }
-    alignas(64) std::uint32_t key_words[2][V::W];
-    for (unsigned j = 0; j < V::W; ++j) {
-        key_words[0][j] = static_cast<std::uint32_t>(seeds[j]);
-        key_words[1][j] = static_cast<std::uint32_t>(seeds[j] >> 32);
-    }
-    const Keys k(V::load(key_words[0]), V::load(key_words[1]));
-    R x[kSeedLanesMaxCount];
-    R y[kSeedLanesMaxCount];
-    R first[1][4];
-    const R zero_counter[1] = {V::set1(0u)};
-    philox<1>(k, zero_counter, first);
-    if (windowed) {
-        std::uint64_t i = 0;
-        for (; i + 2 <= count; i += 2) {
-            const R index[2] = {V::set1(static_cast<std::uint32_t>(offset + i)),
-                                V::set1(static_cast<std::uint32_t>(offset + i + 1))};
-            window_samples<2>(k, first[0][0], first[0][1], index, x + i, y + i);
-        }
-        if (i < count) {
-            const R index[1] = {V::set1(static_cast<std::uint32_t>(offset + i))};
-            window_samples<1>(k, first[0][0], first[0][1], index, x + i, y + i);
-        }
-    } else {
-        // The random words of samples 0 .. count - 1, four blocks at a time.
-        R rx[kSeedLanesMaxCount];
-        R ry[kSeedLanesMaxCount];
-        const std::uint64_t blocks = (count + 1) / 2;
-        for (std::uint64_t b = 0; b < blocks; b += 4) {
-            R ctr[4];
-            R w[4][4];
-            for (int j = 0; j < 4; ++j) {
-                ctr[j] = V::set1(static_cast<std::uint32_t>(b + static_cast<std::uint64_t>(j)));
-            }
-            philox<4>(k, ctr, w);
-            for (std::uint64_t j = 0; j < 4 && 2 * (b + j) < count; ++j) {
-                rx[2 * (b + j)] = w[j][0];
-                ry[2 * (b + j)] = w[j][1];
-                if (2 * (b + j) + 1 < count) {
-                    rx[2 * (b + j) + 1] = w[j][2];
-                    ry[2 * (b + j) + 1] = w[j][3];
-                }
-            }
-        }
-        x[0] = first[0][0];
-        y[0] = first[0][1];
-        const R one = V::set1(1u);
-        unsigned level = 0;
-        for (std::uint64_t n = 1; n < count; n *= 4, ++level) {
-            const unsigned bit = 31 - level;
-            const R keep = V::set1(~0u << bit);
-            const R sub = V::set1(1u << bit);
-            const unsigned jitter = level + 1;
-            for (std::uint64_t p = 0; p < std::min(n, count - n); ++p) {
-                const R cx = V::and_(x[p], keep);
-                const R cy = V::and_(y[p], keep);
-                x[n + p] = V::or_(V::xor_(cx, sub), V::srl(rx[n + p], jitter));
-                y[n + p] = V::or_(V::xor_(cy, sub), V::srl(ry[n + p], jitter));
-                const std::uint64_t i2 = 2 * n + p;
-                if (i2 >= count) {
-                    continue;
-                }
-                // coin = 1: kind 2 keeps the x half and flips y, kind 3 the other way round.
-                const R coin = V::sll(V::and_(rx[i2], one), bit);
-                x[i2] = V::or_(V::xor3(cx, sub, coin), V::srl(rx[i2], jitter));
-                y[i2] = V::or_(V::xor_(cy, coin), V::srl(ry[i2], jitter));
-                const std::uint64_t i3 = 3 * n + p;
-                if (i3 < count) {
-                    x[i3] = V::or_(V::xor_(cx, coin), V::srl(rx[i3], jitter));
-                    y[i3] = V::or_(V::xor3(cy, sub, coin), V::srl(ry[i3], jitter));
-                }
-            }
-        }
-    }
-    // Lane j of row i is row i of seed j.
-    alignas(64) std::uint32_t xs[kSeedLanesMaxCount][V::W];
-    alignas(64) std::uint32_t ys[kSeedLanesMaxCount][V::W];
-    for (std::uint64_t i = 0; i < count; ++i) {
-        V::store(xs[i], x[i]);
-        V::store(ys[i], y[i]);
-    }
-    for (unsigned j = 0; j < V::W; ++j) {
-        for (std::uint64_t i = 0; i < count; ++i) {
-            scalar::store_row<D>(out, j * count + i, pj1::uvec2(xs[i][j], ys[i][j]));
-        }
-    }
-}
-
-void seeds_entry(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t offset, bool windowed, DType dtype,
-                 void* out) {
-    switch (dtype) {
-        case DType::uint32:
-            return seeds_vec<DType::uint32>(seeds, count, offset, windowed, out);
-        case DType::float32:
-            return seeds_vec<DType::float32>(seeds, count, offset, windowed, out);
-        case DType::float64:
-            return seeds_vec<DType::float64>(seeds, count, offset, windowed, out);
     }
 }
 
