@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from ppj_bench import core, machine, report, timing
-from ppj_bench.cli import import_ppj, results_dir, write_json
+from ppj_bench import core, machine, plots, report, timing
+from ppj_bench.common import Progress, import_ppj, results_dir, write_json
 
 # The design's section 7: integrands on [0, 1)^2 and their exact integrals.
 INTEGRANDS: dict[str, tuple[str, Callable[[np.ndarray, np.ndarray], np.ndarray], float]] = {
@@ -365,36 +365,15 @@ def spectra(sources: Sources, count: int, seeds: int, tick: Callable[[], None]) 
 # Plots.
 
 
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-STYLE = {
-    "pj-1": ("tab:blue", "o"),
-    "pj-1-f32": ("tab:cyan", "."),
-    "paper-cpu-pj": ("tab:red", "s"),
-    "random": ("tab:gray", "x"),
-    "random-f32": ("silver", "+"),
-    "jittered": ("tab:orange", "^"),
-    "jittered-prefix": ("tab:orange", "^"),
-    "sobol": ("tab:purple", "D"),
-}
-
-
 def plot_rmse(integ: dict[str, Any], path: Path) -> None:
-    plt = _pyplot()
-    figure, axes = plt.subplots(1, 5, figsize=(17, 3.9), dpi=90, sharex=True)
+    figure = plots.figure(17, 3.9, 90)
+    axes = figure.subplots(1, 5, sharex=True)
     powers = integ["powers"]
     for ax, integrand in zip(axes, INTEGRANDS, strict=True):
         for name, per in integ["methods"].items():
             if name in ("pj-1-f32", "random-f32"):
                 continue
-            color, marker = STYLE.get(name, ("k", "."))
+            color, marker = plots.style(name)
             errs = [per[integrand]["rmse_at_powers"][str(n)] for n in powers]
             ax.plot(
                 powers,
@@ -416,15 +395,14 @@ def plot_rmse(integ: dict[str, Any], path: Path) -> None:
     figure.suptitle("Integration error against sample count (fitted log-log slope in parentheses)", fontsize=10)
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 def plot_discrepancy(disc: dict[str, Any], path: Path) -> None:
-    plt = _pyplot()
-    figure, axes = plt.subplots(figsize=(8, 5), dpi=100)
+    figure = plots.figure(8, 5, 100)
+    axes = figure.subplots()
     counts = disc["counts"]
     for name, values in disc["methods"].items():
-        color, marker = STYLE.get(name, ("k", "."))
+        color, marker = plots.style(name)
         ys = [values[str(n)] for n in counts]
         axes.plot(counts, ys, color=color, marker=marker, ms=4, lw=1.2, label=name)
     for k in range(1, 6):
@@ -438,14 +416,15 @@ def plot_discrepancy(disc: dict[str, Any], path: Path) -> None:
     axes.legend(fontsize=8)
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 def plot_trade(points: list[dict[str, Any]], count: int, path: Path, title: str) -> None:
-    plt = _pyplot()
-    figure, axes = plt.subplots(1, 2, figsize=(15, 6.0), dpi=85)
+    figure = plots.figure(15, 6.0, 85)
+    axes = figure.subplots(1, 2)
     ordered = sorted(points, key=lambda q: q["ns_per_sample"])
-    colors = plt.get_cmap("tab20")
+    from matplotlib import colormaps
+
+    colors = colormaps["tab20"]
     markers = "osD^v<>pPX*hH8d"
     for ax, integrand in zip(axes, ("disk", "gaussian"), strict=True):
         for i, p in enumerate(ordered):
@@ -471,12 +450,11 @@ def plot_trade(points: list[dict[str, Any]], count: int, path: Path, title: str)
     figure.suptitle(f"The trade at N = {count}: time per sample against integration error, {title}", fontsize=10)
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 def plot_points(pj1: np.ndarray, paper: np.ndarray, path: Path) -> None:
-    plt = _pyplot()
-    figure, axes = plt.subplots(1, 2, figsize=(9, 4.7), dpi=90)
+    figure = plots.figure(9, 4.7, 90)
+    axes = figure.subplots(1, 2)
     for ax, pts, title in (
         (axes[0], pj1, "pj-1 (ppj), 256 samples, seed 1"),
         (axes[1], paper, "PJ loop, double + drand48, 256 samples, seed 1"),
@@ -494,12 +472,11 @@ def plot_points(pj1: np.ndarray, paper: np.ndarray, path: Path) -> None:
         ax.set_title(title, fontsize=9)
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 def plot_spectrum(spec: dict[str, Any], path: Path) -> None:
-    plt = _pyplot()
-    figure, axes = plt.subplots(1, 3, figsize=(15, 4.6), dpi=85)
+    figure = plots.figure(15, 4.6, 85)
+    axes = figure.subplots(1, 3)
     k_max = spec["k_max"]
     for ax, name in zip(axes[:2], ("pj-1", "random"), strict=True):
         if name not in spec["methods"]:
@@ -514,7 +491,7 @@ def plot_spectrum(spec: dict[str, Any], path: Path) -> None:
         figure.colorbar(shown, ax=ax, shrink=0.8)
     ax = axes[2]
     for name, values in spec["methods"].items():
-        color, _ = STYLE.get(name, ("k", "."))
+        color, _ = plots.style(name)
         ax.plot(values["radius"], values["power"], color=color, lw=1.4, label=name)
     ax.axhline(1.0, color="0.7", lw=0.8)
     ax.axvline(math.isqrt(spec["count"]), color="0.7", lw=0.8, ls="--")
@@ -526,7 +503,6 @@ def plot_spectrum(spec: dict[str, Any], path: Path) -> None:
     ax.grid(True, alpha=0.3)
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -660,21 +636,8 @@ def run(args: argparse.Namespace, command: str) -> int:
     runs = args.runs or 7
     blocks = math.ceil(seeds / CHUNK)
     total = (len(sources.names()) + 1) * blocks + (len(sources.names()) - 1) * disc_seeds + 4 + 3 + 1 + 1
-    bar = None
-    if not args.no_progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=total, unit="step", dynamic_ncols=True, file=sys.stderr)
-
-    def tick() -> None:
-        if bar is not None:
-            bar.update(1)
-
-    def phase(text: str) -> None:
-        if bar is not None:
-            bar.set_description(text)
-        else:
-            print(f"ppj bench --accuracy: {text}", file=sys.stderr)
+    progress = Progress(not args.no_progress, total, "ppj bench --accuracy")
+    tick, phase = progress.tick, progress.phase
 
     result: dict[str, Any] = {"benchmark": "ppj bench --accuracy", "label": label, "command": command, "machine": info}
     with warnings.catch_warnings():
@@ -700,8 +663,7 @@ def run(args: argparse.Namespace, command: str) -> int:
             phase("spectra")
             spec = spectra(sources, 1024, spec_seeds, tick)
         finally:
-            if bar is not None:
-                bar.close()
+            progress.close()
     result["spectrum"] = {k: v for k, v in spec.items() if k != "methods"}
     result["spectrum"]["methods"] = {
         name: {"radius": m["radius"], "power": m["power"]} for name, m in spec["methods"].items()

@@ -4,15 +4,11 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import json
-import os
 import shlex
 import sys
 from collections.abc import Sequence
-from pathlib import Path
-from typing import Any
 
-from ppj_bench import core, machine
+from ppj_bench import core
 
 
 def _levels(text: str) -> int:
@@ -78,36 +74,6 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
-def results_dir(explicit: str | None) -> Path:
-    if explicit:
-        path = Path(explicit)
-    else:
-        root = core._repo_root()
-        path = root / "bench" / "results" if root is not None else Path.cwd() / "ppj-bench-results"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
-
-
-def import_ppj() -> Any | None:
-    try:
-        import ppj
-    except ImportError as error:
-        print(
-            f"ppj bench: the ppj package cannot be imported ({error}); Python figures of ppj are skipped",
-            file=sys.stderr,
-        )
-        return None
-    return ppj
-
-
-def write_json(path: Path, data: dict[str, Any]) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(data, f, indent=1, sort_keys=False)
-        f.write("\n")
-    os.replace(tmp, path)
-
-
 def missing_modules(args: argparse.Namespace) -> list[str]:
     """What the run would import and cannot, each with what needs it: checked before anything is measured."""
     needs = [
@@ -146,4 +112,4 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
 
 
-__all__ = ["machine", "main"]
+__all__ = ["main"]

@@ -12,20 +12,13 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from ppj_bench import common
+
 BINARY = "ppj_core_bench"
 
 
 class CoreBenchError(RuntimeError):
     """The core benchmark program is missing or failed."""
-
-
-def _repo_root() -> Path | None:
-    """The source tree this package sits in (bench/ppj_bench inside it), if it does."""
-    here = Path(__file__).resolve().parent
-    root = here.parent.parent
-    if (root / "bench" / "core_bench.cpp").is_file() and (root / "CMakeLists.txt").is_file():
-        return root
-    return None
 
 
 def candidates() -> list[Path]:
@@ -42,7 +35,7 @@ def candidates() -> list[Path]:
         pass
     for key in ("platlib", "purelib"):
         found.append(Path(sysconfig.get_paths()[key]) / "ppj" / "bin" / BINARY)
-    root = _repo_root()
+    root = common.repo_root()
     if root is not None:
         trees = [p for p in root.glob("build*/bench/" + BINARY)]
         trees += [p for p in root.glob("build*/*/bench/" + BINARY)]
@@ -81,7 +74,7 @@ def describe(binary: Path) -> str:
     parts = binary.resolve().parts
     if "site-packages" in parts or "dist-packages" in parts:
         return "ppj package: bin/" + binary.name
-    root = _repo_root()
+    root = common.repo_root()
     if root is not None:
         try:
             return str(binary.resolve().relative_to(root.resolve()))

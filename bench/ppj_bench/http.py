@@ -1,4 +1,4 @@
-"""``ppj bench --http``: hands over to the HTTP load benchmark in bench/http of the source tree."""
+"""``ppj bench --http``: hands over to the HTTP load benchmark, bench/http/run.py of the source tree."""
 
 from __future__ import annotations
 
@@ -6,33 +6,23 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ppj_bench import core
+from ppj_bench import common
 
-# Entry points looked for in bench/http, in order: a shell script, or a Python program.
-ENTRY_POINTS = ("run.sh", "bench.sh", "__main__.py", "run.py", "load.py", "bench.py")
+ENTRY_POINT = Path("bench") / "http" / "run.py"
 
 
 def entry_point() -> Path | None:
-    root = core._repo_root()
+    root = common.repo_root()
     if root is None:
         return None
-    for name in ENTRY_POINTS:
-        path = root / "bench" / "http" / name
-        if path.is_file():
-            return path
-    return None
+    path = root / ENTRY_POINT
+    return path if path.is_file() else None
 
 
 def run(argv: list[str]) -> int:
     args = [a for a in argv if a != "--http"]
     path = entry_point()
     if path is None:
-        print(
-            "ppj bench --http: the HTTP load benchmark (bench/http/ with one of "
-            + ", ".join(ENTRY_POINTS)
-            + ") is not in this source tree",
-            file=sys.stderr,
-        )
+        print(f"ppj bench --http: the HTTP load benchmark ({ENTRY_POINT}) is not in this source tree", file=sys.stderr)
         return 2
-    command = ["bash", str(path), *args] if path.suffix == ".sh" else [sys.executable, str(path), *args]
-    return subprocess.call(command, cwd=path.parent.parent.parent)
+    return subprocess.call([sys.executable, str(path), *args], cwd=path.parent.parent.parent)

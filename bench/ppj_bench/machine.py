@@ -10,16 +10,17 @@ import shutil
 import subprocess
 from typing import Any
 
+# Backend "cpu"'s device is the core's ppj::cpu_model() and then " (N threads, kernels)".
+_CPU_DEVICE_SUFFIX = re.compile(r" \(\d+ threads?, [^()]*\)$")
 
-def cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine() or "unknown CPU"
+
+def cpu_model(backends: list[dict[str, Any]]) -> str:
+    """The processor's model name as the core reads it (ppj::cpu_model()), from backend "cpu"'s device in
+    ``ppj.backends()``; the core's own "unknown CPU" where there is no such entry (ppj not importable)."""
+    for backend in backends:
+        if backend.get("name") == "cpu" and backend.get("device"):
+            return _CPU_DEVICE_SUFFIX.sub("", str(backend["device"]))
+    return "unknown CPU"
 
 
 def _run(command: list[str], timeout: float = 20.0) -> str:
@@ -66,9 +67,16 @@ def package_version(name: str) -> str | None:
 
 
 def describe(ppj_module: Any | None) -> dict[str, Any]:
+    backends: list[dict[str, Any]] = []
+    backends_error = None
+    if ppj_module is not None:
+        try:
+            backends = [dict(b) for b in ppj_module.backends()]
+        except Exception as error:  # a broken driver must not stop the benchmark
+            backends_error = str(error)
     info: dict[str, Any] = {
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        "cpu": cpu_model(),
+        "cpu": cpu_model(backends),
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
         "os": platform.platform(),
@@ -81,10 +89,10 @@ def describe(ppj_module: Any | None) -> dict[str, Any]:
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
     }
     if ppj_module is not None:
-        try:
-            info["ppj_backends"] = [dict(b) for b in ppj_module.backends()]
-        except Exception as error:  # a broken driver must not stop the benchmark
-            info["ppj_backends_error"] = str(error)
+        if backends_error is None:
+            info["ppj_backends"] = backends
+        else:
+            info["ppj_backends_error"] = backends_error
     return info
 
 

@@ -1,14 +1,19 @@
-"""PNG plots of the speed results (matplotlib, Agg backend; small files)."""
+"""PNG plots (matplotlib, small files): the one style of every method, the figures, the speed plots."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ppj_bench import paper
 
-CORE_STYLE = {
-    "paper-cpu-pj": ("tab:red", "o"),
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+# Colour and marker of every method, speed and accuracy runs alike: a method looks the same in every plot.
+STYLE: dict[str, tuple[str, str]] = {
+    # The core benchmark's methods.
+    "paper-cpu-pj": ("tab:red", "s"),
     "cpu-reference": ("tab:orange", "s"),
     "cpu": ("tab:blue", "D"),
     "cpu-index": ("tab:cyan", "d"),
@@ -16,8 +21,7 @@ CORE_STYLE = {
     "vulkan-index": ("tab:olive", "v"),
     "memset": ("black", "x"),
     "memset-nt": ("dimgray", "+"),
-}
-PEER_STYLE = {
+    # The Python peers of the speed run.
     "sobol-f64": ("tab:purple", "P"),
     "numpy-f32": ("tab:brown", "*"),
     "numpy-f64": ("tab:pink", "*"),
@@ -25,16 +29,38 @@ PEER_STYLE = {
     "ppj-cpu-f32": ("slateblue", "."),
     "ppj-vulkan-f32": ("darkgreen", "."),
     "ppj-cpu-f64": ("steelblue", "."),
+    # The point sets of the accuracy run.
+    "pj-1": ("tab:blue", "o"),
+    "pj-1-f32": ("tab:cyan", "."),
+    "random": ("tab:gray", "x"),
+    "random-f32": ("silver", "+"),
+    "jittered": ("tab:orange", "^"),
+    "jittered-prefix": ("tab:orange", "^"),
+    "sobol": ("tab:purple", "D"),
 }
+CORE_METHODS = (
+    "paper-cpu-pj",
+    "cpu-reference",
+    "cpu",
+    "cpu-index",
+    "vulkan-level",
+    "vulkan-index",
+    "memset",
+    "memset-nt",
+)
+PEER_METHODS = ("sobol-f64", "numpy-f32", "numpy-f64", "ppj-auto-f32", "ppj-cpu-f32", "ppj-vulkan-f32", "ppj-cpu-f64")
 
 
-def _pyplot() -> Any:
-    import matplotlib
+def style(method: str) -> tuple[str, str]:
+    """(colour, marker) of `method`; black dots for one not in STYLE."""
+    return STYLE.get(method, ("k", "."))
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    return plt
+def figure(width: float, height: float, dpi: int) -> Figure:
+    """A new figure, without pyplot's global state (nothing to close; PNG through Agg)."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), dpi=dpi)
 
 
 def _series(rows: list[dict[str, Any]], method: str, key: str = "median_ms") -> tuple[list[int], list[float]]:
@@ -43,22 +69,24 @@ def _series(rows: list[dict[str, Any]], method: str, key: str = "median_ms") -> 
 
 
 def speed_plots(result: dict[str, Any], directory: Path, stem: str) -> list[Path]:
-    plt = _pyplot()
     core_rows = result["core"]["results"] if result.get("core") else []
     peers = result.get("peers", [])
     dtype = result["core"]["dtype"] if result.get("core") else "float32"
     title_machine = f"{result['machine']['cpu']} ({result['machine']['cpu_count']} CPUs)"
     written: list[Path] = []
     for kind in ("time", "ns-per-sample"):
-        figure, axes = plt.subplots(figsize=(11, 5.6), dpi=100)
-        for method, (color, marker) in CORE_STYLE.items():
+        fig = figure(11, 5.6, 100)
+        axes = fig.subplots()
+        for method in CORE_METHODS:
+            color, marker = style(method)
             xs, ys = _series(core_rows, method)
             if not xs:
                 continue
             if kind == "ns-per-sample":
                 ys = [y * 1e6 / x for x, y in zip(xs, ys, strict=False)]
             axes.plot(xs, ys, color=color, marker=marker, ms=4, lw=1.6, label=f"core: {method}")
-        for method, (color, marker) in PEER_STYLE.items():
+        for method in PEER_METHODS:
+            color, marker = style(method)
             xs, ys = _series(peers, method)
             if not xs:
                 continue
@@ -82,9 +110,8 @@ def speed_plots(result: dict[str, Any], directory: Path, stem: str) -> list[Path
             axes.set_title(f"time per sample ({dtype} output), {title_machine}", fontsize=10)
         axes.grid(True, which="major", alpha=0.3)
         axes.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
-        figure.tight_layout()
+        fig.tight_layout()
         path = directory / f"{stem}-{kind}.png"
-        figure.savefig(path)
-        plt.close(figure)
+        fig.savefig(path)
         written.append(path)
     return written

@@ -3,52 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
 from ppj_bench import core, machine, plots, report, speed
-from ppj_bench.cli import import_ppj, results_dir, write_json
-
-
-class Progress:
-    """One tqdm bar over the core benchmark's steps and the Python measurements (or nothing)."""
-
-    def __init__(self, enabled: bool, total: int) -> None:
-        self.bar = None
-        if enabled:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, unit="step", dynamic_ncols=True, file=sys.stderr)
-        self.core_done = 0
-
-    def phase(self, text: str) -> None:
-        if self.bar is not None:
-            self.bar.set_description(text)
-        else:
-            print(f"ppj bench: {text}", file=sys.stderr)
-
-    def core(self, done: int, total: int, planned: int) -> None:
-        if self.bar is None:
-            return
-        if total != planned:  # the core's own step count differs from the plan: adjust the bar
-            self.bar.total = self.bar.total - planned + total
-        self.bar.update(done - self.core_done)
-        self.core_done = done
-
-    def tick(self) -> None:
-        if self.bar is not None:
-            self.bar.update(1)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-    def write(self, text: str) -> None:
-        if self.bar is not None:
-            self.bar.write(text, file=sys.stderr)
-        else:
-            print(text, file=sys.stderr)
+from ppj_bench.common import Progress, import_ppj, results_dir, write_json
 
 
 def run(args: argparse.Namespace, command: str) -> int:
@@ -79,7 +38,7 @@ def run(args: argparse.Namespace, command: str) -> int:
             if args.quick:
                 core_args.append("--quick")
             result["core"], printed = core.run_timing(
-                binary, core_args, lambda d, t: progress.core(d, t, core_planned), progress.write
+                binary, core_args, lambda d, t: progress.follow(d, t, core_planned), progress.write
             )
             result["core_printed"] = printed
         if not args.no_peers:
