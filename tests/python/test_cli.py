@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.abc
+import importlib.machinery
 import json
 import subprocess
 import sys
@@ -294,26 +296,29 @@ def test_delegation_forwards_arguments(monkeypatch, capsys) -> None:
     assert calls == [("ppj_service", ["--port", "9000", "--help"]), ("ppj_bench", ["--json", "x.json"])]
 
 
-def test_delegation_errors(monkeypatch, capsys) -> None:
-    empty = types.ModuleType("ppj_service")  # no main(), and no ppj_service.cli
+def test_delegation_errors(monkeypatch, capsys, tmp_path) -> None:
+    empty = types.ModuleType("ppj_service")  # no main()
     monkeypatch.setitem(sys.modules, "ppj_service", empty)
-    monkeypatch.setitem(sys.modules, "ppj_service.cli", None)
     assert cli.main(["serve"]) == 1
     error = capsys.readouterr().err
     assert error == "ppj serve: error: 'ppj serve' is not available: the package ppj_service has no main()\n"
 
-    def missing_dependency(name, *args):
-        raise ModuleNotFoundError("No module named 'uvicorn'", name="uvicorn")
+    # A ppj_service whose import needs a module that is not installed, found ahead of the installed one.
+    (tmp_path / "ppj_service").mkdir()
+    (tmp_path / "ppj_service" / "__init__.py").write_text("import uvicorn\n\ndef main(argv):\n    return 0\n")
 
-    monkeypatch.setattr(cli.importlib, "import_module", missing_dependency)
+    class _Here(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path, target=None):
+            return importlib.machinery.PathFinder.find_spec(name, [str(tmp_path)]) if name == "ppj_service" else None
+
+    monkeypatch.setattr(sys, "meta_path", [_Here(), *sys.meta_path])
+    monkeypatch.delitem(sys.modules, "ppj_service")
+    monkeypatch.setitem(sys.modules, "uvicorn", None)  # `import uvicorn` raises ModuleNotFoundError
     assert cli.main(["serve"]) == 1
     error = capsys.readouterr().err
     assert error == "ppj serve: error: 'ppj serve' needs the module uvicorn: pip install 'ppj[serve]'\n"
 
-    def not_installed(name, *args):
-        raise ModuleNotFoundError(f"No module named {name!r}", name=name)
-
-    monkeypatch.setattr(cli.importlib, "import_module", not_installed)
+    monkeypatch.setitem(sys.modules, "ppj_bench", None)  # as if the package were not installed
     assert cli.main(["bench", "--quick"]) == 1
     error = capsys.readouterr().err
     assert error == "ppj bench: error: 'ppj bench' is not available: the package ppj_bench is not installed\n"

@@ -13,7 +13,6 @@ non-zero exit status.
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import os
 import sys
@@ -173,31 +172,33 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-def _delegate(name: str, argv: Sequence[str]) -> int:
-    """Runs ``ppj NAME ARGS`` as ``main(ARGS)`` of the package ppj_service or ppj_bench.
+def _cmd_serve(argv: Sequence[str]) -> int:
+    """``ppj serve ARGS``: ``ppj_service.main(ARGS)``, imported only here (the ``serve`` extra's dependencies)."""
+    try:
+        from ppj_service import main
+    except ImportError as error:
+        raise _unavailable("serve", "ppj_service", error) from None
+    return int(main(list(argv)) or 0)
 
-    ``main`` is looked up in the package, then in its ``cli`` module; it takes the list of the
-    remaining arguments and returns the exit status (None for 0).
-    """
-    package = {"serve": "ppj_service", "bench": "ppj_bench"}[name]
-    main = None
-    for module_name in (package, f"{package}.cli"):
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as error:
-            missing = error.name or module_name
-            if missing == module_name and module_name != package:
-                continue  # no cli module: fine, main() may live in the package
-            if missing == package:
-                raise CliError(f"'ppj {name}' is not available: the package {package} is not installed") from None
-            raise CliError(f"'ppj {name}' needs the module {missing}: pip install 'ppj[{name}]'") from None
-        main = getattr(module, "main", None)
-        if callable(main):
-            break
-    if not callable(main):
-        raise CliError(f"'ppj {name}' is not available: the package {package} has no main()")
-    status = main(list(argv))
-    return int(status or 0)
+
+def _cmd_bench(argv: Sequence[str]) -> int:
+    """``ppj bench ARGS``: ``ppj_bench.main(ARGS)``, imported only here (the ``bench`` extra's dependencies)."""
+    try:
+        from ppj_bench import main
+    except ImportError as error:
+        raise _unavailable("bench", "ppj_bench", error) from None
+    return int(main(list(argv)) or 0)
+
+
+def _unavailable(command: str, package: str, error: ImportError) -> CliError:
+    """Why ``ppj COMMAND`` cannot run: its package is missing or has no main(), or a module it needs is missing."""
+    if not isinstance(error, ModuleNotFoundError) and error.name == package:
+        return CliError(f"'ppj {command}' is not available: the package {package} has no main()")
+    if error.name == package:
+        return CliError(f"'ppj {command}' is not available: the package {package} is not installed")
+    if error.name is None:
+        return CliError(f"'ppj {command}' cannot be loaded ({error}): pip install 'ppj[{command}]'")
+    return CliError(f"'ppj {command}' needs the module {error.name}: pip install 'ppj[{command}]'")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -270,8 +271,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Runs the ``ppj`` command line with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
     args_list = list(sys.argv[1:] if argv is None else argv)
     try:
-        if args_list and args_list[0] in ("serve", "bench"):
-            return _delegate(args_list[0], args_list[1:])
+        if args_list and args_list[0] == "serve":
+            return _cmd_serve(args_list[1:])
+        if args_list and args_list[0] == "bench":
+            return _cmd_bench(args_list[1:])
         parser = _parser()
         args = parser.parse_args(args_list)
         if args.command is None:
