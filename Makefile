@@ -57,10 +57,12 @@ test-container: venv deps-deploy
 test-deploy: venv deps-deploy
 	$(VPY) -m pytest tests/deploy
 
-# ruff (lint and format check) over every Python file; `make format` rewrites them.
+# ruff (lint and format check) over every Python file, mypy (strict) over the packages ([tool.mypy] in
+# pyproject.toml); `make format` rewrites the files.
 lint: venv
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/mypy
 
 format: venv
 	$(VENV)/bin/ruff format .

@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import sys
 import warnings
@@ -100,6 +101,8 @@ class Sources:
             check_stratified(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype})")
             return points
         if name == "paper-cpu-pj":
+            if self.binary is None:  # names() lists it only with the program
+                raise core.CoreBenchError("the paper-cpu-pj points need the ppj_core_bench program")
             return core.points(self.binary, "paper-cpu-pj", count, first, seeds)
         if name == "random":
             return np.stack([np.random.default_rng(s).random((count, 2)) for s in ids])
@@ -275,8 +278,8 @@ def trade_timings(ppj: Any, binary: Path | None, runs: int, tick: Callable[[], N
         for backend in ("auto", "cpu", "vulkan"):
             if backend in available:
                 for dtype in ("float32", "float64"):
-                    methods[f"ppj.generate {backend} {dtype}"] = lambda b=backend, d=dtype: ppj.generate(
-                        n, dtype=d, backend=b
+                    methods[f"ppj.generate {backend} {dtype}"] = functools.partial(
+                        ppj.generate, n, dtype=dtype, backend=backend
                     )
     measured = timing.interleaved(methods, runs, 1e-3)
     tick()

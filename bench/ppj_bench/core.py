@@ -10,9 +10,13 @@ import sysconfig
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ppj_bench import common
+
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
 
 BINARY = "ppj_core_bench"
 
@@ -135,7 +139,7 @@ def run_json_mode(binary: Path, args: Sequence[str], timeout: float = 600) -> tu
             return json.load(f), done.stdout
 
 
-def points(binary: Path, method: str, count: int, seed: int, seeds: int) -> Any:
+def points(binary: Path, method: str, count: int, seed: int, seeds: int) -> npt.NDArray[np.float64]:
     """Samples of the bench-only generators (paper-cpu-pj, naive-float32-pj) as a float64 array (seeds, count, 2)."""
     import numpy as np
 

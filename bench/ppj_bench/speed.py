@@ -94,7 +94,9 @@ def _median(rows: list[dict[str, Any]], method: str, count: int) -> float | None
     return None
 
 
-def ratios(core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict[str, Any] | None) -> list[dict]:
+def ratios(
+    core: dict[str, Any] | None, peers: list[dict[str, Any]], batch: dict[str, Any] | None
+) -> list[dict[str, Any]]:
     """The comparisons quoted in the README, at 4^11 samples (float32 where there is a choice)."""
     n = 4**11
     core_rows = core.get("results", []) if core else []

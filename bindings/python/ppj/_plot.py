@@ -114,10 +114,12 @@ def draw(
         base, base_alpha = _dot(axes_px, math.sqrt(count))
         bounds = level_bounds(offset, count)
         finest = bounds[-1][0]
+        largest = 0.0  # the largest marker drawn, points
         for level, first, last in reversed(bounds):
             diameter = base * min(2.0, 1 + 0.25 * (finest - level))
             rows = samples[first - offset : last - offset + 1]
             label = f"{first}" if first == last else f"{first}-{last}"
+            largest = max(largest, diameter * points_per_px)
             axes.plot(
                 rows[:, 0],
                 rows[:, 1],
@@ -139,7 +141,7 @@ def draw(
             ncols=columns,
             fontsize=font * 0.75,
             frameon=False,
-            markerscale=max(0.5, min(1.0, 8 / max(handle.get_markersize() for handle in handles))),
+            markerscale=max(0.5, min(1.0, 8 / largest)),
             handletextpad=0.2,
             columnspacing=0.9,
             title="samples, by prefix level",
