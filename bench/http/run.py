@@ -152,8 +152,11 @@ def load_wrk(url: str, duration: float, connections: int, threads: int) -> dict[
     total = re.search(r"^\s+(\d+) requests in ([0-9.]+)(\w+),", out, re.MULTILINE)
     bad = re.search(r"Non-2xx or 3xx responses: (\d+)", out)
     errors = re.search(r"Socket errors: (.*)$", out, re.MULTILINE)
+    rate = re.search(r"Requests/sec:\s+([0-9.]+)", out)
+    if rate is None:
+        raise RuntimeError(f"{' '.join(cmd)} printed no 'Requests/sec:' line: {out.strip()[-500:]!r}")
     return {
-        "requests_per_s": float(re.search(r"Requests/sec:\s+([0-9.]+)", out).group(1)),  # type: ignore[union-attr]
+        "requests_per_s": float(rate.group(1)),
         "p50_ms": _ms(pct["50"]) if "50" in pct else float("nan"),
         "p99_ms": _ms(pct["99"]) if "99" in pct else float("nan"),
         "requests": int(total.group(1)) if total else None,
