@@ -58,3 +58,11 @@ def test_accuracy_run_sees_exact_pj1_and_a_broken_float_loop(tmp_path: Path, cle
         pj = methods["pj-1"][integrand]["rmse_at_powers"]["1024"]
         random = methods["random"][integrand]["rmse_at_powers"]["1024"]
         assert pj < random / 3, (integrand, pj, random)
+
+
+def test_http_hands_over_to_the_load_benchmark(clean_env) -> None:
+    result = subprocess.run(
+        [*PPJ, "bench", "--http", "--help"], env=clean_env, capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.startswith("usage: bench/http/run.py")  # its own arguments, not ppj bench's
