@@ -6,39 +6,24 @@ import argparse
 import importlib.util
 import shlex
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from ppj_bench import core
 
 
-def _levels(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer in 2..13; got '{text}'") from None
-    if not 2 <= value <= 13:
-        raise argparse.ArgumentTypeError(f"must be an integer in 2..13; got {value}")
-    return value
+def _int_in(low: int, high: int) -> Callable[[str], int]:
+    """An argparse type: an integer in low..high, with the range in the message."""
 
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer in {low}..{high}; got '{text}'") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be an integer in {low}..{high}; got {value}")
+        return value
 
-def _runs(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer in 1..1000; got '{text}'") from None
-    if not 1 <= value <= 1000:
-        raise argparse.ArgumentTypeError(f"must be an integer in 1..1000; got {value}")
-    return value
-
-
-def _seeds(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer in 8..4096; got '{text}'") from None
-    if not 8 <= value <= 4096:
-        raise argparse.ArgumentTypeError(f"must be an integer in 8..4096; got {value}")
-    return value
+    return parse
 
 
 def parser() -> argparse.ArgumentParser:
@@ -53,15 +38,17 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--core-bench", metavar="PATH", help="the ppj_core_bench program (default: found automatically)")
     p.add_argument("--out-dir", metavar="DIR", help="where results go (default: bench/results of the source tree)")
     p.add_argument("--machine", metavar="LABEL", help="file-name label of this machine (default: CPU model + CPUs)")
-    p.add_argument("--runs", type=_runs, help="timed runs per point, 1..1000 (default 7 quick, 9 full)")
-    p.add_argument("--max-level", type=_levels, help="largest count 4^K, 2..13 (default 11 quick, 12 full)")
+    p.add_argument("--runs", type=_int_in(1, 1000), help="timed runs per point, 1..1000 (default 7 quick, 9 full)")
+    p.add_argument("--max-level", type=_int_in(2, 13), help="largest count 4^K, 2..13 (default 11 quick, 12 full)")
     p.add_argument(
         "--dtype",
         choices=["float32", "float64", "uint32"],
         default="float32",
         help="output dtype of the core benchmark (default float32)",
     )
-    p.add_argument("--seeds", type=_seeds, default=256, help="seeds for the integration error, 8..4096 (default 256)")
+    p.add_argument(
+        "--seeds", type=_int_in(8, 4096), default=256, help="seeds for the integration error, 8..4096 (default 256)"
+    )
     p.add_argument("--no-core", action="store_true", help="skip the C++ core benchmark")
     p.add_argument("--no-peers", action="store_true", help="skip the Python peers and ppj.generate")
     p.add_argument("--no-plots", action="store_true", help="write no PNG files")
