@@ -154,7 +154,7 @@ class DevTools:
                 reply = json.loads(raw)
                 if reply.get("id") == self._next:
                     assert "error" not in reply, (method, reply["error"])
-                    return reply.get("result", {})  # type: ignore[no-any-return]
+                    return reply.get("result", {})
             left = deadline - time.monotonic()
             assert left > 0, f"chromium did not answer {method} within {self.timeout} s"
             ready, _, _ = select.select([self._from_browser], [], [], left)

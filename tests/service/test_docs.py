@@ -72,7 +72,7 @@ def test_each_origin_has_its_own_tag_and_304(client):
 
 def test_the_policy_allows_the_pages_own_style_only(client):
     r = client.get("/docs")
-    style = re.search(r"<style>(.*?)</style>", r.text, re.S).group(1)  # type: ignore[union-attr]
+    style = re.search(r"<style>(.*?)</style>", r.text, re.S).group(1)
     digest = base64.b64encode(hashlib.sha256(style.encode()).digest()).decode()
     policy = r.headers["content-security-policy"]
     assert f"style-src 'sha256-{digest}'" in policy and "default-src 'none'" in policy
@@ -106,7 +106,7 @@ def test_every_link_on_the_live_page_answers(server: LiveServer):
 
 def test_the_example_response_is_what_the_server_sends(server: LiveServer):
     _, _, body = server.get("/docs")
-    shown = html.unescape(re.search(r"<pre id=example-response>(.*?)</pre>", body.decode(), re.S).group(1))  # type: ignore[union-attr]
+    shown = html.unescape(re.search(r"<pre id=example-response>(.*?)</pre>", body.decode(), re.S).group(1))
     head, _, shown_body = shown.partition("\n\n")
     status_line, *lines = head.split("\n")
     status, headers, got = server.get("/v1/samples?count=4&seed=7")

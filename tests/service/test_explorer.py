@@ -87,7 +87,7 @@ def test_the_page_needs_nothing_inline_and_nothing_from_elsewhere(client):
         assert not any(name.startswith("on") for name in attrs), (tag, attrs)
         for name in ("href", "src", "action"):
             if attrs.get(name) is not None:
-                assert attrs[name].startswith("/"), (tag, attrs)  # type: ignore[union-attr]
+                assert attrs[name].startswith("/"), (tag, attrs)
     script = client.get("/explorer.js").text
     for word in ("http://", "https://", "eval(", "new Function", "innerHTML", "document.write"):
         assert word not in script, word
@@ -167,11 +167,11 @@ def page(server: LiveServer, tmp_path_factory: pytest.TempPathFactory) -> Iterat
 
 def _open(page: browser.DevTools, server: LiveServer, query: str) -> str:
     page.goto(f"{server.base}/?{query}")
-    return page.evaluate("document.getElementById('status').textContent")  # type: ignore[no-any-return]
+    return page.evaluate("document.getElementById('status').textContent")
 
 
 def _text(page: browser.DevTools, element_id: str) -> str:
-    return page.evaluate(f"document.getElementById({element_id!r}).textContent")  # type: ignore[no-any-return]
+    return page.evaluate(f"document.getElementById({element_id!r}).textContent")
 
 
 def _canvas(page: browser.DevTools) -> np.ndarray:
@@ -280,7 +280,7 @@ def test_the_choices_come_from_the_servers_info(page, server):
 
 def _algorithms(info: dict[str, object]) -> list[str]:
     listed = info.get("algorithms") or [info["algorithm"]]
-    return [a if isinstance(a, str) else a["name"] for a in listed]  # type: ignore[union-attr, index]
+    return [a if isinstance(a, str) else a["name"] for a in listed]
 
 
 def test_each_algorithm_the_server_lists_is_drawn(page, server):
@@ -294,11 +294,11 @@ def test_each_algorithm_the_server_lists_is_drawn(page, server):
 
 def test_a_chosen_pair_of_padded_dimensions_is_drawn(page, server):
     limits = server.info().get("limits") or {}
-    if not limits.get("max_dimensions"):  # type: ignore[union-attr]
+    if not limits.get("max_dimensions"):
         pytest.skip("this server does not serve dimensions= (its /v1/info states no limits.max_dimensions)")
     status = _open(page, server, "count=256&seed=7&dimensions=4&pair=2")
     assert status == "drew 256 points of pj-1 seed 7, pair 2 of 4 (float32, 8192 bytes fetched)"
-    rows = ppj.generate(256, 7, dimensions=4)  # type: ignore[call-arg]
+    rows = ppj.generate(256, 7, dimensions=4)
     assert_points_drawn(_canvas(page), rows[:, 2])
     page.evaluate("{ const p = document.getElementById('pair'); p.value = '3'; p.dispatchEvent(new Event('change')) }")
     page.wait_for("document.getElementById('status').textContent.includes('pair 3 of 4')")

@@ -177,7 +177,7 @@ def timed() -> Iterator[object]:
     ids=["mid-request-line", "mid-headers", "stray-line-ends"],
 )
 def test_stalled_partial_request_is_closed(timed, partial: bytes) -> None:
-    with _connect(timed.port) as s:  # type: ignore[attr-defined]
+    with _connect(timed.port) as s:
         s.sendall(partial)
         answer = _read_until_closed(s)  # a socket timeout here means the server kept the connection
     if partial.strip():
@@ -191,13 +191,13 @@ def test_stalled_partial_request_is_closed(timed, partial: bytes) -> None:
 
 
 def test_connection_that_sends_nothing_is_closed(timed) -> None:
-    with _connect(timed.port) as s:  # type: ignore[attr-defined]
+    with _connect(timed.port) as s:
         assert _read_until_closed(s) == b""
 
 
 def test_trickled_request_is_closed_though_bytes_keep_coming(timed) -> None:
     # One byte every 0.2 s of a request head that never ends: each byte must not restart the clock.
-    with _connect(timed.port, timeout=0.2) as s:  # type: ignore[attr-defined]
+    with _connect(timed.port, timeout=0.2) as s:
         s.sendall(b"GET /healthz HTTP/1.1\r\nX-Pad: ")
         deadline = time.monotonic() + REQUEST_TIMEOUT + MARGIN
         answer = b""
@@ -222,7 +222,7 @@ def test_trickled_request_is_closed_though_bytes_keep_coming(timed) -> None:
 
 
 def test_stall_after_a_complete_request_on_a_kept_alive_connection(timed) -> None:
-    with _connect(timed.port) as s:  # type: ignore[attr-defined]
+    with _connect(timed.port) as s:
         s.sendall(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n")
         status, headers, rest = _response_head(s)
         assert status == 200
@@ -234,7 +234,7 @@ def test_stall_after_a_complete_request_on_a_kept_alive_connection(timed) -> Non
 
 def test_keep_alive_connection_outlives_the_request_timeout(timed) -> None:
     # Complete requests, spaced so the connection stays open well past the request timeout.
-    with _connect(timed.port) as s:  # type: ignore[attr-defined]
+    with _connect(timed.port) as s:
         for i in range(4):
             if i:
                 time.sleep(REQUEST_TIMEOUT * 0.75)
@@ -250,7 +250,7 @@ def test_slow_reader_of_a_large_body_is_not_cut_off(timed) -> None:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 64 << 10)
         s.settimeout(60)
-        s.connect(("127.0.0.1", timed.port))  # type: ignore[attr-defined]
+        s.connect(("127.0.0.1", timed.port))
         # With the head of a second request pipelined behind it, incomplete until the response has been read.
         request = f"GET /v1/samples?count={count}&seed=4&format=bin HTTP/1.1\r\nHost: x\r\n\r\n"
         s.sendall(request.encode() + b"GET /healthz HTTP/1.1\r\nHo")
@@ -353,7 +353,7 @@ def test_bad_hardening_settings(argv, env, piece) -> None:
 def test_settings_object_checks_ranges() -> None:
     for bad in ({"rate_limit": -1}, {"max_connections": 0}, {"request_timeout": 0}, {"keep_alive_timeout": 99999}):
         with pytest.raises(SettingsError, match=next(iter(bad))):
-            Settings(**bad)  # type: ignore[arg-type]
+            Settings(**bad)
 
 
 @pytest.mark.parametrize(
