@@ -19,6 +19,8 @@ STYLE: dict[str, tuple[str, str]] = {
     "cpu-index": ("tab:cyan", "d"),
     "vulkan-level": ("tab:green", "^"),
     "vulkan-index": ("tab:olive", "v"),
+    "inline-pj1": ("goldenrod", "<"),
+    "inline-pmj02": ("teal", ">"),
     "memset": ("black", "x"),
     "memset-nt": ("dimgray", "+"),
     # The Python peers of the speed run.

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import ppj
-from ppj import _core
+from ppj import _core, _shaders
 
 PACKAGE = Path(ppj.__file__).resolve().parent
 ROOT = Path(__file__).resolve().parents[2]
@@ -46,10 +46,12 @@ def test_package_exports() -> None:
         "backends",
         "generate",
         "generate_many",
+        "shader_include_dir",
     }
     assert (PACKAGE / "py.typed").exists()
-    for name in ppj.__all__:
+    for name in set(ppj.__all__) - {"shader_include_dir"}:
         assert getattr(ppj, name) is getattr(_core, name)
+    assert ppj.shader_include_dir is _shaders.shader_include_dir
 
 
 def stub_signatures() -> dict[str, list[tuple[str, str, str | None]]]:

@@ -9,9 +9,13 @@ backend (cpu-reference, cpu, vulkan), window, thread count and machine gives the
 (4, 2)
 >>> ppj.ALGORITHMS
 ('pj-1', 'pmj02-1')
+
+The same samples inside a shader: ``ppj.shader_include_dir()`` is the directory to give
+glslang (``-I``) for ``#include "ppj/pj1.glsl"``.
 """
 
 from ppj._core import ALGORITHM, ALGORITHMS, BackendUnavailableError, __version__, backends, generate, generate_many
+from ppj._shaders import shader_include_dir
 
 __all__ = [
     "ALGORITHM",
@@ -21,4 +25,5 @@ __all__ = [
     "backends",
     "generate",
     "generate_many",
+    "shader_include_dir",
 ]
