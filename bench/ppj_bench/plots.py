@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ppj_bench import paper
+from ppj_bench import paper, report
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -40,17 +40,6 @@ STYLE: dict[str, tuple[str, str]] = {
     "jittered-prefix": ("tab:orange", "^"),
     "sobol": ("tab:purple", "D"),
 }
-CORE_METHODS = (
-    "paper-cpu-pj",
-    "cpu-reference",
-    "cpu",
-    "cpu-index",
-    "vulkan-level",
-    "vulkan-index",
-    "memset",
-    "memset-nt",
-)
-PEER_METHODS = ("sobol-f64", "numpy-f32", "numpy-f64", "ppj-auto-f32", "ppj-cpu-f32", "ppj-vulkan-f32", "ppj-cpu-f64")
 
 
 def style(method: str) -> tuple[str, str]:
@@ -79,7 +68,7 @@ def speed_plots(result: dict[str, Any], directory: Path, stem: str) -> list[Path
     for kind in ("time", "ns-per-sample"):
         fig = figure(11, 5.6, 100)
         axes = fig.subplots()
-        for method in CORE_METHODS:
+        for method in report.CORE_ORDER:
             color, marker = style(method)
             xs, ys = _series(core_rows, method)
             if not xs:
@@ -87,7 +76,7 @@ def speed_plots(result: dict[str, Any], directory: Path, stem: str) -> list[Path
             if kind == "ns-per-sample":
                 ys = [y * 1e6 / x for x, y in zip(xs, ys, strict=False)]
             axes.plot(xs, ys, color=color, marker=marker, ms=4, lw=1.6, label=f"core: {method}")
-        for method in PEER_METHODS:
+        for method in report.PEER_ORDER:
             color, marker = style(method)
             xs, ys = _series(peers, method)
             if not xs:

@@ -67,3 +67,10 @@ def test_http_hands_over_to_the_load_benchmark(clean_env) -> None:
     )
     assert result.returncode == 0, result.stderr[-2000:]
     assert result.stdout.startswith("usage: bench/http/run.py")  # its own arguments, not ppj bench's
+
+
+def test_every_method_has_its_plot_style() -> None:
+    from ppj_bench import accuracy, plots, report
+
+    methods = [*report.CORE_ORDER, *report.PEER_ORDER, *accuracy.METHOD_LABELS, "jittered-prefix"]
+    assert [m for m in methods if m not in plots.STYLE] == []
