@@ -41,6 +41,11 @@ def test_package_exports() -> None:
     assert set(ppj.__all__) == {
         "ALGORITHM",
         "ALGORITHMS",
+        "BACKENDS",
+        "DTYPES",
+        "INDEX_SPACE",
+        "MAX_DIMENSIONS",
+        "MAX_SEED",
         "BackendUnavailableError",
         "__version__",
         "backends",
@@ -52,6 +57,19 @@ def test_package_exports() -> None:
     for name in set(ppj.__all__) - {"shader_include_dir"}:
         assert getattr(ppj, name) is getattr(_core, name)
     assert ppj.shader_include_dir is _shaders.shader_include_dir
+
+
+def test_the_cores_constants() -> None:
+    assert ppj.INDEX_SPACE == 2**32 and ppj.MAX_SEED == 2**64 - 1
+    assert ppj.DTYPES == ("float32", "float64", "uint32")
+    assert ppj.MAX_DIMENSIONS == 64
+    assert tuple(b["name"] for b in ppj.backends()) == ppj.BACKENDS
+    for dtype in ppj.DTYPES:
+        assert ppj.generate(1, ppj.MAX_SEED, offset=ppj.INDEX_SPACE - 1, dtype=dtype).dtype == dtype
+    with pytest.raises(ValueError, match="offset"):
+        ppj.generate(1, offset=ppj.INDEX_SPACE)
+    with pytest.raises((ValueError, OverflowError), match="seed"):
+        ppj.generate(1, ppj.MAX_SEED + 1)
 
 
 def stub_signatures() -> dict[str, list[tuple[str, str, str | None]]]:

@@ -8,6 +8,16 @@ import numpy.typing as npt
 __version__: str
 ALGORITHM: str
 ALGORITHMS: tuple[str, ...]
+#: Sample indices run over 0 <= index < INDEX_SPACE (2^32): offset + count <= INDEX_SPACE.
+INDEX_SPACE: int
+#: The largest seed, 2^64 - 1.
+MAX_SEED: int
+#: The output types: ("float32", "float64", "uint32").
+DTYPES: tuple[str, ...]
+#: The backend names: ("cpu-reference", "cpu", "vulkan", "auto").
+BACKENDS: tuple[str, ...]
+#: The most pairs per sample (dimensions=1..MAX_DIMENSIONS).
+MAX_DIMENSIONS: int
 
 DTypeName = Literal["float32", "float64", "uint32"]
 BackendName = Literal["auto", "cpu", "cpu-reference", "vulkan"]
