@@ -1,5 +1,5 @@
-"""The layout of the Python packages: imports run one way (no cycle among the modules of ppj and ppj_service), and
-no file of the service is over 600 lines.
+"""The layout of the Python packages: imports run one way (no cycle among the modules of ppj, ppj_service and
+ppj_bench), and no file of the service is over 600 lines.
 
 Every import statement counts, wherever it is: at the top, inside a function, or under `if TYPE_CHECKING:` (a cycle
 hidden there is still two modules that each need the other to be read).
@@ -11,7 +11,11 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-PACKAGES = {"ppj": ROOT / "bindings" / "python" / "ppj", "ppj_service": ROOT / "service" / "ppj_service"}
+PACKAGES = {
+    "ppj": ROOT / "bindings" / "python" / "ppj",
+    "ppj_service": ROOT / "service" / "ppj_service",
+    "ppj_bench": ROOT / "bench" / "ppj_bench",
+}
 MAX_LINES = 600
 
 
@@ -89,6 +93,8 @@ def test_the_graph_sees_relative_absolute_and_function_level_imports() -> None:
     assert "ppj.integers" in graph["ppj_service.settings"]  # absolute, across the packages
     assert "ppj.integers" in graph["ppj.cli"]
     assert "ppj_service.app" in graph["ppj_service.server"]  # inside main()
+    assert "ppj_bench.common" in graph["ppj_bench.accuracy"]
+    assert "ppj_bench.accuracy" in graph["ppj_bench.cli"]  # inside main()
     assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert find_cycle({"a": {"b"}, "b": set()}) is None
 
