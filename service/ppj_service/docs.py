@@ -12,6 +12,7 @@ import base64
 import hashlib
 import html
 import re
+from collections.abc import Mapping
 from typing import Any
 
 from . import encoders
@@ -61,7 +62,7 @@ def inline(text: str) -> str:
     return "".join(out)
 
 
-def request_origin(scope: dict[str, Any]) -> str:
+def request_origin(scope: Mapping[str, Any]) -> str:
     """scheme://host[:port] as the client addressed this server: its Host header, else the listening address."""
     scheme = scope.get("scheme", "http")
     for name, value in scope["headers"]:

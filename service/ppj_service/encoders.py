@@ -69,7 +69,7 @@ def binary_view(array: np.ndarray) -> memoryview:
     """The rows' bytes; no copy on a little-endian machine."""
     if array.size == 0:
         return memoryview(b"")
-    return memoryview(little_endian(array)).cast("B")
+    return little_endian(array).data.cast("B")
 
 
 # ---- json -----------------------------------------------------------------------------------------------------

@@ -54,7 +54,9 @@ class Server(Protocol):
 class Connection(Protocol):
     """What a cycle needs of the connection it runs on (protocol.HttpConnection)."""
 
-    state: Server
+    @property
+    def state(self) -> Server: ...  # read-only here, so that HttpConnection's ServerState is one
+
     transport: asyncio.Transport
     gone: bool
     write_paused: bool

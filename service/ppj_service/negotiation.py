@@ -17,7 +17,7 @@ def none_match(header: str, etag: str) -> bool:
         return True
     opaque = etag.strip('"')
     pos = 0
-    while (pos := _EMPTY_RE.match(header, pos).end()) < len(header):  # type: ignore[union-attr]
+    while (pos := _EMPTY_RE.match(header, pos).end()) < len(header):  # type: ignore[union-attr]  # [\s,]* matches at any position
         m = _ETAG_RE.match(header, pos)
         if m is None:
             return False

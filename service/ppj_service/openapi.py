@@ -27,7 +27,8 @@ _MARKER = re.compile(r"\$\{(\w+)\}")
 
 @functools.cache
 def _template() -> dict[str, Any]:
-    return yaml.safe_load(Path(__file__).with_name("openapi.yaml").read_text(encoding="utf-8"))  # type: ignore[no-any-return]
+    document: dict[str, Any] = yaml.safe_load(Path(__file__).with_name("openapi.yaml").read_text(encoding="utf-8"))
+    return document
 
 
 def _fill(node: Any, values: dict[str, Any]) -> Any:

@@ -26,7 +26,7 @@ import time
 import urllib.parse
 from collections.abc import Callable
 from email.utils import formatdate
-from typing import Any
+from typing import Any, cast
 
 import httptools
 
@@ -94,7 +94,7 @@ class HttpConnection(asyncio.Protocol):
         self.limits = state.limits
         self.loop = asyncio.get_running_loop()
         self.parser = httptools.HttpRequestParser(self)
-        self.transport: asyncio.Transport = None  # type: ignore[assignment]
+        self.transport: asyncio.Transport  # set by connection_made, which asyncio calls first
         self.client: tuple[str, int] | None = None
         self.server: tuple[str, int] | None = state.server
         self.over_bound = False
@@ -127,7 +127,7 @@ class HttpConnection(asyncio.Protocol):
     # ---- connection ------------------------------------------------------------------------------------------
 
     def connection_made(self, transport: asyncio.BaseTransport) -> None:
-        self.transport = transport  # type: ignore[assignment]
+        self.transport = cast(asyncio.Transport, transport)  # a TCP server's protocol gets a Transport
         peer = transport.get_extra_info("peername")
         self.client = (str(peer[0]), int(peer[1])) if isinstance(peer, tuple) else None
         if self.server is None:

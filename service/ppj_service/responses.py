@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-from collections.abc import AsyncIterator, Awaitable, Callable
+from collections.abc import AsyncGenerator, Awaitable, Callable
 from typing import Any
 
 Headers = list[tuple[bytes, bytes]]
@@ -53,7 +53,7 @@ class LargeResponse:
         refuse: Callable[[], Exception],
         *,
         make: Callable[[], Awaitable[bytes]] | None = None,
-        pieces: Callable[[], AsyncIterator[Any]] | None = None,
+        pieces: Callable[[], AsyncGenerator[Any, None]] | None = None,
     ) -> None:
         self.headers = headers
         self.slots = slots
@@ -76,7 +76,7 @@ class LargeResponse:
         finally:
             self.slots.give()
 
-    async def _stream(self, pieces: AsyncIterator[Any], receive: Any, send: Any) -> None:
+    async def _stream(self, pieces: AsyncGenerator[Any, None], receive: Any, send: Any) -> None:
         try:
             first = await anext(pieces)
         except StopAsyncIteration:
@@ -95,7 +95,7 @@ class LargeResponse:
         finally:
             watcher.cancel()
             with contextlib.suppress(Exception):
-                await pieces.aclose()  # type: ignore[attr-defined]
+                await pieces.aclose()
 
 
 async def _watch_disconnect(receive: Any, gone: asyncio.Event) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
-from collections.abc import AsyncIterator
+from collections.abc import AsyncGenerator, AsyncIterator
 
 import numpy as np
 import orjson
@@ -42,7 +42,8 @@ TEXT_ONE_PIECE = 1 << 17
 
 
 def _service(request: Request) -> Service:
-    return request.app.state.service  # type: ignore[no-any-return]
+    service: Service = request.app.state.service  # set by create_app
+    return service
 
 
 @dataclasses.dataclass(frozen=True)
@@ -159,7 +160,7 @@ async def _windows(svc: Service, q: SampleQuery) -> AsyncIterator[np.ndarray]:
         raise svc.unavailable(exc, q.count) from None
 
 
-async def _binary_pieces(svc: Service, q: SampleQuery, npy: bytes) -> AsyncIterator[bytes | memoryview]:
+async def _binary_pieces(svc: Service, q: SampleQuery, npy: bytes) -> AsyncGenerator[bytes | memoryview, None]:
     first = True
     async for rows in _windows(svc, q):
         view = encoders.binary_view(rows)
@@ -172,7 +173,7 @@ async def _binary_pieces(svc: Service, q: SampleQuery, npy: bytes) -> AsyncItera
 
 async def _text_pieces(
     svc: Service, q: SampleQuery, text: encoders.JsonText | encoders.CsvText
-) -> AsyncIterator[bytes]:
+) -> AsyncGenerator[bytes, None]:
     loop = asyncio.get_running_loop()
     opened = False
     async for rows in _windows(svc, q):

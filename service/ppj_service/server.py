@@ -5,11 +5,17 @@ from __future__ import annotations
 import logging
 import sys
 from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 from .settings import Settings, SettingsError, check_backend, load_settings
 
+if TYPE_CHECKING:
+    from starlette.applications import Starlette
 
-def limits_of(settings: Settings):  # -> protocol.Limits
+    from .protocol import Limits
+
+
+def limits_of(settings: Settings) -> Limits:
     from .protocol import Limits
 
     return Limits(
@@ -65,7 +71,7 @@ def main(argv: Sequence[str] | None = None, env: Mapping[str, str] | None = None
     return run_app(create_app(settings), settings)
 
 
-def run_app(app, settings: Settings) -> int:  # app: the Starlette app of create_app
+def run_app(app: Starlette, settings: Settings) -> int:
     """Serves `app` with the bounds of `settings` until SIGTERM or SIGINT; the exit status."""
     from . import serving
     from .problems import http_refusals

@@ -15,7 +15,8 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from .protocol import HttpConnection, Limits, Refusal, ServerState
+from .exchange import Refusal
+from .protocol import HttpConnection, Limits, ServerState
 
 logger = logging.getLogger("ppj.http")
 
@@ -25,7 +26,7 @@ def _loop_factory() -> Callable[[], asyncio.AbstractEventLoop] | None:
         import uvloop
     except ImportError:
         return None
-    return uvloop.new_event_loop  # type: ignore[no-any-return]
+    return uvloop.new_event_loop
 
 
 class _Lifespan:

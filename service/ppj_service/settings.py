@@ -15,6 +15,7 @@ import dataclasses
 import os
 import re
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import ppj
 from ppj.integers import IntegerError, parse_decimal
@@ -117,15 +118,15 @@ class Option:
         if self.kind == "int":
             return parse_int(text, source, self.low, self.high)
         if self.kind == "bytes":
-            value = parse_bytes(text, source)
-            if not self.low <= value <= self.high:
+            size = parse_bytes(text, source)
+            if not self.low <= size <= self.high:
                 raise SettingsError(f"{source}={text!r}: out of range; allowed: {self.low}..{self.high} bytes")
-            return value
+            return size
         if self.kind == "choice":
-            value = text.strip().lower()
-            if value not in self.choices:
+            choice = text.strip().lower()
+            if choice not in self.choices:
                 raise SettingsError(f"{source}={text!r}: allowed: {', '.join(self.choices)}")
-            return value
+            return choice
         if self.kind == "switch":
             word = text.strip().lower()
             if word not in _SWITCH_WORDS:
@@ -274,14 +275,14 @@ def load_settings(argv: Sequence[str] | None = None, env: Mapping[str, str] | No
     """
     env = os.environ if env is None else env
     args = _parser().parse_args(list(argv or []))
-    values: dict[str, object] = {}
+    values: dict[str, Any] = {}  # each of its field's type, as Option.read made it
     for option in OPTIONS:
         given = getattr(args, option.field)
         if given is not None:
             values[option.field] = given if option.kind == "switch" else option.read(given, option.flag)
         elif option.variable in env:
             values[option.field] = option.read(env[option.variable], option.variable)
-    return Settings(**values)  # type: ignore[arg-type]
+    return Settings(**values)
 
 
 def check_backend(settings: Settings) -> None:

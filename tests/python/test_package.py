@@ -34,7 +34,8 @@ def stub_names() -> set[str]:
 def test_stubs_match_the_module() -> None:
     public = {name for name in dir(_core) if not name.startswith("_")} | {"__version__"}
     stubbed = stub_names() - {"BackendInfo"}  # a TypedDict for the stub only
-    assert public == stubbed
+    assert public == {name for name in stubbed if not name.startswith("_")} | {"__version__"}
+    assert stubbed <= set(dir(_core))  # private names too (_resolve, which the service calls), each a real one
 
 
 def test_package_exports() -> None:

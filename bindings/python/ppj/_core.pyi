@@ -71,3 +71,6 @@ def generate_many(
 
 def backends() -> list[BackendInfo]:
     """The backends, their availability and devices (opens the Vulkan device if not open)."""
+
+def _resolve(backend: BackendName | str, count: _Int) -> str:
+    """The name of the backend that serves `count` samples of one seed given `backend` (auto picks by size)."""
