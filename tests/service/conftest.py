@@ -28,7 +28,7 @@ def app_client(**settings: object) -> Iterator[TestClient]:
     values: dict[str, object] = {"max_count": TEST_MAX_COUNT, "cache_bytes": TEST_CACHE_BYTES}
     values.update(settings)
     generate = values.pop("generate", None)
-    app = create_app(Settings(**values), generate=generate)  # type: ignore[arg-type]
+    app = create_app(Settings(**values), generate=generate)
     with TestClient(app, base_url="http://127.0.0.1") as client:
         yield client
 
@@ -58,13 +58,13 @@ def decode(fmt: str, dtype: str, body: bytes) -> np.ndarray:
 
 
 def assert_problem(response: object, status: int) -> dict[str, object]:
-    assert response.status_code == status, response.text  # type: ignore[attr-defined]
-    assert response.headers["content-type"] == "application/problem+json"  # type: ignore[attr-defined]
-    body = response.json()  # type: ignore[attr-defined]
+    assert response.status_code == status, response.text
+    assert response.headers["content-type"] == "application/problem+json"
+    body = response.json()
     assert {"type", "title", "status", "detail"} <= body.keys()
     assert body["status"] == status
     assert isinstance(body["detail"], str) and body["detail"]
-    return body  # type: ignore[no-any-return]
+    return body
 
 
 # ---- a real server -------------------------------------------------------------------------------------------
@@ -91,7 +91,7 @@ class LiveServer(ServerProcess):
     def info(self) -> dict[str, object]:
         status, _, body = self.get("/v1/info")
         assert status == 200
-        return json.loads(body)  # type: ignore[no-any-return]
+        return json.loads(body)
 
 
 @contextlib.contextmanager

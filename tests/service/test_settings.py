@@ -73,7 +73,7 @@ def test_the_object_checks_itself():
     with pytest.raises(SettingsError, match="max_count"):
         Settings(max_count=2**32 + 1)
     with pytest.raises(SettingsError, match="max_count"):
-        Settings(max_count=True)  # type: ignore[arg-type]
+        Settings(max_count=True)
 
 
 def test_backend_must_exist_and_be_available(monkeypatch):
