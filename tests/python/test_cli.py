@@ -305,7 +305,9 @@ def test_delegation_errors(monkeypatch, capsys, tmp_path) -> None:
 
     # A ppj_service whose import needs a module that is not installed, found ahead of the installed one.
     (tmp_path / "ppj_service").mkdir()
-    (tmp_path / "ppj_service" / "__init__.py").write_text("import uvicorn\n\ndef main(argv):\n    return 0\n")
+    (tmp_path / "ppj_service" / "__init__.py").write_text(
+        "from uvicorn.config import Config\n\ndef main(argv):\n    return 0\n"
+    )
 
     class _Here(importlib.abc.MetaPathFinder):
         def find_spec(self, name, path, target=None):
@@ -313,7 +315,8 @@ def test_delegation_errors(monkeypatch, capsys, tmp_path) -> None:
 
     monkeypatch.setattr(sys, "meta_path", [_Here(), *sys.meta_path])
     monkeypatch.delitem(sys.modules, "ppj_service")
-    monkeypatch.setitem(sys.modules, "uvicorn", None)  # `import uvicorn` raises ModuleNotFoundError
+    # Importing uvicorn.config fails (name "uvicorn.config"); the message names what pip installs, uvicorn.
+    monkeypatch.setitem(sys.modules, "uvicorn", None)
     assert cli.main(["serve"]) == 1
     error = capsys.readouterr().err
     assert error == "ppj serve: error: 'ppj serve' needs the module uvicorn: pip install 'ppj[serve]'\n"

@@ -234,7 +234,8 @@ def _unavailable(command: str, package: str, error: ImportError) -> CliError:
         return CliError(f"'ppj {command}' is not available: the package {package} is not installed")
     if error.name is None:
         return CliError(f"'ppj {command}' cannot be loaded ({error}): pip install 'ppj[{command}]'")
-    return CliError(f"'ppj {command}' needs the module {error.name}: pip install 'ppj[{command}]'")
+    top = error.name.partition(".")[0]  # what pip installs: starlette for starlette.applications
+    return CliError(f"'ppj {command}' needs the module {top}: pip install 'ppj[{command}]'")
 
 
 def _parser() -> argparse.ArgumentParser:
