@@ -11,12 +11,14 @@ CORE_ORDER = [
     "paper-cpu-pj",
     "cpu-reference",
     "cpu",
+    "cpu-1t",
     "cpu-index",
     "vulkan-level",
     "vulkan-index",
     "inline-pj1",
     "inline-pmj02",
     "memset",
+    "memset-4k",
     "memset-nt",
 ]
 PEER_ORDER = list(PEERS)
@@ -100,6 +102,28 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
             "The last two columns are the seed paper's own Table 1 (its hardware, not this machine).",
             "",
         ]
+        for buffer in core.get("buffers", []):
+            why = f": {buffer['why_not_huge']}" if buffer.get("why_not_huge") else ""
+            out.append(
+                f"- buffer of {buffer['pages']} pages ({buffer['bytes'] >> 20} MiB): "
+                f"{max(buffer['huge_bytes'], 0) >> 20} MiB of it in huge pages{why}"
+            )
+        if core.get("buffers"):
+            out.append("")
+        wide = result.get("core_float64")
+        if wide:
+            rows64 = _lookup(wide["results"])
+            names = [m["name"] for m in wide["methods"] if m["available"]]
+            line = [count_label(4**11)]
+            for m in names:
+                r = rows64.get((m, 4**11))
+                line.append(f"{ms(r['median_ms'])} ({ms(r['min_ms'])})" if r and "median_ms" in r else "-")
+            out += [
+                f"## float64 at 4^11 (64 MiB of output): ms, median of {wide['runs']} interleaved runs (minimum)",
+                "",
+                table(["samples", *names], [line]),
+                "",
+            ]
         unavailable = [m for m in methods if not available[m]["available"]]
         for m in unavailable:
             out.append(f"- `{m}` unavailable: {available[m]['reason']}")
@@ -113,8 +137,8 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
                 line.append(ms(r.get("e2e_median_ms")) if r else "-")
             body.append(line)
         out += [
-            "## End to end: a fresh malloc'd buffer per call (allocation and first-touch page faults included), "
-            "median ms",
+            "## End to end: a fresh buffer per call, allocated as ppj.generate allocates its arrays (allocation and "
+            "first-touch page faults included), median ms",
             "",
             table(["samples", *methods], body),
             "",
@@ -201,6 +225,20 @@ def peers_markdown(result: dict[str, Any]) -> str:
             f"{ms(many['separate_calls']['median_ms'])} ms (medians).",
             "",
         ]
+        total = many["count"] * many["seeds"]
+        figures = [
+            (f"generate_many({many['count']}, seeds)", "generate_many"),
+            (f"generate_many({many['count']}, seeds, out=)", "generate_many_out"),
+            (f"generate({total})", "one_request"),
+            (f"generate({total}, out=)", "one_request_out"),
+        ]
+        body = [
+            [label, ms(many[key]["median_ms"]), f"{many[key]['median_ms'] * 1e6 / total:.3f}"]
+            for label, key in figures
+            if "median_ms" in many.get(key, {})
+        ]
+        if body:
+            out += [table(["call", "median ms", "ns per sample"], body), ""]
     return "\n".join(out)
 
 

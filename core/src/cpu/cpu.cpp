@@ -2,7 +2,8 @@
 //
 // pmj02-1 and padded pairs go to pairs.cpp. For pj-1, three paths, all with the vector kernels of cpu_vector.hpp writing the output dtype directly
 // and with the arithmetic of pj1.glsl, so the result equals cpu-reference bit for bit:
-//   - a prefix (offset 0): the first few samples from their ancestors, then the level loop;
+//   - a prefix (offset 0): the first few samples by the level loop on scalars (Kernels::first;
+//     from their ancestors where there is none), then the level kernel;
 //   - a window (offset > 0): the level loop restricted to the window, each child made from its
 //     parent where the parent is in the window and from its ancestors where it lies before;
 //   - Kernel::index: every sample from its ancestors.
@@ -71,7 +72,11 @@ void split(ThreadPool* pool, std::uint64_t begin, std::uint64_t end, std::uint64
 // loop (each level split over the pool when there is one and the level is large).
 void prefix(const Kernels& k, ThreadPool* pool, uvec2 key, const Request& request, void* out) {
     const std::uint64_t count = request.count;
-    k.window(key, 0, 0, std::min(count, k.first_level_samples), request.dtype, out);
+    if (k.first != nullptr) {
+        k.first(key, std::min(count, k.first_level_samples), request.dtype, out);
+    } else {
+        k.window(key, 0, 0, std::min(count, k.first_level_samples), request.dtype, out);
+    }
     std::uint64_t n = k.first_level_samples;
     const std::uint64_t grain = std::max<std::uint64_t>(64, k.parent_group);
     for (unsigned level = pj1::level_of(n); n < count; n *= 4, ++level) {

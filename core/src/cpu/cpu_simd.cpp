@@ -1,11 +1,11 @@
 // cpu_simd.cpp - the kernel tables of backend "cpu": scalar, AVX2 (8 lanes) and AVX-512
 // (16 lanes), chosen at run time.
 //
-// The vector kernels are written once (cpu_vector.hpp) over a lane type and compiled here once per
-// instruction set inside `#pragma GCC target` regions, so the rest of the library stays baseline
-// x86-64 and the binary runs on any x86-64 (no -march flags). Everything in a region has internal
-// linkage, so no inline function compiled for a wider instruction set can be picked by the
-// linker for code that runs on a narrower one.
+// The vector kernels are written once (cpu_vector.hpp, cpu_vector_few.hpp) over a lane type and
+// compiled here once per instruction set inside `#pragma GCC target` regions, so the rest of the
+// library stays baseline x86-64 and the binary runs on any x86-64 (no -march flags). Everything
+// in a region has internal linkage, so no inline function compiled for a wider instruction set
+// can be picked by the linker for code that runs on a narrower one.
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
@@ -67,7 +67,7 @@ void window_scalar(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, st
 
 #define PPJ_VEC_FN inline __attribute__((always_inline))
 #ifndef PPJ_CPU_STREAM_BYTES
-#define PPJ_CPU_STREAM_BYTES (1u << 22)
+#define PPJ_CPU_STREAM_BYTES (std::uint64_t{1} << 25)
 #endif
 
 // ---- AVX2: 8 lanes ------------------------------------------------------------------------
@@ -92,6 +92,13 @@ struct V {
     static PPJ_VEC_FN R or_(R a, R b) { return _mm256_or_si256(a, b); }
     static PPJ_VEC_FN R srl(R a, unsigned n) { return _mm256_srl_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
     static PPJ_VEC_FN R sll(R a, unsigned n) { return _mm256_sll_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
+    // Shifts by a count in every lane (one instruction; a count in a register is two on AVX-512).
+    static PPJ_VEC_FN R srlv(R a, R n) { return _mm256_srlv_epi32(a, n); }
+    static PPJ_VEC_FN R sllv(R a, R n) { return _mm256_sllv_epi32(a, n); }
+    // (a ^ b) | c
+    static PPJ_VEC_FN R xor_or(R a, R b, R c) { return _mm256_or_si256(_mm256_xor_si256(a, b), c); }
+    // a ^ (b & c)
+    static PPJ_VEC_FN R xor_and(R a, R b, R c) { return _mm256_xor_si256(a, _mm256_and_si256(b, c)); }
     // Full 64-bit products of every lane with m (the same constant in every lane).
     static PPJ_VEC_FN void mulhilo(R a, R m, R& hi, R& lo) {
         const R even = _mm256_mul_epu32(a, m);
@@ -108,6 +115,24 @@ struct V {
         b = _mm256_unpackhi_epi64(t0, t2);
         c = _mm256_unpacklo_epi64(t1, t3);
         d = _mm256_unpackhi_epi64(t1, t3);
+    }
+    // W x W in place: lane c of r[i] becomes lane i of r[c].
+    static PPJ_VEC_FN void transpose(R* r) {
+        R b[8];
+        for (int g = 0; g < 8; g += 4) {
+            const R a0 = _mm256_unpacklo_epi32(r[g], r[g + 1]);
+            const R a1 = _mm256_unpackhi_epi32(r[g], r[g + 1]);
+            const R a2 = _mm256_unpacklo_epi32(r[g + 2], r[g + 3]);
+            const R a3 = _mm256_unpackhi_epi32(r[g + 2], r[g + 3]);
+            b[g] = _mm256_unpacklo_epi64(a0, a2);
+            b[g + 1] = _mm256_unpackhi_epi64(a0, a2);
+            b[g + 2] = _mm256_unpacklo_epi64(a1, a3);
+            b[g + 3] = _mm256_unpackhi_epi64(a1, a3);
+        }
+        for (int c = 0; c < 4; ++c) {
+            r[c] = _mm256_permute2x128_si256(b[c], b[4 + c], 0x20);
+            r[4 + c] = _mm256_permute2x128_si256(b[c], b[4 + c], 0x31);
+        }
     }
     static PPJ_VEC_FN R dup_even(R a) { return _mm256_shuffle_epi32(a, 0xA0); }
     static PPJ_VEC_FN R unpacklo(R a, R b) { return _mm256_unpacklo_epi32(a, b); }
@@ -138,6 +163,11 @@ struct Io<DType::uint32> {
         Stream ? _mm256_stream_si256(p, u) : _mm256_storeu_si256(p, u);
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates (see cpu_vector.hpp): the words themselves.
+    static constexpr unsigned kShift = 0;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
 };
 
 template <>
@@ -154,6 +184,17 @@ struct Io<DType::float32> {
         Stream ? _mm256_stream_ps(p, f) : _mm256_storeu_ps(p, f);
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates: the 24 bits a float32 keeps (u >> 8), converted without a shift.
+    static constexpr unsigned kShift = 8;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) {
+        return _mm256_cvttps_epi32(_mm256_mul_ps(_mm256_loadu_ps(static_cast<const float*>(out) + w), _mm256_set1_ps(0x1p24f)));
+    }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
+        const __m256 f = _mm256_mul_ps(_mm256_cvtepi32_ps(v), _mm256_set1_ps(0x1p-24f));
+        float* p = static_cast<float*>(out) + w;
+        Stream ? _mm256_stream_ps(p, f) : _mm256_storeu_ps(p, f);
+    }
 };
 
 template <>
@@ -189,9 +230,15 @@ struct Io<DType::float64> {
         }
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates (see cpu_vector.hpp): the words themselves.
+    static constexpr unsigned kShift = 0;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
 };
 
 #include "cpu_vector.hpp"
+#include "cpu_vector_few.hpp"
 
 }  // namespace
 }  // namespace avx2
@@ -224,6 +271,10 @@ struct V {
     static PPJ_VEC_FN R or_(R a, R b) { return _mm512_or_si512(a, b); }
     static PPJ_VEC_FN R srl(R a, unsigned n) { return _mm512_srl_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
     static PPJ_VEC_FN R sll(R a, unsigned n) { return _mm512_sll_epi32(a, _mm_cvtsi32_si128(static_cast<int>(n))); }
+    static PPJ_VEC_FN R srlv(R a, R n) { return _mm512_srlv_epi32(a, n); }
+    static PPJ_VEC_FN R sllv(R a, R n) { return _mm512_sllv_epi32(a, n); }
+    static PPJ_VEC_FN R xor_or(R a, R b, R c) { return _mm512_ternarylogic_epi32(a, b, c, 0xBE); }
+    static PPJ_VEC_FN R xor_and(R a, R b, R c) { return _mm512_ternarylogic_epi32(a, b, c, 0x78); }
     static PPJ_VEC_FN void mulhilo(R a, R m, R& hi, R& lo) {
         const R even = _mm512_mul_epu32(a, m);
         const R odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), m);
@@ -240,6 +291,31 @@ struct V {
         b = _mm512_unpackhi_epi64(t0, t2);
         c = _mm512_unpacklo_epi64(t1, t3);
         d = _mm512_unpackhi_epi64(t1, t3);
+    }
+    static PPJ_VEC_FN void transpose(R* r) {
+        // 4 x 4 within each 128-bit part, then the parts: b[4g + c] holds, in part p, column
+        // 4p + c of rows 4g .. 4g + 3.
+        R b[16];
+        for (int g = 0; g < 16; g += 4) {
+            const R a0 = _mm512_unpacklo_epi32(r[g], r[g + 1]);
+            const R a1 = _mm512_unpackhi_epi32(r[g], r[g + 1]);
+            const R a2 = _mm512_unpacklo_epi32(r[g + 2], r[g + 3]);
+            const R a3 = _mm512_unpackhi_epi32(r[g + 2], r[g + 3]);
+            b[g] = _mm512_unpacklo_epi64(a0, a2);
+            b[g + 1] = _mm512_unpackhi_epi64(a0, a2);
+            b[g + 2] = _mm512_unpacklo_epi64(a1, a3);
+            b[g + 3] = _mm512_unpackhi_epi64(a1, a3);
+        }
+        for (int c = 0; c < 4; ++c) {
+            const R c0 = _mm512_shuffle_i32x4(b[c], b[4 + c], 0x44);
+            const R c1 = _mm512_shuffle_i32x4(b[c], b[4 + c], 0xEE);
+            const R c2 = _mm512_shuffle_i32x4(b[8 + c], b[12 + c], 0x44);
+            const R c3 = _mm512_shuffle_i32x4(b[8 + c], b[12 + c], 0xEE);
+            r[c] = _mm512_shuffle_i32x4(c0, c2, 0x88);
+            r[4 + c] = _mm512_shuffle_i32x4(c0, c2, 0xDD);
+            r[8 + c] = _mm512_shuffle_i32x4(c1, c3, 0x88);
+            r[12 + c] = _mm512_shuffle_i32x4(c1, c3, 0xDD);
+        }
     }
     static PPJ_VEC_FN R dup_even(R a) { return _mm512_shuffle_epi32(a, _MM_PERM_CCAA); }
     static PPJ_VEC_FN R unpacklo(R a, R b) { return _mm512_unpacklo_epi32(a, b); }
@@ -269,6 +345,11 @@ struct Io<DType::uint32> {
         Stream ? _mm512_stream_si512(reinterpret_cast<__m512i*>(p), u) : _mm512_storeu_si512(p, u);
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates (see cpu_vector.hpp): the words themselves.
+    static constexpr unsigned kShift = 0;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
 };
 
 template <>
@@ -285,6 +366,17 @@ struct Io<DType::float32> {
         Stream ? _mm512_stream_ps(p, f) : _mm512_storeu_ps(p, f);
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates: the 24 bits a float32 keeps (u >> 8), converted without a shift.
+    static constexpr unsigned kShift = 8;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) {
+        return _mm512_cvttps_epi32(_mm512_mul_ps(_mm512_loadu_ps(static_cast<const float*>(out) + w), _mm512_set1_ps(0x1p24f)));
+    }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
+        const __m512 f = _mm512_mul_ps(_mm512_cvtepi32_ps(v), _mm512_set1_ps(0x1p-24f));
+        float* p = static_cast<float*>(out) + w;
+        Stream ? _mm512_stream_ps(p, f) : _mm512_storeu_ps(p, f);
+    }
 };
 
 template <>
@@ -292,10 +384,13 @@ struct Io<DType::float64> {
     using Word = double;
     static PPJ_VEC_FN R load(const void* out, std::uint64_t w) {
         const double* d = static_cast<const double*>(out) + w;
-        const __m512d scale = _mm512_set1_pd(0x1p32);
-        const __m256i a = _mm512_cvttpd_epu32(_mm512_mul_pd(_mm512_loadu_pd(d), scale));
-        const __m256i b = _mm512_cvttpd_epu32(_mm512_mul_pd(_mm512_loadu_pd(d + 8), scale));
-        return _mm512_inserti64x4(_mm512_castsi256_si512(a), b, 1);
+        // u * 2^-32 + 2^20 is exact, and its low 32 bits are u: one add, then the low words of
+        // both vectors in one two-source permute.
+        const __m512d magic = _mm512_set1_pd(0x1p20);
+        const __m512i a = _mm512_castpd_si512(_mm512_add_pd(_mm512_loadu_pd(d), magic));
+        const __m512i b = _mm512_castpd_si512(_mm512_add_pd(_mm512_loadu_pd(d + 8), magic));
+        const __m512i low_words = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+        return _mm512_permutex2var_epi32(a, low_words, b);
     }
     template <bool Stream>
     static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
@@ -312,9 +407,15 @@ struct Io<DType::float64> {
         }
     }
     static PPJ_VEC_FN void store(void* out, std::uint64_t w, R u) { put<false>(out, w, u); }
+    // The level kernel's coordinates (see cpu_vector.hpp): the words themselves.
+    static constexpr unsigned kShift = 0;
+    static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
+    template <bool Stream>
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
 };
 
 #include "cpu_vector.hpp"
+#include "cpu_vector_few.hpp"
 
 }  // namespace
 }  // namespace avx512
@@ -328,13 +429,14 @@ namespace {
 
 // Fields in the order of struct Kernels (cpu_kernels.hpp).
 const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, children_window_scalar, window_scalar,
-                         nullptr, 1, 0};
+                         nullptr, 1, 0, nullptr};
 #if PPJ_CPU_X86
 const Kernels kAvx2 = {Isa::avx2, "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::children_window_entry,
-                       avx2::window_entry, avx2::seeds_entry, avx2::V::W, avx2::kSeedLanesMaxCount};
+                       avx2::window_entry, avx2::seeds_entry, avx2::V::W, avx2::kSeedLanesMaxCount,
+                       avx2::first_entry};
 const Kernels kAvx512 = {Isa::avx512, "avx512", 2 * avx512::V::W, 64, avx512::children_entry,
                          avx512::children_window_entry, avx512::window_entry, avx512::seeds_entry, avx512::V::W,
-                         avx512::kSeedLanesMaxCount};
+                         avx512::kSeedLanesMaxCount, avx512::first_entry};
 #endif
 
 }  // namespace
