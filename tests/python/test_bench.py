@@ -32,6 +32,7 @@ def test_speed_run_measures_every_method(tmp_path: Path, clean_env) -> None:
     report = json.loads((tmp_path / "smoke.json").read_text())
     core = report["core"]
     assert core["verified_equal_to_cpu_reference"] is True
+    assert report["machine"]["cpu"] == core["machine"]["cpu"]  # one cpu model: the core's, read through ppj
     methods = {m["name"]: m for m in core["methods"]}
     every = ("paper-cpu-pj", "cpu-reference", "cpu", "cpu-index", "vulkan-level", "vulkan-index", "memset")
     for name in (*every, "inline-pj1", "inline-pmj02"):
