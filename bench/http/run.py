@@ -448,7 +448,7 @@ def main(argv: list[str] | None = None) -> int:
     result = {
         "benchmark": "bench/http (ppj serve load)",
         "label": label,
-        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "command": " ".join(["python", "bench/http/run.py", *(argv if argv is not None else sys.argv[1:])]),
         "settings": {
             "duration_s": args.duration,

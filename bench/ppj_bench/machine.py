@@ -75,7 +75,7 @@ def describe(ppj_module: Any | None) -> dict[str, Any]:
         except Exception as error:  # a broken driver must not stop the benchmark
             backends_error = str(error)
     info: dict[str, Any] = {
-        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "cpu": cpu_model(backends),
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
