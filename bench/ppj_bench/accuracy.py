@@ -19,6 +19,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import sys
 import warnings
@@ -28,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from ppj_bench import core, machine, padded, report, timing
-from ppj_bench.cli import import_ppj, results_dir, write_json
+from ppj_bench import core, machine, padded, plots, report, timing
+from ppj_bench.common import Progress, import_ppj, results_dir, write_json
 
 # The design's section 7: integrands on [0, 1)^2 and their exact integrals.
 INTEGRANDS: dict[str, tuple[str, Callable[[np.ndarray, np.ndarray], np.ndarray], float]] = {
@@ -114,6 +115,8 @@ class Sources:
             check_net(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype}, pmj02-1)")
             return points
         if name == "paper-cpu-pj":
+            if self.binary is None:  # names() lists it only with the program
+                raise core.CoreBenchError("the paper-cpu-pj points need the ppj_core_bench program")
             return core.points(self.binary, "paper-cpu-pj", count, first, seeds)
         if name == "random":
             return np.stack([np.random.default_rng(s).random((count, 2)) for s in ids])
@@ -308,12 +311,12 @@ def trade_timings(ppj: Any, binary: Path | None, runs: int, tick: Callable[[], N
         for backend in ("auto", "cpu", "vulkan"):
             if backend in available:
                 for dtype in ("float32", "float64"):
-                    methods[f"ppj.generate {backend} {dtype}"] = lambda b=backend, d=dtype: ppj.generate(
-                        n, dtype=d, backend=b
+                    methods[f"ppj.generate {backend} {dtype}"] = functools.partial(
+                        ppj.generate, n, dtype=dtype, backend=backend
                     )
                     if "pmj02-1" in getattr(ppj, "ALGORITHMS", ()):
-                        methods[f"ppj.generate pmj02-1 {backend} {dtype}"] = lambda b=backend, d=dtype: ppj.generate(
-                            n, dtype=d, backend=b, algorithm="pmj02-1"
+                        methods[f"ppj.generate pmj02-1 {backend} {dtype}"] = functools.partial(
+                            ppj.generate, n, dtype=dtype, backend=backend, algorithm="pmj02-1"
                         )
     measured = timing.interleaved(methods, runs, 1e-3)
     tick()
@@ -404,38 +407,15 @@ def spectra(sources: Sources, count: int, seeds: int, tick: Callable[[], None]) 
 # Plots.
 
 
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-STYLE = {
-    "pj-1": ("tab:blue", "o"),
-    "pj-1-f32": ("tab:cyan", "."),
-    "pmj02-1": ("tab:green", "v"),
-    "pmj02-1-f32": ("yellowgreen", "."),
-    "paper-cpu-pj": ("tab:red", "s"),
-    "random": ("tab:gray", "x"),
-    "random-f32": ("silver", "+"),
-    "jittered": ("tab:orange", "^"),
-    "jittered-prefix": ("tab:orange", "^"),
-    "sobol": ("tab:purple", "D"),
-}
-
-
 def plot_rmse(integ: dict[str, Any], path: Path) -> None:
-    plt = _pyplot()
-    figure, axes = plt.subplots(1, 5, figsize=(17, 3.9), dpi=90, sharex=True)
+    figure = plots.figure(17, 3.9, 90)
+    axes = figure.subplots(1, 5, sharex=True)
     powers = integ["powers"]
     for ax, integrand in zip(axes, INTEGRANDS, strict=True):
         for name, per in integ["methods"].items():
             if name in ("pj-1-f32", "pmj02-1-f32", "random-f32"):
                 continue
-            color, marker = STYLE.get(name, ("k", "."))
+            color, marker = plots.style(name)
             errs = [per[integrand]["rmse_at_powers"][str(n)] for n in powers]
             ax.plot(
                 powers,
@@ -457,15 +437,14 @@ def plot_rmse(integ: dict[str, Any], path: Path) -> None:
     figure.suptitle("Integration error against sample count (fitted log-log slope in parentheses)", fontsize=10)
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 def plot_discrepancy(disc: dict[str, Any], path: Path) -> None:
-    plt = _pyplot()
-    figure, axes = plt.subplots(figsize=(8, 5), dpi=100)
+    figure = plots.figure(8, 5, 100)
+    axes = figure.subplots()
     counts = disc["counts"]
     for name, values in disc["methods"].items():
-        color, marker = STYLE.get(name, ("k", "."))
+        color, marker = plots.style(name)
         ys = [values[str(n)] for n in counts]
         axes.plot(counts, ys, color=color, marker=marker, ms=4, lw=1.2, label=name)
     for k in range(1, 6):
@@ -479,13 +458,14 @@ def plot_discrepancy(disc: dict[str, Any], path: Path) -> None:
     axes.legend(fontsize=8)
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 def plot_trade(points: list[dict[str, Any]], count: int, path: Path, title: str) -> None:
-    plt = _pyplot()
-    figure, axes = plt.subplots(1, 2, figsize=(15, 6.0), dpi=85)
+    figure = plots.figure(15, 6.0, 85)
+    axes = figure.subplots(1, 2)
     ordered = sorted(points, key=lambda q: q["ns_per_sample"])
+    from matplotlib import colormaps
+
     markers = "osD^v<>pPX*hH8d"
     # One colour family per sequence (pj-1 blue, pmj02-1 green, ...), shades and markers within it.
     families = {"pmj02": "Greens", "sobol": "Purples", "numpy": "Greys", "jittered": "Oranges", "paper": "Reds"}
@@ -500,7 +480,7 @@ def plot_trade(points: list[dict[str, Any]], count: int, path: Path, title: str)
     def color_of(label: str) -> Any:
         group = members[family(label)]
         shade = 0.45 + 0.5 * group.index(label) / (len(group) - 1) if len(group) > 1 else 0.8
-        return plt.get_cmap(families.get(family(label), "Blues"))(shade)
+        return colormaps[families.get(family(label), "Blues")](shade)
 
     for ax, integrand in zip(axes, ("disk", "gaussian"), strict=True):
         for i, p in enumerate(ordered):
@@ -530,16 +510,15 @@ def plot_trade(points: list[dict[str, Any]], count: int, path: Path, title: str)
     )
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 def plot_points(pj1: np.ndarray, paper: np.ndarray, path: Path, pmj02: np.ndarray | None = None) -> None:
-    plt = _pyplot()
     panels = [(pj1, "pj-1 (ppj), 256 samples, seed 1")]
     if pmj02 is not None:
         panels.append((pmj02, "pmj02-1 (ppj), 256 samples, seed 1"))
     panels.append((paper, "PJ loop, double + drand48, 256 samples, seed 1"))
-    figure, axes = plt.subplots(1, len(panels), figsize=(4.5 * len(panels), 4.7), dpi=90)
+    figure = plots.figure(4.5 * len(panels), 4.7, 90)
+    axes = figure.subplots(1, len(panels))
     for ax, (pts, title) in zip(axes, panels, strict=True):
         for t in range(17):
             width = 0.8 if t % 4 == 0 else 0.3
@@ -554,13 +533,12 @@ def plot_points(pj1: np.ndarray, paper: np.ndarray, path: Path, pmj02: np.ndarra
         ax.set_title(title, fontsize=9)
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 def plot_spectrum(spec: dict[str, Any], path: Path) -> None:
-    plt = _pyplot()
     images = [n for n in ("pj-1", "pmj02-1", "random") if n in spec["methods"]]
-    figure, axes = plt.subplots(1, len(images) + 1, figsize=(5 * (len(images) + 1), 4.6), dpi=85)
+    figure = plots.figure(5 * (len(images) + 1), 4.6, 85)
+    axes = figure.subplots(1, len(images) + 1)
     k_max = spec["k_max"]
     for ax, name in zip(axes[:-1], images, strict=True):
         image = np.log10(np.maximum(spec["methods"][name]["_2d"], 1e-3))
@@ -573,7 +551,7 @@ def plot_spectrum(spec: dict[str, Any], path: Path) -> None:
         figure.colorbar(shown, ax=ax, shrink=0.8)
     ax = axes[-1]
     for name, values in spec["methods"].items():
-        color, _ = STYLE.get(name, ("k", "."))
+        color, _ = plots.style(name)
         ax.plot(values["radius"], values["power"], color=color, lw=1.4, label=name)
     ax.axhline(1.0, color="0.7", lw=0.8)
     ax.axvline(math.isqrt(spec["count"]), color="0.7", lw=0.8, ls="--")
@@ -585,7 +563,6 @@ def plot_spectrum(spec: dict[str, Any], path: Path) -> None:
     ax.grid(True, alpha=0.3)
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -782,21 +759,8 @@ def run(args: argparse.Namespace, command: str) -> int:
     spec_names = len([n for n in sources.names() if n in ("pj-1", "pmj02-1", "random", "sobol")]) + 1
     total = (len(sources.names()) + 1) * blocks + disc_names * disc_seeds + padded.steps(ppj, seeds)
     total += 1 + 3 + spec_names
-    bar = None
-    if not args.no_progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=total, unit="step", dynamic_ncols=True, file=sys.stderr)
-
-    def tick() -> None:
-        if bar is not None:
-            bar.update(1)
-
-    def phase(text: str) -> None:
-        if bar is not None:
-            bar.set_description(text)
-        else:
-            print(f"ppj bench --accuracy: {text}", file=sys.stderr)
+    progress = Progress(not args.no_progress, total, "ppj bench --accuracy")
+    tick, phase = progress.tick, progress.phase
 
     result: dict[str, Any] = {"benchmark": "ppj bench --accuracy", "label": label, "command": command, "machine": info}
     with warnings.catch_warnings():
@@ -826,8 +790,7 @@ def run(args: argparse.Namespace, command: str) -> int:
             phase("spectra")
             spec = spectra(sources, 1024, spec_seeds, tick)
         finally:
-            if bar is not None:
-                bar.close()
+            progress.close()
     result["spectrum"] = {k: v for k, v in spec.items() if k != "methods"}
     result["spectrum"]["methods"] = {
         name: {"radius": m["radius"], "power": m["power"]} for name, m in spec["methods"].items()

@@ -10,22 +10,19 @@ import sysconfig
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+from ppj_bench import common
+
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
 
 BINARY = "ppj_core_bench"
 
 
 class CoreBenchError(RuntimeError):
     """The core benchmark program is missing or failed."""
-
-
-def _repo_root() -> Path | None:
-    """The source tree this package sits in (bench/ppj_bench inside it), if it does."""
-    here = Path(__file__).resolve().parent
-    root = here.parent.parent
-    if (root / "bench" / "core_bench.cpp").is_file() and (root / "CMakeLists.txt").is_file():
-        return root
-    return None
 
 
 def candidates() -> list[Path]:
@@ -42,7 +39,7 @@ def candidates() -> list[Path]:
         pass
     for key in ("platlib", "purelib"):
         found.append(Path(sysconfig.get_paths()[key]) / "ppj" / "bin" / BINARY)
-    root = _repo_root()
+    root = common.repo_root()
     if root is not None:
         trees = [p for p in root.glob("build*/bench/" + BINARY)]
         trees += [p for p in root.glob("build*/*/bench/" + BINARY)]
@@ -81,7 +78,7 @@ def describe(binary: Path) -> str:
     parts = binary.resolve().parts
     if "site-packages" in parts or "dist-packages" in parts:
         return "ppj package: bin/" + binary.name
-    root = _repo_root()
+    root = common.repo_root()
     if root is not None:
         try:
             return str(binary.resolve().relative_to(root.resolve()))
@@ -142,7 +139,7 @@ def run_json_mode(binary: Path, args: Sequence[str], timeout: float = 600) -> tu
             return json.load(f), done.stdout
 
 
-def points(binary: Path, method: str, count: int, seed: int, seeds: int) -> Any:
+def points(binary: Path, method: str, count: int, seed: int, seeds: int) -> npt.NDArray[np.float64]:
     """Samples of the bench-only generators (paper-cpu-pj, naive-float32-pj) as a float64 array (seeds, count, 2)."""
     import numpy as np
 

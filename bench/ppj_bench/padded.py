@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -35,7 +36,8 @@ _G2 = math.sqrt(math.pi / 8) * math.erf(math.sqrt(2.0))  # integral of exp(-2 x^
 
 
 def _gauss(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return np.exp(-x * x - y * y)
+    out: np.ndarray = np.exp(-x * x - y * y)
+    return out
 
 
 # name -> (formula, per-pair factor g, integral of g over [0,1)^2, integral of g^2).
@@ -195,13 +197,11 @@ STYLE_4D = {
 }
 
 
-def plot(result: dict[str, Any], path: Any) -> None:
-    import matplotlib
+def plot(result: dict[str, Any], path: Path) -> None:
+    from ppj_bench import plots
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(1, len(result["integrands"]), figsize=(13, 4.6), dpi=90)
+    figure = plots.figure(13, 4.6, 90)
+    axes = figure.subplots(1, len(result["integrands"]))
     powers = result["powers"]
     for ax, (integrand, formula) in zip(axes, result["integrands"].items(), strict=True):
         for name, per in result["methods"].items():
@@ -218,4 +218,3 @@ def plot(result: dict[str, Any], path: Any) -> None:
     figure.suptitle("Padded dimensions: 4D integration error (dotted: naive padding, another seed at the same index)")
     figure.tight_layout()
     figure.savefig(path)
-    plt.close(figure)

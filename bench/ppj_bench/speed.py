@@ -125,7 +125,7 @@ def ratios(
     peers: list[dict[str, Any]],
     batch: dict[str, Any] | None,
     core_float64: dict[str, Any] | None = None,
-) -> list[dict]:
+) -> list[dict[str, Any]]:
     """The comparisons quoted in the README, at 4^11 samples (float32 where there is a choice)."""
     n = 4**11
     core_rows = core.get("results", []) if core else []

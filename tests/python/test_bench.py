@@ -32,6 +32,7 @@ def test_speed_run_measures_every_method(tmp_path: Path, clean_env) -> None:
     report = json.loads((tmp_path / "smoke.json").read_text())
     core = report["core"]
     assert core["verified_equal_to_cpu_reference"] is True
+    assert report["machine"]["cpu"] == core["machine"]["cpu"]  # one cpu model: the core's, read through ppj
     methods = {m["name"]: m for m in core["methods"]}
     every = ("paper-cpu-pj", "cpu-reference", "cpu", "cpu-index", "vulkan-level", "vulkan-index", "memset")
     for name in (*every, "inline-pj1", "inline-pmj02"):
@@ -60,6 +61,21 @@ def test_accuracy_run_sees_exact_pj1_and_a_broken_float_loop(tmp_path: Path, cle
         pj = methods["pj-1"][integrand]["rmse_at_powers"]["1024"]
         random = methods["random"][integrand]["rmse_at_powers"]["1024"]
         assert pj < random / 3, (integrand, pj, random)
+
+
+def test_http_hands_over_to_the_load_benchmark(clean_env) -> None:
+    result = subprocess.run(
+        [*PPJ, "bench", "--http", "--help"], env=clean_env, capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.startswith("usage: bench/http/run.py")  # its own arguments, not ppj bench's
+
+
+def test_every_method_has_its_plot_style() -> None:
+    from ppj_bench import accuracy, plots, report
+
+    methods = [*report.CORE_ORDER, *report.PEER_ORDER, *accuracy.METHOD_LABELS, "jittered-prefix"]
+    assert [m for m in methods if m not in plots.STYLE] == []
 
 
 def _thp_mode() -> str:
