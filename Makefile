@@ -12,6 +12,8 @@ JOBS ?= $(shell nproc)
 export XDG_RUNTIME_DIR ?= /tmp
 
 CORE_SOURCES := $(shell find core bindings cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt $(wildcard bench/*.cpp bench/*.hpp bench/CMakeLists.txt)
+# The C++ sources that .clang-format governs (make lint checks them, make format rewrites them).
+CPP_SOURCES := $(shell find core bindings tests bench examples -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) 2>/dev/null | sort)
 PY_SOURCES := $(shell find bindings service -name '*.py' -o -name '*.pyi' -o -name 'py.typed' 2>/dev/null) pyproject.toml
 
 .PHONY: all deps deps-deploy build venv test test-cpp test-python test-container test-deploy serve bench lint format clean
@@ -64,10 +66,12 @@ test-deploy: venv deps-deploy
 lint: venv
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+	clang-format --dry-run --Werror $(CPP_SOURCES)
 	$(VENV)/bin/mypy
 
 format: venv
 	$(VENV)/bin/ruff format .
+	clang-format -i $(CPP_SOURCES)
 
 serve: venv
 	$(VENV)/bin/ppj serve

@@ -116,6 +116,7 @@ check_test() {
         "the Khronos validation layer the Vulkan tests run under (vulkan-validationlayers)"
     need_cmd vulkaninfo "lists the Vulkan devices and layers (vulkan-tools)"
     need_cmd curl "the README's and docs' examples" --version
+    need_cmd clang-format "make lint's C++ format check (clang-format)" --version
     need_run "lavapipe and the validation layer seen by the Vulkan loader" vulkan_probe
     need_cmd chromium "the explorer page's headless-browser test (chromium)" --version
     need_run "chromium loads a page headless (the explorer page's test)" chromium_probe

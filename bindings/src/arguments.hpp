@@ -12,13 +12,13 @@
 #include <pybind11/pybind11.h>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <limits>
-#include <string_view>
-#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ppj/ppj.hpp"
@@ -182,7 +182,7 @@ inline std::string arg_name(const char* name, Py_ssize_t element) {
 // An int, or anything with __index__ (numpy integer scalars), as a value in 0..max.
 // TypeError for bool, float, str and other non-integers; ValueError outside 0..max.
 inline std::uint64_t to_uint(py::handle handle, const char* name, std::uint64_t max, const char* range,
-                      Py_ssize_t element = -1) {
+                             Py_ssize_t element = -1) {
     PyObject* obj = handle.ptr();
     if (is_bool(obj)) {
         throw py::type_error(arg_name(name, element) + " must be an integer, not bool");
@@ -245,7 +245,8 @@ inline std::string_view to_str(py::handle handle, const char* name, const char* 
 // for it ("f4", "<u4", "double", np.float32, np.dtype("uint32"), float) in native byte order.
 inline ppj::DType to_dtype(py::handle handle) {
     constexpr const char* kUnknown = "dtype must be one of float32, float64, uint32; got ";
-    constexpr const char* kSpellings = " (numpy.dtype() spellings of the three work too: 'f4', 'double', np.uint32, ...)";
+    constexpr const char* kSpellings =
+        " (numpy.dtype() spellings of the three work too: 'f4', 'double', np.uint32, ...)";
     const bool text = PyUnicode_Check(handle.ptr()) != 0;
     if (text) {
         const std::string_view name = to_str(handle, "dtype", "");
@@ -265,8 +266,9 @@ inline ppj::DType to_dtype(py::handle handle) {
         if (text) {  // a name numpy does not know either
             throw py::value_error(kUnknown + py::repr(handle).cast<std::string>() + kSpellings);
         }
-        throw py::type_error(std::string("dtype must be one of 'float32', 'float64', 'uint32' (or the numpy dtype); got ") +
-                             py::repr(handle).cast<std::string>());
+        throw py::type_error(
+            std::string("dtype must be one of 'float32', 'float64', 'uint32' (or the numpy dtype); got ") +
+            py::repr(handle).cast<std::string>());
     }
     const auto name = dtype.attr("name").cast<std::string>();
     for (const ppj::DType known : {ppj::DType::float32, ppj::DType::float64, ppj::DType::uint32}) {

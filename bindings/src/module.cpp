@@ -172,8 +172,8 @@ py::object fill(const std::uint64_t* seeds, std::size_t n, const ppj::Request& r
 Signature generate_signature("generate",
                              {"count", "seed", "offset", "dtype", "backend", "algorithm", "dimensions", "out"}, 2, 1);
 Signature generate_many_signature("generate_many",
-                                  {"count", "seeds", "offset", "dtype", "backend", "algorithm", "dimensions", "out"},
-                                  2, 2);
+                                  {"count", "seeds", "offset", "dtype", "backend", "algorithm", "dimensions", "out"}, 2,
+                                  2);
 enum Argument : std::size_t { kCount, kSeed, kSeeds = kSeed, kOffset, kDType, kBackend, kAlgorithm, kDimensions, kOut };
 
 py::object generate(const Bound& args) {
@@ -215,7 +215,8 @@ std::vector<std::uint64_t> to_seeds(py::handle handle) {
             return seeds;
         }
         if (kind != 'O') {
-            throw py::type_error("seeds must hold integers; got an array of " + py::str(array.dtype()).cast<std::string>());
+            throw py::type_error("seeds must hold integers; got an array of " +
+                                 py::str(array.dtype()).cast<std::string>());
         }
     } else if (PyUnicode_Check(obj) || PyBytes_Check(obj) || PyByteArray_Check(obj)) {
         throw py::type_error(std::string("seeds must be a sequence of integers; got ") + Py_TYPE(obj)->tp_name);
@@ -479,7 +480,8 @@ PYBIND11_MODULE(_core, m) {
     }
     m.attr("MAX_DIMENSIONS") = ppj::kMaxDimensions;
 
-    auto& unavailable = py::register_exception<ppj::BackendUnavailable>(m, "BackendUnavailableError", PyExc_RuntimeError);
+    auto& unavailable =
+        py::register_exception<ppj::BackendUnavailable>(m, "BackendUnavailableError", PyExc_RuntimeError);
     unavailable_error = unavailable.ptr();
     unavailable.attr("__doc__") =
         "A named backend cannot run here (no Vulkan driver or device, or a build without it). "
@@ -511,7 +513,8 @@ PYBIND11_MODULE(_core, m) {
     m.def("_core_call_seconds", &core_call_seconds,
           "_core_call_seconds(count, seed, offset, dtype, backend, repeats)\n--\n\n"
           "Benchmark helper: the seconds of each of `repeats` calls of the C++ core alone (into one reused buffer).",
-          py::arg("count"), py::arg("seed"), py::arg("offset"), py::arg("dtype"), py::arg("backend"), py::arg("repeats"));
+          py::arg("count"), py::arg("seed"), py::arg("offset"), py::arg("dtype"), py::arg("backend"),
+          py::arg("repeats"));
     m.def(
         "_resolve",
         [](const std::string& backend, std::uint64_t count) {

@@ -64,7 +64,9 @@ inline Block allocate(std::size_t bytes, Pages pages = Pages::automatic) noexcep
     return block;
 }
 
-inline void release(void* data) noexcept { std::free(data); }
+inline void release(void* data) noexcept {
+    std::free(data);
+}
 
 // The transparent huge page mode of the kernel: "always", "madvise", "never", or "" where
 // the kernel has none (or it cannot be read).

@@ -26,7 +26,9 @@ inline uvec2 pj1_pair_sample(uvec4 pair_words, uint index) {
 }
 
 // The pmj02-1 scramble keys of a pair, computed once per pair and request.
-inline uvec2 pmj02_pair_key(uvec4 pair_words) { return pmj02::pmj02_key(pair_words.x, pair_words.y); }
+inline uvec2 pmj02_pair_key(uvec4 pair_words) {
+    return pmj02::pmj02_key(pair_words.x, pair_words.y);
+}
 
 // Pair `pair_words` of sample `index` of pmj02-1, with key = pmj02_pair_key(pair_words).
 inline uvec2 pmj02_pair_sample(uvec2 key, uvec4 pair_words, uint index) {

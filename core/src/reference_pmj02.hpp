@@ -47,8 +47,8 @@ inline void pmj02_window(std::uint64_t seed, std::uint64_t offset, std::uint64_t
 
 // Samples [offset, offset + count) with `pairs` pairs each (1..64), shape (count, pairs, 2), of
 // pj-1 (pmj02 = false) or pmj02-1: pair d of sample i is the pair's sequence at its index.
-inline void padded_window(bool pmj02, std::uint64_t seed, std::uint64_t offset, std::uint64_t count,
-                          unsigned pairs, std::uint32_t* xy) {
+inline void padded_window(bool pmj02, std::uint64_t seed, std::uint64_t offset, std::uint64_t count, unsigned pairs,
+                          std::uint32_t* xy) {
     for (unsigned d = 0; d < pairs; ++d) {
         const glm::uvec4 pair = padding::pair_of(seed, d);
         const glm::uvec2 key = pmj02 ? pmj02::pmj02_key(pair.x, pair.y) : pj1::pj1_key(pair.x, pair.y);

@@ -32,7 +32,9 @@ DType parse_dtype(std::string_view name) {
     throw InvalidArgument("dtype must be one of float32, float64, uint32; got '" + std::string(name) + "'");
 }
 
-std::size_t dtype_size(DType dtype) noexcept { return dtype == DType::float64 ? 8 : 4; }
+std::size_t dtype_size(DType dtype) noexcept {
+    return dtype == DType::float64 ? 8 : 4;
+}
 
 const char* algorithm_name(Algorithm algorithm) noexcept {
     switch (algorithm) {
@@ -191,8 +193,7 @@ class AutoBackend final : public Backend {
         return std::string(small.name()) + " below " + std::to_string(gpu_min_samples()) + " samples, else " +
                big.name() + ": " + big.device();
     }
-    void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request,
-                  void* out) override {
+    void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request, void* out) override {
         choose(work_of(request, seed_count)).generate(seeds, seed_count, request, out);
     }
 

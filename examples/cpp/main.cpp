@@ -40,8 +40,7 @@ std::uint64_t parse_number(const std::string& name, const std::string& text, std
         used = 0;
     }
     if (used != text.size() || text.empty() || text[0] == '-' || value > max) {
-        throw std::invalid_argument(name + " must be an integer in 0.." + std::to_string(max) + "; got '" + text +
-                                    "'");
+        throw std::invalid_argument(name + " must be an integer in 0.." + std::to_string(max) + "; got '" + text + "'");
     }
     return value;
 }

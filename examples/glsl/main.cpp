@@ -45,8 +45,7 @@ std::uint64_t parse_number(const std::string& name, const std::string& text, std
         used = 0;
     }
     if (used != text.size() || text.empty() || text[0] == '-' || value > max) {
-        throw std::invalid_argument(name + " must be an integer in 0.." + std::to_string(max) + "; got '" + text +
-                                    "'");
+        throw std::invalid_argument(name + " must be an integer in 0.." + std::to_string(max) + "; got '" + text + "'");
     }
     return value;
 }
@@ -363,8 +362,8 @@ int main(int argc, char** argv) {
         const auto* xy = static_cast<const std::uint32_t*>(raw);
         const auto* f = static_cast<const float*>(f32);
         for (std::uint32_t i = 0; i < params.count; ++i) {
-            std::printf("%" PRIu64 " %" PRIu32 " %" PRIu32 " %.9g %.9g\n", std::uint64_t{params.offset} + i,
-                        xy[2 * i], xy[2 * i + 1], static_cast<double>(f[2 * i]), static_cast<double>(f[2 * i + 1]));
+            std::printf("%" PRIu64 " %" PRIu32 " %" PRIu32 " %.9g %.9g\n", std::uint64_t{params.offset} + i, xy[2 * i],
+                        xy[2 * i + 1], static_cast<double>(f[2 * i]), static_cast<double>(f[2 * i + 1]));
         }
         vkUnmapMemory(vk.device, vk.memory[0]);
         vkUnmapMemory(vk.device, vk.memory[1]);

@@ -68,6 +68,8 @@ inline std::vector<std::vector<std::string>> load_doc_table(const std::string& n
 }
 
 // A cell as a number, decimal or 0x hex.
-inline std::uint64_t number(const std::string& cell) { return std::stoull(cell, nullptr, 0); }
+inline std::uint64_t number(const std::string& cell) {
+    return std::stoull(cell, nullptr, 0);
+}
 
 }  // namespace ppj::test

@@ -109,9 +109,10 @@ TEST_P(EveryBackend, EqualsReferenceForAnyCount) {
     const std::uint64_t largest = (std::uint64_t{1} << 18) + 37;  // 4^9 + 37
     for (std::uint64_t seed : {std::uint64_t{0}, std::uint64_t{12345}, kMaxSeed}) {
         const auto spec = reference(seed, largest);
-        for (std::uint64_t count : {0ull, 1ull, 2ull, 3ull, 4ull, 5ull, 15ull, 16ull, 17ull, 63ull, 64ull, 65ull,
-                                    255ull, 256ull, 257ull, 4095ull, 4097ull, 65535ull, 65537ull,
-                                    static_cast<unsigned long long>(largest)}) {
+        for (std::uint64_t count : {0ull,    1ull,    2ull,     3ull,     4ull,
+                                    5ull,    15ull,   16ull,    17ull,    63ull,
+                                    64ull,   65ull,   255ull,   256ull,   257ull,
+                                    4095ull, 4097ull, 65535ull, 65537ull, static_cast<unsigned long long>(largest)}) {
             const auto got = u32(seed, count);
             ASSERT_EQ(got.size(), 2 * count);
             EXPECT_TRUE(std::equal(got.begin(), got.end(), spec.begin())) << "seed " << seed << " count " << count;
@@ -132,9 +133,11 @@ TEST_P(EveryBackend, WindowsEqualSlicesOfThePrefix) {
 }
 
 TEST_P(EveryBackend, WindowsAtTheEndOfTheIndexSpace) {
-    const std::pair<std::uint64_t, std::uint64_t> windows[] = {
-        {kIndexSpace - 1, 1}, {kIndexSpace - 1000, 1000}, {kIndexSpace - 4097, 4097},
-        {(std::uint64_t{3} << 30) + 12345, 777}, {std::uint64_t{1} << 30, 64}};
+    const std::pair<std::uint64_t, std::uint64_t> windows[] = {{kIndexSpace - 1, 1},
+                                                               {kIndexSpace - 1000, 1000},
+                                                               {kIndexSpace - 4097, 4097},
+                                                               {(std::uint64_t{3} << 30) + 12345, 777},
+                                                               {std::uint64_t{1} << 30, 64}};
     for (std::uint64_t seed : {std::uint64_t{0}, kMaxSeed}) {
         for (auto [offset, count] : windows) {
             const auto spec = generate_u32("cpu-reference", seed, count, offset, Kernel::index);

@@ -136,9 +136,14 @@ TEST(CpuKernels, LargeWindowsWithParentsInsideAndBeforeThem) {
     ThreadPool three(3);
     const std::uint64_t total = (std::uint64_t{1} << 20) + 5000;
     const auto spec = reference(kMaxSeed, total);
-    const std::pair<std::uint64_t, std::uint64_t> windows[] = {
-        {1, total - 1},       {3, 70000},           {1000, 300000},       {4095, 5000},
-        {(1u << 16) - 1, 2},  {(1u << 16) + 1, 400000}, {(1u << 18) - 33, (1u << 19) + 77}, {777777, total - 777777}};
+    const std::pair<std::uint64_t, std::uint64_t> windows[] = {{1, total - 1},
+                                                               {3, 70000},
+                                                               {1000, 300000},
+                                                               {4095, 5000},
+                                                               {(1u << 16) - 1, 2},
+                                                               {(1u << 16) + 1, 400000},
+                                                               {(1u << 18) - 33, (1u << 19) + 77},
+                                                               {777777, total - 777777}};
     for (cpu::Isa isa : isas()) {
         const cpu::Kernels& k = cpu::kernels(isa);
         for (auto [offset, count] : windows) {
@@ -168,8 +173,8 @@ TEST(CpuKernels, WindowsDeepInTheIndexSpace) {
                 for (DType dtype : kDtypes) {
                     for (Kernel kernel : {Kernel::index, Kernel::level}) {
                         EXPECT_EQ(run(k, pool, {kMaxSeed}, count, offset, dtype, kernel), as_dtype(want, dtype))
-                            << k.name << " " << kernel_name(kernel) << " offset " << offset << " count " << count
-                            << " " << dtype_name(dtype);
+                            << k.name << " " << kernel_name(kernel) << " offset " << offset << " count " << count << " "
+                            << dtype_name(dtype);
                     }
                 }
             }
@@ -208,8 +213,8 @@ TEST(CpuKernels, LargeBatchesOfTinyRequests) {
     }
     for (cpu::Isa isa : isas()) {
         const cpu::Kernels& k = cpu::kernels(isa);
-        for (auto [count, offset] : {std::pair<std::uint64_t, std::uint64_t>{1, 0}, {5, 0}, {16, 0}, {17, 0},
-                                     {64, 0}, {16, 3}}) {
+        for (auto [count, offset] :
+             {std::pair<std::uint64_t, std::uint64_t>{1, 0}, {5, 0}, {16, 0}, {17, 0}, {64, 0}, {16, 3}}) {
             for (ThreadPool* pool : {&one, &three}) {
                 const auto got = run(k, *pool, seeds, count, offset, DType::float32);
                 const std::size_t bytes = count * 2 * sizeof(float);

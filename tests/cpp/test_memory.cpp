@@ -11,7 +11,9 @@
 namespace ppj {
 namespace {
 
-std::uintptr_t address(const void* p) { return reinterpret_cast<std::uintptr_t>(p); }
+std::uintptr_t address(const void* p) {
+    return reinterpret_cast<std::uintptr_t>(p);
+}
 
 TEST(Memory, AlignmentFollowsTheSize) {
     struct Case {
@@ -39,8 +41,8 @@ TEST(Memory, AlignmentFollowsTheSize) {
 TEST(Memory, LargeBuffersGetHugePagesWhereTheKernelGrantsThem) {
     const std::string mode = memory::thp_mode();
     if (mode.empty() || mode == "never") {
-        GTEST_SKIP() << "transparent huge pages are off here (/sys/kernel/mm/transparent_hugepage/enabled: '"
-                     << mode << "')";
+        GTEST_SKIP() << "transparent huge pages are off here (/sys/kernel/mm/transparent_hugepage/enabled: '" << mode
+                     << "')";
     }
     const std::size_t bytes = 16u << 20;
     const long long fallbacks = memory::vmstat("thp_fault_fallback");

@@ -84,8 +84,8 @@ TEST(Dimensions, OutputOfTheWrongSizeForThePairsIsRefused) {
     const Request r = request_of(Algorithm::pmj02, 10, 0, 3, DType::float32);
     std::vector<float> plain_size(10 * 2);
     const std::uint64_t seed = 0;
-    const std::string message = error_of(
-        [&] { generate_into("cpu", &seed, 1, r, plain_size.data(), plain_size.size() * sizeof(float)); });
+    const std::string message =
+        error_of([&] { generate_into("cpu", &seed, 1, r, plain_size.data(), plain_size.size() * sizeof(float)); });
     EXPECT_NE(message.find("output buffer must hold 240 bytes"), std::string::npos) << message;
     std::vector<float> right(10 * 3 * 2);
     EXPECT_NO_THROW(generate_into("cpu", &seed, 1, r, right.data(), right.size() * sizeof(float)));

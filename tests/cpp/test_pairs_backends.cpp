@@ -88,7 +88,8 @@ TEST_P(EveryBackend, Pmj02AlignedBlocksAreNets) {
         // Windows of 2^16 in the middle and 2^20 at the very end of the index space: the window
         // and each aligned block inside it.
         for (auto [offset, log2_count] : {std::pair<std::uint64_t, unsigned>{(std::uint64_t{1} << 31) + (5u << 16), 16},
-                                          {std::uint64_t{3} << 30, 16}, {top - (std::uint64_t{1} << 20), 20}}) {
+                                          {std::uint64_t{3} << 30, 16},
+                                          {top - (std::uint64_t{1} << 20), 20}}) {
             const auto xy = u32(seed, request_of(Algorithm::pmj02, std::uint64_t{1} << log2_count, offset));
             EXPECT_EQ(test::net_failures(xy, 0, log2_count), 0u) << "seed " << seed << " offset " << offset;
             for (unsigned m : {1u, 5u, 10u}) {
@@ -135,8 +136,8 @@ TEST_P(EveryBackend, WindowsAtTheEndOfTheIndexSpaceEqualReference) {
 }
 
 TEST_P(EveryBackend, PaddedEqualsReference) {
-    const std::pair<std::uint64_t, std::uint64_t> windows[] = {{0, 1}, {0, 100}, {5, 300}, {1000, 4096},
-                                                                {kIndexSpace - 77, 77}};
+    const std::pair<std::uint64_t, std::uint64_t> windows[] = {
+        {0, 1}, {0, 100}, {5, 300}, {1000, 4096}, {kIndexSpace - 77, 77}};
     for (Algorithm algorithm : kAlgorithms) {
         for (std::uint32_t dimensions : {2u, 3u, 17u, 64u}) {
             for (auto [offset, count] : windows) {

@@ -68,7 +68,9 @@ TEST(Pmj02Kernels, WindowEveryCountOffsetAlignmentAndDtype) {
                         for (std::size_t shift : {0u, 4u, 8u, 36u}) {
                             for (bool stream : {false, true}) {
                                 std::vector<unsigned char> buffer(want.size() + 128, 0xA5);
-                                unsigned char* out = buffer.data() + (64 - reinterpret_cast<std::uintptr_t>(buffer.data()) % 64) % 64 + shift;
+                                unsigned char* out = buffer.data() +
+                                                     (64 - reinterpret_cast<std::uintptr_t>(buffer.data()) % 64) % 64 +
+                                                     shift;
                                 k->window(pmj02::key_of(seed), offset, 0, count, dtype, stream, out);
                                 ASSERT_EQ(std::memcmp(out, want.data(), want.size()), 0)
                                     << k->name << " seed " << seed << " offset " << offset << " count " << count << " "
@@ -169,8 +171,8 @@ TEST(Pmj02Cpu, EveryInstructionSetAndThreadCountEqualsReference) {
             }
             for (ThreadPool& pool : pools) {
                 EXPECT_EQ(run(cpu::kernels(isa), pool, shape.seeds, shape.request), want)
-                    << cpu::kernels(isa).name << " " << pool.size() << " threads, " << shape.seeds.size()
-                    << " seeds, " << test::describe(shape.request);
+                    << cpu::kernels(isa).name << " " << pool.size() << " threads, " << shape.seeds.size() << " seeds, "
+                    << test::describe(shape.request);
             }
         }
     }

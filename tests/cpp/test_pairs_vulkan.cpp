@@ -57,8 +57,9 @@ TEST_F(VulkanPairs, PaddedRowsAcrossTheChunkBoundaryEqualCpu) {
         std::uint64_t offset;
         std::uint64_t count;
     };
-    for (const Shape s : {Shape{Algorithm::pmj02, 64, 0, chunk / 64 + 100}, Shape{Algorithm::pmj02, 3, 12345, chunk / 4 + 7},
-                          Shape{Algorithm::pj1, 64, kIndexSpace - chunk / 64 - 3, chunk / 64 + 3}}) {
+    for (const Shape s :
+         {Shape{Algorithm::pmj02, 64, 0, chunk / 64 + 100}, Shape{Algorithm::pmj02, 3, 12345, chunk / 4 + 7},
+          Shape{Algorithm::pj1, 64, kIndexSpace - chunk / 64 - 3, chunk / 64 + 3}}) {
         for (DType dtype : {DType::uint32, DType::float64}) {
             if (s.algorithm == Algorithm::pj1 && dtype == DType::float64) {
                 continue;  // pj-1 pairs are slow on lavapipe; float64's host conversion is the same code
@@ -106,7 +107,8 @@ TEST_F(VulkanPairs, DirectWritesIntoCallerMemoryEqualCpu) {
                 const std::vector<std::uint64_t> seeds = {3, 4};
                 const std::size_t bytes = output_bytes(r, seeds.size());
                 const auto want = test::output_of("cpu", seeds, r);
-                std::unique_ptr<unsigned char, Freer> page(static_cast<unsigned char*>(std::aligned_alloc(4096, bytes + 8192)));
+                std::unique_ptr<unsigned char, Freer> page(
+                    static_cast<unsigned char*>(std::aligned_alloc(4096, bytes + 8192)));
                 ASSERT_NE(page.get(), nullptr);
                 std::memset(page.get(), 0xAB, bytes + 8192);
                 const std::size_t before = vulkan_direct_writes();

@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <set>
 #include <string>
 #include <utility>
@@ -223,8 +223,7 @@ TEST(Padding, PairDerivation) {
         std::set<uint> shuffle_keys;
         for (uint d = 1; d < padding::kMaxPairs; ++d) {
             const uvec4 pair = padding::pair_of(seed, d);
-            const uvec4 block =
-                pj1::pj1_philox4x32_10(uvec4(d, 0u, 0u, 0x70616430u), pj1::key_of(seed));
+            const uvec4 block = pj1::pj1_philox4x32_10(uvec4(d, 0u, 0u, 0x70616430u), pj1::key_of(seed));
             EXPECT_EQ(pair, uvec4(block.x, block.y, block.z, 1u)) << "seed " << seed << " pair " << d;
             pair_seeds.insert(padding::pair_seed(pair));
             shuffle_keys.insert(pair.z);
@@ -410,8 +409,8 @@ TEST(Padding, PairsAreDecorrelatedWhereNaivePaddingIsNot) {
         for (const auto& [a, b] : pairs) {
             const double padded = product_error_vs_random(pmj02, a, b, true);
             const double naive = product_error_vs_random(pmj02, a, b, false);
-            std::printf("%-7s pairs %2u,%2u: RMSE / random: shuffled %.2f, naive %.2f\n", pmj02 ? "pmj02-1" : "pj-1",
-                        a, b, padded, naive);
+            std::printf("%-7s pairs %2u,%2u: RMSE / random: shuffled %.2f, naive %.2f\n", pmj02 ? "pmj02-1" : "pj-1", a,
+                        b, padded, naive);
             EXPECT_LT(padded, 1.0) << (pmj02 ? "pmj02-1" : "pj-1") << " pairs " << a << ", " << b;
             EXPECT_GT(naive, 3.0) << (pmj02 ? "pmj02-1" : "pj-1") << " pairs " << a << ", " << b
                                   << ": the naive padding should fail this test";

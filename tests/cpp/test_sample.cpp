@@ -119,8 +119,8 @@ TEST(Sample, EveryAlgorithmAndPairEqualsEveryBackend) {
                     }
                     for (const auto& name : backends) {
                         EXPECT_EQ(ppj::generate_u32(name, seed, request), inline_xy)
-                            << name << " " << ppj::algorithm_name(algorithm) << " dimensions " << dimensions
-                            << " seed " << seed << " offset " << w.offset;
+                            << name << " " << ppj::algorithm_name(algorithm) << " dimensions " << dimensions << " seed "
+                            << seed << " offset " << w.offset;
                     }
                 }
             }
@@ -169,8 +169,8 @@ TEST(Sample, FloatHelpersEqualTheFloatOutputs) {
             const ppj::Sample s = ppj::sample(algorithm, seed, static_cast<std::uint32_t>(offset + i));
             const std::array<float, 2> a = ppj::to_float32(s);
             const std::array<double, 2> b = ppj::to_float64(s);
-            const std::string where = std::string(ppj::algorithm_name(algorithm)) + " index " +
-                                      std::to_string(offset + i);
+            const std::string where =
+                std::string(ppj::algorithm_name(algorithm)) + " index " + std::to_string(offset + i);
             ASSERT_EQ(std::memcmp(a.data(), &f32[2 * i], sizeof a), 0) << "float32, " << where;
             ASSERT_EQ(std::memcmp(b.data(), &f64[2 * i], sizeof b), 0) << "float64, " << where;
             ASSERT_EQ(ppj::to_float32(s[0]), a[0]);

@@ -189,8 +189,8 @@ TEST_F(Vulkan, VariedWorkloadLeavesNoValidationMessages) {
     const std::vector<std::uint64_t> seeds = {0, kMaxSeed, 42};
     for (Kernel kernel : {Kernel::automatic, Kernel::level, Kernel::index}) {
         for (DType dtype : {DType::uint32, DType::float32, DType::float64}) {
-            for (auto [offset, count] : {std::pair<std::uint64_t, std::uint64_t>{0, 1}, {0, 2}, {0, 4097}, {5, 300},
-                                         {kIndexSpace - 70, 70}}) {
+            for (auto [offset, count] :
+                 {std::pair<std::uint64_t, std::uint64_t>{0, 1}, {0, 2}, {0, 4097}, {5, 300}, {kIndexSpace - 70, 70}}) {
                 Request request;
                 request.count = count;
                 request.offset = offset;
@@ -232,8 +232,8 @@ TEST_F(Vulkan, RequestsAcrossTheChunkBoundaryEqualCpu) {
         EXPECT_EQ(first_difference(vulkan(seed, count, 0, Kernel::level), cpu), -1);
         EXPECT_EQ(first_difference(vulkan(seed, count, 0, Kernel::index), cpu), -1);
     }
-    for (auto [offset, count] : {std::pair<std::uint64_t, std::uint64_t>{chunk - 3000, chunk + 7000},
-                                 {kIndexSpace - chunk - 5, chunk + 5}}) {
+    for (auto [offset, count] :
+         {std::pair<std::uint64_t, std::uint64_t>{chunk - 3000, chunk + 7000}, {kIndexSpace - chunk - 5, chunk + 5}}) {
         const auto cpu = generate_u32("cpu", seed, count, offset);
         EXPECT_EQ(first_difference(vulkan(seed, count, offset, Kernel::index), cpu), -1) << offset;
         EXPECT_EQ(first_difference(vulkan(seed, count, offset, Kernel::level), cpu), -1) << offset;
@@ -285,8 +285,8 @@ TEST_F(Vulkan, DirectWritesIntoCallerMemoryEqualCpu) {
         std::uint64_t count;
         std::uint64_t offset;
     };
-    for (const Shape shape : {Shape{1, 1u << 22, 0}, Shape{1, (1u << 24) + 513, 0}, Shape{3, 4097, 0},
-                              Shape{2, 1u << 20, 12345}}) {
+    for (const Shape shape :
+         {Shape{1, 1u << 22, 0}, Shape{1, (1u << 24) + 513, 0}, Shape{3, 4097, 0}, Shape{2, 1u << 20, 12345}}) {
         std::vector<std::uint64_t> seeds(shape.seeds);
         for (std::size_t j = 0; j < seeds.size(); ++j) {
             seeds[j] = 1000 + j;
@@ -305,14 +305,16 @@ TEST_F(Vulkan, DirectWritesIntoCallerMemoryEqualCpu) {
                 std::vector<unsigned char> want(bytes);
                 generate_into("cpu", seeds.data(), seeds.size(), request, want.data(), bytes);
                 for (std::size_t shift : {0, 16, 8}) {
-                    std::unique_ptr<unsigned char, Freer> page(static_cast<unsigned char*>(std::aligned_alloc(4096, bytes + 8192)));
+                    std::unique_ptr<unsigned char, Freer> page(
+                        static_cast<unsigned char*>(std::aligned_alloc(4096, bytes + 8192)));
                     ASSERT_NE(page.get(), nullptr);
                     std::memset(page.get(), 0xAB, bytes + 8192);
                     unsigned char* out = page.get() + shift;
                     const std::size_t before = vulkan_direct_writes();
                     generate_into("vulkan", seeds.data(), seeds.size(), request, out, bytes);
                     const bool direct = vulkan_direct_writes() == before + 1;
-                    EXPECT_EQ(direct, shift != 8) << "shift " << shift << " " << shape.seeds << " x " << shape.count << " " << dtype_name(dtype) << " " << kernel_name(kernel);
+                    EXPECT_EQ(direct, shift != 8) << "shift " << shift << " " << shape.seeds << " x " << shape.count
+                                                  << " " << dtype_name(dtype) << " " << kernel_name(kernel);
                     EXPECT_EQ(std::memcmp(out, want.data(), bytes), 0)
                         << dtype_name(dtype) << " " << kernel_name(kernel) << " " << shape.seeds << " x " << shape.count
                         << " shift " << shift;
@@ -332,7 +334,7 @@ TEST_F(Vulkan, DirectWritesIntoCallerMemoryEqualCpu) {
 
 // generate() from several threads at once on the one backend.
 TEST_F(Vulkan, ConcurrentCallsEqualCpu) {
-    std::vector<std::vector<std::uint32_t>> got(6);
+    std::vector<std::vector<std::uint32_t> > got(6);
     std::vector<std::thread> threads;
     for (std::size_t t = 0; t < got.size(); ++t) {
         threads.emplace_back([&got, t] {

@@ -188,8 +188,8 @@ TEST(VulkanPlan, ASeedPastOnePassIsCutIntoSampleRangesOnTheIndexKernel) {
 
 TEST(VulkanPlan, WindowsEndingAtTheEndOfTheIndexSpace) {
     const Shape shape = lavapipe_shape();
-    for (const std::uint64_t count : {std::uint64_t{1}, std::uint64_t{70}, (std::uint64_t{1} << 24) + 5,
-                                      std::uint64_t{1} << 31, kIndexSpace}) {
+    for (const std::uint64_t count :
+         {std::uint64_t{1}, std::uint64_t{70}, (std::uint64_t{1} << 24) + 5, std::uint64_t{1} << 31, kIndexSpace}) {
         const Request request = request_of(count, kIndexSpace - count, Kernel::level);
         // A window (offset > 0) runs the index kernel; so does the whole space (256 chunks).
         EXPECT_FALSE(uses_level_kernel(request, shape)) << count;

@@ -120,8 +120,7 @@ class Backend {
     // into `out`, the rows of seeds[0] first. The caller has validated the request and `out`
     // holds output_bytes().
     // Thread-safe: concurrent calls on one backend are allowed.
-    virtual void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request,
-                          void* out) = 0;
+    virtual void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request, void* out) = 0;
 };
 
 // What a backend name stands for on this machine.

@@ -39,8 +39,12 @@ inline constexpr std::uint32_t kMaxPairs = kMaxDimensions;
 }  // namespace padding
 
 // float32 = (u >> 8) * 2^-24 (exact, never 1.0); float64 = u * 2^-32 (exact): the dtypes' rules.
-inline float to_float32(std::uint32_t u) noexcept { return floats::ppj_float32(u); }
-inline double to_float64(std::uint32_t u) noexcept { return floats::ppj_float64(u); }
+inline float to_float32(std::uint32_t u) noexcept {
+    return floats::ppj_float32(u);
+}
+inline double to_float64(std::uint32_t u) noexcept {
+    return floats::ppj_float64(u);
+}
 inline std::array<float, 2> to_float32(const Sample& s) noexcept {
     const glm::vec2 v = floats::ppj_float32(glm::uvec2(s[0], s[1]));
     return {v.x, v.y};
@@ -54,9 +58,8 @@ namespace detail {
 // The words of pair `pair` of the sequence `seed` (padding.glsl); throws for pair >= kMaxPairs.
 inline glm::uvec4 pair_words(std::uint64_t seed, std::uint32_t pair) {
     if (pair >= padding::kMaxPairs) {
-        throw InvalidArgument("pair must be in 0.." + std::to_string(padding::kMaxPairs - 1) +
-                              " (an output has 1.." + std::to_string(padding::kMaxPairs) + " pairs); got " +
-                              std::to_string(pair));
+        throw InvalidArgument("pair must be in 0.." + std::to_string(padding::kMaxPairs - 1) + " (an output has 1.." +
+                              std::to_string(padding::kMaxPairs) + " pairs); got " + std::to_string(pair));
     }
     return padding::ppj_padding_pair(static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), pair);
 }

@@ -1,7 +1,8 @@
 // cpu.cpp - backend "cpu": the same sequences, vectorised, on every core.
 //
-// pmj02-1 and padded pairs go to pairs.cpp. For pj-1, three paths, all with the vector kernels of cpu_vector.hpp writing the output dtype directly
-// and with the arithmetic of pj1.glsl, so the result equals cpu-reference bit for bit:
+// pmj02-1 and padded pairs go to pairs.cpp. For pj-1, three paths, all with the vector kernels of cpu_vector.hpp
+// writing the output dtype directly and with the arithmetic of pj1.glsl, so the result equals cpu-reference bit for
+// bit:
 //   - a prefix (offset 0): the first few samples by the level loop on scalars (Kernels::first;
 //     from their ancestors where there is none), then the level kernel;
 //   - a window (offset > 0): the level loop restricted to the window, each child made from its
@@ -210,8 +211,7 @@ class CpuBackend final : public Backend {
                (pmj02 == k.name ? "" : ", pmj02-1 " + pmj02) + ")";
     }
 
-    void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request,
-                  void* out) override {
+    void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request, void* out) override {
         cpu::generate(cpu::best_kernels(), cpu_pool(), seeds, seed_count, request, out);
     }
 
@@ -221,6 +221,8 @@ class CpuBackend final : public Backend {
 
 }  // namespace
 
-std::unique_ptr<Backend> make_cpu_backend() { return std::make_unique<CpuBackend>(); }
+std::unique_ptr<Backend> make_cpu_backend() {
+    return std::make_unique<CpuBackend>();
+}
 
 }  // namespace ppj

@@ -167,7 +167,9 @@ struct Io<DType::uint32> {
     static constexpr unsigned kShift = 0;
     static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
     template <bool Stream>
-    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
+        put<Stream>(out, w, v);
+    }
 };
 
 template <>
@@ -187,7 +189,8 @@ struct Io<DType::float32> {
     // The level kernel's coordinates: the 24 bits a float32 keeps (u >> 8), converted without a shift.
     static constexpr unsigned kShift = 8;
     static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) {
-        return _mm256_cvttps_epi32(_mm256_mul_ps(_mm256_loadu_ps(static_cast<const float*>(out) + w), _mm256_set1_ps(0x1p24f)));
+        return _mm256_cvttps_epi32(
+            _mm256_mul_ps(_mm256_loadu_ps(static_cast<const float*>(out) + w), _mm256_set1_ps(0x1p24f)));
     }
     template <bool Stream>
     static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
@@ -234,7 +237,9 @@ struct Io<DType::float64> {
     static constexpr unsigned kShift = 0;
     static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
     template <bool Stream>
-    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
+        put<Stream>(out, w, v);
+    }
 };
 
 #include "cpu_vector.hpp"
@@ -349,7 +354,9 @@ struct Io<DType::uint32> {
     static constexpr unsigned kShift = 0;
     static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
     template <bool Stream>
-    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
+        put<Stream>(out, w, v);
+    }
 };
 
 template <>
@@ -369,7 +376,8 @@ struct Io<DType::float32> {
     // The level kernel's coordinates: the 24 bits a float32 keeps (u >> 8), converted without a shift.
     static constexpr unsigned kShift = 8;
     static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) {
-        return _mm512_cvttps_epi32(_mm512_mul_ps(_mm512_loadu_ps(static_cast<const float*>(out) + w), _mm512_set1_ps(0x1p24f)));
+        return _mm512_cvttps_epi32(
+            _mm512_mul_ps(_mm512_loadu_ps(static_cast<const float*>(out) + w), _mm512_set1_ps(0x1p24f)));
     }
     template <bool Stream>
     static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
@@ -411,7 +419,9 @@ struct Io<DType::float64> {
     static constexpr unsigned kShift = 0;
     static PPJ_VEC_FN R load_cell(const void* out, std::uint64_t w) { return load(out, w); }
     template <bool Stream>
-    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) { put<Stream>(out, w, v); }
+    static PPJ_VEC_FN void put_cell(void* out, std::uint64_t w, R v) {
+        put<Stream>(out, w, v);
+    }
 };
 
 #include "cpu_vector.hpp"
@@ -428,15 +438,31 @@ struct Io<DType::float64> {
 namespace {
 
 // Fields in the order of struct Kernels (cpu_kernels.hpp).
-const Kernels kScalar = {Isa::scalar, "scalar", 2, 1, children_scalar, children_window_scalar, window_scalar,
-                         nullptr, 1, 0, nullptr};
+const Kernels kScalar = {Isa::scalar,   "scalar", 2, 1, children_scalar, children_window_scalar,
+                         window_scalar, nullptr,  1, 0, nullptr};
 #if PPJ_CPU_X86
-const Kernels kAvx2 = {Isa::avx2, "avx2", 2 * avx2::V::W, 16, avx2::children_entry, avx2::children_window_entry,
-                       avx2::window_entry, avx2::seeds_entry, avx2::V::W, avx2::kSeedLanesMaxCount,
+const Kernels kAvx2 = {Isa::avx2,
+                       "avx2",
+                       2 * avx2::V::W,
+                       16,
+                       avx2::children_entry,
+                       avx2::children_window_entry,
+                       avx2::window_entry,
+                       avx2::seeds_entry,
+                       avx2::V::W,
+                       avx2::kSeedLanesMaxCount,
                        avx2::first_entry};
-const Kernels kAvx512 = {Isa::avx512, "avx512", 2 * avx512::V::W, 64, avx512::children_entry,
-                         avx512::children_window_entry, avx512::window_entry, avx512::seeds_entry, avx512::V::W,
-                         avx512::kSeedLanesMaxCount, avx512::first_entry};
+const Kernels kAvx512 = {Isa::avx512,
+                         "avx512",
+                         2 * avx512::V::W,
+                         64,
+                         avx512::children_entry,
+                         avx512::children_window_entry,
+                         avx512::window_entry,
+                         avx512::seeds_entry,
+                         avx512::V::W,
+                         avx512::kSeedLanesMaxCount,
+                         avx512::first_entry};
 #endif
 
 }  // namespace
@@ -472,7 +498,7 @@ const Kernels& kernels(Isa isa) noexcept {
 }
 
 const Kernels& best_kernels() noexcept {
-    static const Kernels& best = [] () -> const Kernels& {
+    static const Kernels& best = []() -> const Kernels& {
         Isa isa = Isa::scalar;
         if (supported(Isa::avx512)) {
             isa = Isa::avx512;

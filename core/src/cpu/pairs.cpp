@@ -54,7 +54,8 @@ void split(ThreadPool& pool, std::uint64_t total, std::uint64_t parallel_from, s
         return;
     }
     const std::uint64_t by_size = std::max<std::uint64_t>(1, total / std::max<std::uint64_t>(1, parallel_from / 2));
-    const std::size_t tasks = static_cast<std::size_t>(std::min<std::uint64_t>(by_size, pool.size() * kChunksPerThread));
+    const std::size_t tasks =
+        static_cast<std::size_t>(std::min<std::uint64_t>(by_size, pool.size() * kChunksPerThread));
     const auto start = [&](std::size_t t) {
         return t >= tasks ? total : std::min(total, total / grain * t / tasks * grain);
     };

@@ -36,8 +36,8 @@ struct Pmj02Kernels {
                    bool stream, void* out);
     // One padded pair of pmj02-1 (keys `key`, index shuffle `shuffle_key` when `shuffled`) of the
     // samples first + r, r in [0, n): uint32 (x, y) at out[r * stride], out[r * stride + 1].
-    void (*pair_rows)(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, std::uint64_t first,
-                      std::uint64_t n, std::uint32_t* out, std::size_t stride);
+    void (*pair_rows)(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, std::uint64_t first, std::uint64_t n,
+                      std::uint32_t* out, std::size_t stride);
     // index[r] = ppj_owen_scramble(first + r, key), r in [0, n).
     void (*scrambled)(std::uint32_t key, std::uint64_t first, std::uint64_t n, std::uint32_t* index);
 };

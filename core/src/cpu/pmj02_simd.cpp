@@ -208,8 +208,12 @@ const Pmj02Kernels kAvx512 = {Isa::avx512, "avx512", pmj02_avx512::window_entry,
 const Pmj02Kernels kAvx512Gfni = {Isa::avx512, "avx512+gfni", pmj02_avx512_gfni::window_entry,
                                   pmj02_avx512_gfni::pair_rows_entry, pmj02_avx512_gfni::scrambled_entry};
 
-bool has_avx512bw() { return supported(Isa::avx512) && __builtin_cpu_supports("avx512bw"); }
-bool has_gfni() { return has_avx512bw() && __builtin_cpu_supports("gfni"); }
+bool has_avx512bw() {
+    return supported(Isa::avx512) && __builtin_cpu_supports("avx512bw");
+}
+bool has_gfni() {
+    return has_avx512bw() && __builtin_cpu_supports("gfni");
+}
 #endif
 
 }  // namespace

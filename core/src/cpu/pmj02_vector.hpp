@@ -50,7 +50,9 @@ PPJ_VEC_FN void sample(const SampleKeys& k, R index, R& x, R& y) {
 }
 
 // ppj_owen_scramble() on W lanes (natural domain).
-PPJ_VEC_FN R owen_scramble(R u, const HashKey& k) { return V::reverse(owen_hash(V::reverse(u), k)); }
+PPJ_VEC_FN R owen_scramble(R u, const HashKey& k) {
+    return V::reverse(owen_hash(V::reverse(u), k));
+}
 
 // Lane offsets such that unpacklo/unpackhi of (x, y) give the rows in memory order: in 128-bit
 // part a, lanes 2a, 2a + 1, W/2 + 2a, W/2 + 2a + 1.

@@ -61,8 +61,7 @@ class ReferenceBackend final : public Backend {
     const char* name() const noexcept override { return "cpu-reference"; }
     std::string device() const override { return "CPU, one thread"; }
 
-    void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request,
-                  void* out) override {
+    void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request, void* out) override {
         const std::uint32_t pairs = pairs_of(request);
         const std::size_t values = static_cast<std::size_t>(request.count) * pairs * 2;
         auto* raw = static_cast<std::uint32_t*>(out);
@@ -70,8 +69,8 @@ class ReferenceBackend final : public Backend {
             const uvec2 key = pj1::key_of(seeds[j]);
             std::uint32_t* xy = raw + j * values;
             if (pairs > 1) {
-                reference::padded_window(request.algorithm == Algorithm::pmj02, seeds[j], request.offset,
-                                         request.count, pairs, xy);
+                reference::padded_window(request.algorithm == Algorithm::pmj02, seeds[j], request.offset, request.count,
+                                         pairs, xy);
             } else if (request.algorithm == Algorithm::pmj02) {
                 reference::pmj02_window(seeds[j], request.offset, request.count, xy);
             } else if (request.offset == 0 && request.kernel != Kernel::index) {
@@ -91,6 +90,8 @@ class ReferenceBackend final : public Backend {
 
 }  // namespace
 
-std::unique_ptr<Backend> make_reference_backend() { return std::make_unique<ReferenceBackend>(); }
+std::unique_ptr<Backend> make_reference_backend() {
+    return std::make_unique<ReferenceBackend>();
+}
 
 }  // namespace ppj

@@ -73,8 +73,7 @@ void ThreadPool::drain(std::uint32_t generation, std::size_t tasks, TaskFn fn, v
         if ((current & ~std::uint64_t{0xFFFFFFFF}) != tag || (current & 0xFFFFFFFF) >= tasks) {
             return;
         }
-        if (!next_.compare_exchange_weak(current, current + 1, std::memory_order_acq_rel,
-                                         std::memory_order_relaxed)) {
+        if (!next_.compare_exchange_weak(current, current + 1, std::memory_order_acq_rel, std::memory_order_relaxed)) {
             continue;
         }
         const std::size_t index = static_cast<std::size_t>(current & 0xFFFFFFFF);
@@ -157,9 +156,8 @@ void ThreadPool::run_erased(std::size_t tasks, TaskFn fn, void* context) {
 }
 
 ThreadPool& cpu_pool() {
-    static ThreadPool pool([]() -> unsigned {
-        return static_cast<unsigned>(env_number("PPJ_CPU_THREADS", 1, 1024).value_or(0));
-    }());
+    static ThreadPool pool(
+        []() -> unsigned { return static_cast<unsigned>(env_number("PPJ_CPU_THREADS", 1, 1024).value_or(0)); }());
     return pool;
 }
 

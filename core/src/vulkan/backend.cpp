@@ -159,9 +159,7 @@ struct Layout {
 
 class Vulkan final : public VulkanBackend {
   public:
-    Vulkan() : pipelines_(vk::make_pipelines(context_.device(), context_.shape())), pool_(context_) {
-        warm_up();
-    }
+    Vulkan() : pipelines_(vk::make_pipelines(context_.device(), context_.shape())), pool_(context_) { warm_up(); }
 
     ~Vulkan() override { vkDeviceWaitIdle(context_.device()); }
 
@@ -174,8 +172,8 @@ class Vulkan final : public VulkanBackend {
   private:
     void warm_up();
     Layout layout_of(const Request& request) const;
-    void write_keys(const std::uint64_t* seeds, const Request& request, const Layout& layout,
-                    std::vector<Pass>& passes, Bindings& bindings);
+    void write_keys(const std::uint64_t* seeds, const Request& request, const Layout& layout, std::vector<Pass>& passes,
+                    Bindings& bindings);
     bool import_chunks(const std::vector<Pass>& passes, const Request& request, const Layout& layout, void* out,
                        Bindings& bindings);
     void bind_chunks(const std::vector<Pass>& passes, const Request& request, const Layout& layout, void* out,
@@ -331,7 +329,8 @@ vk::DescriptorPool Vulkan::make_sets(const std::vector<Pass>& passes, const Layo
                                      std::vector<VkDescriptorSet>& sets) {
     VkDevice device = context_.device();
     const std::uint32_t slots = context_.shape().chunk_slots;
-    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, static_cast<std::uint32_t>(passes.size() * (slots + 1))};
+    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                   static_cast<std::uint32_t>(passes.size() * (slots + 1))};
     VkDescriptorPoolCreateInfo pool_info{};
     pool_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
     pool_info.maxSets = static_cast<std::uint32_t>(passes.size());
@@ -417,8 +416,8 @@ void Vulkan::record(VkCommandBuffer cmd, const std::vector<Pass>& passes, const 
                                        : pmj02          ? pipelines_.pmj02->get()
                                                         : pipelines_.index;
         const std::uint32_t per_invocation = layout.pairs > 1 ? pipelines_.pairs_per_invocation
-                                             : pmj02                ? pipelines_.pmj02_per_invocation
-                                                                    : 1;
+                                             : pmj02          ? pipelines_.pmj02_per_invocation
+                                                              : 1;
         recorder.index_step(pipeline, request.offset, UINT64_MAX, float32_in_shader, per_invocation);
     }
     recorder.barrier(VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
@@ -468,6 +467,8 @@ void Vulkan::read_back(const std::vector<Pass>& passes, const Bindings& bindings
 
 }  // namespace
 
-std::unique_ptr<VulkanBackend> make_vulkan_backend() { return std::make_unique<Vulkan>(); }
+std::unique_ptr<VulkanBackend> make_vulkan_backend() {
+    return std::make_unique<Vulkan>();
+}
 
 }  // namespace ppj

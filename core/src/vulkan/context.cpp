@@ -17,10 +17,9 @@ using Clock = std::chrono::steady_clock;
 
 VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                      VkDebugUtilsMessageTypeFlagsEXT /*types*/,
-                                                     const VkDebugUtilsMessengerCallbackDataEXT* data,
-                                                     void* /*user*/) {
-    if ((severity & (VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)) !=
-        0) {
+                                                     const VkDebugUtilsMessengerCallbackDataEXT* data, void* /*user*/) {
+    if ((severity &
+         (VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)) != 0) {
         note_validation_message(data != nullptr ? data->pMessage : nullptr);
     }
     return VK_FALSE;
@@ -59,7 +58,8 @@ VkDebugUtilsMessengerCreateInfoEXT messenger_info() {
     messenger.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
     messenger.messageSeverity =
         VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+    messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                            VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                             VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     messenger.pfnUserCallback = on_validation_message;
     return messenger;
@@ -237,8 +237,9 @@ void Context::open_instance() {
     std::uint32_t version = 0;
     check(vkEnumerateInstanceVersion(&version), "vkEnumerateInstanceVersion");
     if (version < VK_API_VERSION_1_1) {
-        throw BackendUnavailable("vulkan: the Vulkan loader supports only " + std::to_string(VK_API_VERSION_MAJOR(version)) +
-                                 "." + std::to_string(VK_API_VERSION_MINOR(version)) + "; Vulkan 1.1 is needed");
+        throw BackendUnavailable("vulkan: the Vulkan loader supports only " +
+                                 std::to_string(VK_API_VERSION_MAJOR(version)) + "." +
+                                 std::to_string(VK_API_VERSION_MINOR(version)) + "; Vulkan 1.1 is needed");
     }
     std::vector<const char*> layers;
     std::vector<const char*> extensions;
@@ -268,7 +269,8 @@ void Context::open_instance() {
     VkInstance instance = VK_NULL_HANDLE;
     const VkResult result = vkCreateInstance(&info, nullptr, &instance);
     if (result == VK_ERROR_INCOMPATIBLE_DRIVER || result == VK_ERROR_INITIALIZATION_FAILED) {
-        throw BackendUnavailable(std::string("vulkan: no Vulkan driver found (vkCreateInstance: ") + result_name(result) +
+        throw BackendUnavailable(std::string("vulkan: no Vulkan driver found (vkCreateInstance: ") +
+                                 result_name(result) +
                                  "); install a driver, e.g. Debian's mesa-vulkan-drivers for lavapipe");
     }
     if (result != VK_SUCCESS) {
@@ -303,7 +305,8 @@ void Context::read_device_properties() {
     max_allocation_ = maintenance3.maxMemoryAllocationSize;
 
     shape_.log2_chunk = chunk_log2(limits_.maxStorageBufferRange, max_allocation_);
-    shape_.chunk_slots = chunk_slots(limits_.maxPerStageDescriptorStorageBuffers, limits_.maxDescriptorSetStorageBuffers);
+    shape_.chunk_slots =
+        chunk_slots(limits_.maxPerStageDescriptorStorageBuffers, limits_.maxDescriptorSetStorageBuffers);
     for (int axis = 0; axis < 3; ++axis) {
         shape_.max_groups[axis] = limits_.maxComputeWorkGroupCount[axis];
     }
@@ -312,7 +315,8 @@ void Context::read_device_properties() {
 // VK_EXT_external_memory_host: the shader can write straight into the caller's `out`.
 void Context::find_host_import() {
     std::uint32_t count = 0;
-    check(vkEnumerateDeviceExtensionProperties(physical_, nullptr, &count, nullptr), "vkEnumerateDeviceExtensionProperties");
+    check(vkEnumerateDeviceExtensionProperties(physical_, nullptr, &count, nullptr),
+          "vkEnumerateDeviceExtensionProperties");
     std::vector<VkExtensionProperties> extensions(count);
     check(vkEnumerateDeviceExtensionProperties(physical_, nullptr, &count, extensions.data()),
           "vkEnumerateDeviceExtensionProperties");
@@ -335,8 +339,8 @@ void Context::find_host_import() {
     VkExternalBufferProperties buffer_properties{};
     buffer_properties.sType = VK_STRUCTURE_TYPE_EXTERNAL_BUFFER_PROPERTIES;
     vkGetPhysicalDeviceExternalBufferProperties(physical_, &buffer_info, &buffer_properties);
-    if ((buffer_properties.externalMemoryProperties.externalMemoryFeatures & VK_EXTERNAL_MEMORY_FEATURE_IMPORTABLE_BIT) !=
-            0 &&
+    if ((buffer_properties.externalMemoryProperties.externalMemoryFeatures &
+         VK_EXTERNAL_MEMORY_FEATURE_IMPORTABLE_BIT) != 0 &&
         host.minImportedHostPointerAlignment > 0) {
         import_alignment_ = host.minImportedHostPointerAlignment;
     }

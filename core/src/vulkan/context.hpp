@@ -52,7 +52,9 @@ class Context {
     VkDeviceSize max_allocation() const noexcept { return max_allocation_; }
     // minImportedHostPointerAlignment; 0 when the device cannot import host memory.
     VkDeviceSize import_alignment() const noexcept { return import_alignment_; }
-    PFN_vkGetMemoryHostPointerPropertiesEXT host_pointer_properties() const noexcept { return host_pointer_properties_; }
+    PFN_vkGetMemoryHostPointerPropertiesEXT host_pointer_properties() const noexcept {
+        return host_pointer_properties_;
+    }
     // The limits the plan of a request depends on.
     const Shape& shape() const noexcept { return shape_; }
 

@@ -95,7 +95,8 @@ LazyPipeline::LazyPipeline(VkDevice device, VkPipelineLayout layout, std::uint32
 
 const Pipeline& LazyPipeline::get() {
     // A failure leaves the flag unset: the next request tries again and gets the error again.
-    std::call_once(once_, [this] { pipeline_ = make_pipeline(device_, layout_, chunk_slots_, per_invocation_, code_, bytes_); });
+    std::call_once(
+        once_, [this] { pipeline_ = make_pipeline(device_, layout_, chunk_slots_, per_invocation_, code_, bytes_); });
     return pipeline_;
 }
 

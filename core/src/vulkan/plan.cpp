@@ -23,7 +23,8 @@ std::uint32_t chunk_slots(std::uint32_t max_per_stage_storage_buffers, std::uint
 bool uses_level_kernel(const Request& request, const Shape& shape) {
     const std::uint64_t chunk = std::uint64_t{1} << shape.log2_chunk;
     return request.algorithm == Algorithm::pj1 && pairs_of(request) == 1 && request.kernel != Kernel::index &&
-           request.offset == 0 && request.count <= kMaxPassSamples && ceil_div(request.count, chunk) <= shape.chunk_slots;
+           request.offset == 0 && request.count <= kMaxPassSamples &&
+           ceil_div(request.count, chunk) <= shape.chunk_slots;
 }
 
 Shape pairs_shape(const Shape& shape, std::uint32_t pairs) {

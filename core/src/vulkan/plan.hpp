@@ -23,7 +23,9 @@ constexpr std::uint32_t kWorkgroup = 64;  // local_size_x of ppj_generate.comp (
 // whole index space (2^32 samples) is always cut into pieces.
 constexpr std::uint64_t kMaxPassSamples = 0xffffffffu;
 
-inline std::uint64_t ceil_div(std::uint64_t a, std::uint64_t b) { return (a + b - 1) / b; }
+inline std::uint64_t ceil_div(std::uint64_t a, std::uint64_t b) {
+    return (a + b - 1) / b;
+}
 
 inline std::uint64_t round_up(std::uint64_t value, std::uint64_t alignment) {
     return (value + alignment - 1) / alignment * alignment;
@@ -31,8 +33,8 @@ inline std::uint64_t round_up(std::uint64_t value, std::uint64_t alignment) {
 
 // The device limits a plan depends on.
 struct Shape {
-    std::uint32_t log2_chunk = 24;   // a chunk holds 2^log2_chunk samples
-    std::uint32_t chunk_slots = 64;  // chunk descriptors per pass (the shader's PPJ_CHUNKS)
+    std::uint32_t log2_chunk = 24;                        // a chunk holds 2^log2_chunk samples
+    std::uint32_t chunk_slots = 64;                       // chunk descriptors per pass (the shader's PPJ_CHUNKS)
     std::uint32_t max_groups[3] = {65535, 65535, 65535};  // maxComputeWorkGroupCount
 };
 

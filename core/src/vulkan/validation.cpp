@@ -27,9 +27,13 @@ void note_validation_message(const char* text) {
     g_validation_messages.fetch_add(1);
 }
 
-void note_validation_enabled() { g_validation_enabled = true; }
+void note_validation_enabled() {
+    g_validation_enabled = true;
+}
 
-void note_direct_write() { g_direct_writes.fetch_add(1); }
+void note_direct_write() {
+    g_direct_writes.fetch_add(1);
+}
 
 void note_setup_time(double VulkanSetupTimes::*field, double ms) {
     std::lock_guard<std::mutex> lock(g_setup_mutex);
@@ -38,20 +42,26 @@ void note_setup_time(double VulkanSetupTimes::*field, double ms) {
 
 }  // namespace vk
 
-std::size_t vulkan_validation_messages() { return g_validation_messages.load(); }
+std::size_t vulkan_validation_messages() {
+    return g_validation_messages.load();
+}
 
 std::string vulkan_validation_last_message() {
     std::lock_guard<std::mutex> lock(g_validation_mutex);
     return g_validation_last;
 }
 
-bool vulkan_validation_enabled() { return g_validation_enabled.load(); }
+bool vulkan_validation_enabled() {
+    return g_validation_enabled.load();
+}
 
 VulkanSetupTimes vulkan_setup_times() {
     std::lock_guard<std::mutex> lock(g_setup_mutex);
     return g_setup_times;
 }
 
-std::size_t vulkan_direct_writes() { return g_direct_writes.load(); }
+std::size_t vulkan_direct_writes() {
+    return g_direct_writes.load();
+}
 
 }  // namespace ppj

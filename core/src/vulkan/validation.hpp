@@ -25,9 +25,9 @@ std::size_t vulkan_direct_writes();
 
 // One-time costs of the Vulkan backend, in milliseconds, measured in make_vulkan_backend().
 struct VulkanSetupTimes {
-    double instance_ms = 0;   // vkCreateInstance (+ messenger)
-    double device_ms = 0;     // device choice and vkCreateDevice
-    double pipelines_ms = 0;  // shader modules and both compute pipelines
+    double instance_ms = 0;        // vkCreateInstance (+ messenger)
+    double device_ms = 0;          // device choice and vkCreateDevice
+    double pipelines_ms = 0;       // shader modules and both compute pipelines
     double first_dispatch_ms = 0;  // one small request per kernel (llvmpipe JIT-compiles here)
 };
 VulkanSetupTimes vulkan_setup_times();
