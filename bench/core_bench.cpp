@@ -15,10 +15,10 @@
 // timed run (the per-call time is reported). One-time costs of the Vulkan backend are measured in
 // child processes: instance + device creation, and backend creation with an empty shader cache
 // (cold) and with a filled one (warm). See bench/README.md.
-#include <sys/types.h>
-#include <sys/wait.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/types.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -258,9 +258,9 @@ struct Options {
 
 const std::vector<std::string>& all_methods() {
     static const std::vector<std::string> names = {
-        "paper-cpu-pj", "cpu-reference", "cpu", "cpu-1t", "cpu-index", "vulkan-level", "vulkan-index",
-        "cpu-reference-pmj02", "cpu-pmj02", "vulkan-pmj02", "cpu-d4", "cpu-pmj02-d4",
-        "inline-pj1", "inline-pmj02", "memset", "memset-4k", "memset-nt"};
+        "paper-cpu-pj", "cpu-reference",       "cpu",       "cpu-1t",       "cpu-index", "vulkan-level",
+        "vulkan-index", "cpu-reference-pmj02", "cpu-pmj02", "vulkan-pmj02", "cpu-d4",    "cpu-pmj02-d4",
+        "inline-pj1",   "inline-pmj02",        "memset",    "memset-4k",    "memset-nt"};
     return names;
 }
 
@@ -298,10 +298,11 @@ Options parse(int argc, char** argv) {
         } else if (a == "--methods") {
             for (const auto& m : split(value(i), ',')) {
                 if (std::find(all_methods().begin(), all_methods().end(), m) == all_methods().end()) {
-                    usage_error("--methods must be a comma list of paper-cpu-pj, cpu-reference, cpu, cpu-1t, "
-                                "cpu-index, vulkan-level, vulkan-index, cpu-reference-pmj02, cpu-pmj02, vulkan-pmj02, "
-                                "cpu-d4, cpu-pmj02-d4, inline-pj1, inline-pmj02, memset, memset-4k, memset-nt; got '" +
-                                m + "'");
+                    usage_error(
+                        "--methods must be a comma list of paper-cpu-pj, cpu-reference, cpu, cpu-1t, "
+                        "cpu-index, vulkan-level, vulkan-index, cpu-reference-pmj02, cpu-pmj02, vulkan-pmj02, "
+                        "cpu-d4, cpu-pmj02-d4, inline-pj1, inline-pmj02, memset, memset-4k, memset-nt; got '" +
+                        m + "'");
                 }
                 o.methods.push_back(m);
             }
@@ -427,8 +428,8 @@ struct Method {
     std::string what;  // one line for the JSON and the README
     std::size_t bytes_per_sample = 0;
     bool available = true;
-    bool pj1 = false;    // pj-1 output: must equal cpu-reference's (same dimensions)
-    bool pmj02 = false;  // pmj02-1 output: the same
+    bool pj1 = false;              // pj-1 output: must equal cpu-reference's (same dimensions)
+    bool pmj02 = false;            // pmj02-1 output: the same
     std::uint32_t dimensions = 0;  // the Request's: 0 (plain rows) or padded pairs per sample
     // The pages of its buffers: huge (2 MiB, as the Python package allocates) or 4 KiB.
     ppj::memory::Pages pages = ppj::memory::Pages::automatic;
@@ -465,7 +466,7 @@ Method backend_method(const std::string& name, const std::string& backend, ppj::
         ppj::Backend& b = ppj::backend(backend);
         m.what += " [" + b.device() + "]";
         m.run = [&b, kernel, dtype, algorithm, dimensions, bytes = m.bytes_per_sample](void* out, std::uint64_t count,
-                                                                                      std::uint64_t seed) {
+                                                                                       std::uint64_t seed) {
             const ppj::Request r = make_request(count, dtype, kernel, algorithm, dimensions);
             ppj::generate_into(b.name(), &seed, 1, r, out, static_cast<std::size_t>(count) * bytes);
         };
@@ -498,8 +499,9 @@ std::vector<Method> make_methods(const Options& o) {
         if (name == "paper-cpu-pj") {
             Method m;
             m.name = name;
-            m.what = "the published PJ loop as the seed paper timed it: double coordinates, drand48, one thread "
-                     "(writes 16 bytes per sample)";
+            m.what =
+                "the published PJ loop as the seed paper timed it: double coordinates, drand48, one thread "
+                "(writes 16 bytes per sample)";
             m.bytes_per_sample = 16;
             m.run = [](void* out, std::uint64_t count, std::uint64_t seed) {
                 ppj::bench::paper_pj<double>(count, static_cast<long>(seed), static_cast<double*>(out));
@@ -524,8 +526,7 @@ std::vector<Method> make_methods(const Options& o) {
             };
             methods.push_back(m);
         } else if (name == "cpu-index") {
-            methods.push_back(
-                backend_method(name, "cpu", ppj::Kernel::index, o.dtype, "backend cpu, index kernel"));
+            methods.push_back(backend_method(name, "cpu", ppj::Kernel::index, o.dtype, "backend cpu, index kernel"));
         } else if (name == "vulkan-level") {
             methods.push_back(backend_method(name, "vulkan", ppj::Kernel::level, o.dtype,
                                              "backend vulkan, level kernel (the seed paper's method)"));
@@ -540,8 +541,8 @@ std::vector<Method> make_methods(const Options& o) {
             methods.push_back(backend_method(name, "cpu", ppj::Kernel::automatic, o.dtype, "pmj02-1, backend cpu",
                                              ppj::Algorithm::pmj02));
         } else if (name == "vulkan-pmj02") {
-            methods.push_back(backend_method(name, "vulkan", ppj::Kernel::automatic, o.dtype,
-                                             "pmj02-1, backend vulkan", ppj::Algorithm::pmj02));
+            methods.push_back(backend_method(name, "vulkan", ppj::Kernel::automatic, o.dtype, "pmj02-1, backend vulkan",
+                                             ppj::Algorithm::pmj02));
         } else if (name == "cpu-d4" || name == "cpu-pmj02-d4") {
             const bool pmj02 = name == "cpu-pmj02-d4";
             methods.push_back(backend_method(
@@ -576,8 +577,9 @@ std::vector<Method> make_methods(const Options& o) {
         } else if (name == "memset-nt") {
             Method m;
             m.name = name;
-            m.what = "the same bytes written with non-temporal (streaming) stores, one thread: the floor for a "
-                     "writer that bypasses the cache";
+            m.what =
+                "the same bytes written with non-temporal (streaming) stores, one thread: the floor for a "
+                "writer that bypasses the cache";
             m.bytes_per_sample = 2 * ppj::dtype_size(o.dtype);
 #if defined(__SSE2__)
             m.run = [bytes = m.bytes_per_sample](void* out, std::uint64_t count, std::uint64_t seed) {
@@ -618,8 +620,8 @@ Stats stats_of(std::vector<double> v) {
 struct Point {
     std::string method;
     std::uint64_t count = 0;
-    std::uint64_t reps = 1;      // calls per timed run (in place)
-    std::uint64_t e2e_reps = 1;  // calls per timed run (end to end)
+    std::uint64_t reps = 1;        // calls per timed run (in place)
+    std::uint64_t e2e_reps = 1;    // calls per timed run (end to end)
     std::vector<double> in_place;  // ms per call, one per run
     std::vector<double> e2e;
     std::string error;
@@ -674,8 +676,9 @@ struct Buffer {
             return "/proc/self/smaps cannot be read";
         }
         if (static_cast<std::size_t>(huge_bytes) < size / ppj::memory::kHugePage * ppj::memory::kHugePage) {
-            return "the kernel gave " + std::to_string(huge_bytes >> 20) + " MiB of huge pages (thp_fault_fallback rose by " +
-                   std::to_string(fallbacks_while_touched) + " during the first touch: no free 2 MiB pages)";
+            return "the kernel gave " + std::to_string(huge_bytes >> 20) +
+                   " MiB of huge pages (thp_fault_fallback rose by " + std::to_string(fallbacks_while_touched) +
+                   " during the first touch: no free 2 MiB pages)";
         }
         return "";
     }
@@ -882,7 +885,8 @@ int child_raw_vulkan() {
     for (auto d : devices) {
         VkPhysicalDeviceProperties p;
         vkGetPhysicalDeviceProperties(d, &p);
-        if (p.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU || p.deviceType == VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU) {
+        if (p.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU ||
+            p.deviceType == VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU) {
             chosen = d;
             break;
         }
@@ -944,14 +948,16 @@ int child_backend() {
             b.generate(&seed, 1, r, out.data());
             second[k] = ms_since(t);
         }
-        std::printf("create_ms %.4f\nfirst_level_ms %.4f\nfirst_index_ms %.4f\nsecond_level_ms %.4f\n"
-                    "second_index_ms %.4f\ndevice %s\n",
-                    create_ms, first[0], first[1], second[0], second[1], b.device().c_str());
+        std::printf(
+            "create_ms %.4f\nfirst_level_ms %.4f\nfirst_index_ms %.4f\nsecond_level_ms %.4f\n"
+            "second_index_ms %.4f\ndevice %s\n",
+            create_ms, first[0], first[1], second[0], second[1], b.device().c_str());
 #ifdef PPJ_BENCH_RAW_VULKAN
         const ppj::VulkanSetupTimes t = ppj::vulkan_setup_times();
-        std::printf("backend_instance_ms %.4f\nbackend_device_ms %.4f\nbackend_pipelines_ms %.4f\n"
-                    "backend_first_dispatch_ms %.4f\n",
-                    t.instance_ms, t.device_ms, t.pipelines_ms, t.first_dispatch_ms);
+        std::printf(
+            "backend_instance_ms %.4f\nbackend_device_ms %.4f\nbackend_pipelines_ms %.4f\n"
+            "backend_first_dispatch_ms %.4f\n",
+            t.instance_ms, t.device_ms, t.pipelines_ms, t.first_dispatch_ms);
 #endif
     } catch (const std::exception& e) {
         std::string what = e.what();
@@ -1023,8 +1029,7 @@ OneTime measure_one_time(int repeats, const std::function<void()>& tick) {
         const std::string dir = fresh_dir();
         dirs.push_back(dir);
         std::string error;
-        const std::string out =
-            run_child({"ppj_core_bench", "--one-time-child", "backend"}, env_for(dir), 120, &error);
+        const std::string out = run_child({"ppj_core_bench", "--one-time-child", "backend"}, env_for(dir), 120, &error);
         collect("cold_", out, error);
         tick();
     }
@@ -1060,7 +1065,8 @@ OneTime measure_one_time(int repeats, const std::function<void()>& tick) {
         for (double v : s.all) {
             all.push(json_number(v));
         }
-        figures.add(kv.first, Json::object().num("median_ms", s.median).num("min_ms", s.min).add("all_ms", all.text()).text());
+        figures.add(kv.first,
+                    Json::object().num("median_ms", s.median).num("min_ms", s.min).add("all_ms", all.text()).text());
     }
     j.add("figures_ms", figures.text());
     auto line = [&](const std::string& label, const std::string& key) {
@@ -1163,8 +1169,8 @@ int time_mode(const Options& o) {
     // The 4 KiB-page buffer only when a method writes into it.
     std::unique_ptr<Buffer> small_buffer;
     if (small_bps != 0) {
-        small_buffer = std::make_unique<Buffer>(static_cast<std::size_t>(max_count) * small_bps,
-                                                ppj::memory::Pages::small);
+        small_buffer =
+            std::make_unique<Buffer>(static_cast<std::size_t>(max_count) * small_bps, ppj::memory::Pages::small);
     }
     auto buffer_of = [&](const Method& m) -> unsigned char* {
         return m.pages == ppj::memory::Pages::small ? small_buffer->data : buffer.data;
@@ -1189,8 +1195,8 @@ int time_mode(const Options& o) {
     std::printf("ppj_core_bench: ppj %s, %s, dtype %s, %llu runs per point\n", ppj::kVersion, ppj::cpu_model().c_str(),
                 ppj::dtype_name(o.dtype), static_cast<unsigned long long>(o.runs));
     for (const auto& m : methods) {
-        std::printf("  %-19s %s%s\n", m.name.c_str(), m.available ? "" : "UNAVAILABLE: ",
-                    m.available ? m.what.c_str() : m.reason.c_str());
+        std::printf("  %-19s %s%s\n", m.name.c_str(),
+                    m.available ? "" : "UNAVAILABLE: ", m.available ? m.what.c_str() : m.reason.c_str());
     }
     for (const Buffer* b : {&buffer, small_buffer.get()}) {
         if (b != nullptr) {
@@ -1273,9 +1279,8 @@ int time_mode(const Options& o) {
     }
 
     OneTime one_time;
-    const bool want_vulkan = std::any_of(methods.begin(), methods.end(), [](const Method& m) {
-        return m.name.rfind("vulkan", 0) == 0;
-    });
+    const bool want_vulkan =
+        std::any_of(methods.begin(), methods.end(), [](const Method& m) { return m.name.rfind("vulkan", 0) == 0; });
     if (o.one_time && want_vulkan) {
         one_time = measure_one_time(3, tick);
     }
@@ -1288,9 +1293,10 @@ int time_mode(const Options& o) {
                 points, false, false);
     print_table("Minimum ms per call (same runs)", methods, o.counts, points, false, true);
     if (o.e2e) {
-        print_table("End to end, median ms per call (a fresh buffer per call, allocated as the Python package "
-                    "does: allocation and page faults included)",
-                    methods, o.counts, points, true, false);
+        print_table(
+            "End to end, median ms per call (a fresh buffer per call, allocated as the Python package "
+            "does: allocation and page faults included)",
+            methods, o.counts, points, true, false);
     }
     if (!one_time.lines.empty()) {
         std::printf("\nOne-time costs of the vulkan backend (medians of 3 child processes):\n");
@@ -1345,7 +1351,9 @@ int time_mode(const Options& o) {
                         .add("runs_ms", runs.text())
                         .num("ns_per_sample", a.median * 1e6 / static_cast<double>(c));
                     if (o.e2e) {
-                        r.integer("e2e_calls_per_run", p.e2e_reps).num("e2e_median_ms", b.median).num("e2e_min_ms", b.min);
+                        r.integer("e2e_calls_per_run", p.e2e_reps)
+                            .num("e2e_median_ms", b.median)
+                            .num("e2e_min_ms", b.min);
                     }
                 }
                 results.push(r.text());
@@ -1371,18 +1379,20 @@ int time_mode(const Options& o) {
                                      .integer("runs", o.runs)
                                      .num("target_ms_per_run", o.target_ms)
                                      .boolean("quick", o.quick)
-                                     .str("buffer", "in-place figures write into one buffer allocated (2 MiB "
-                                                    "aligned, MADV_HUGEPAGE, as the Python package) and touched "
-                                                    "before timing, memset-4k into one of 4 KiB pages; e2e figures "
-                                                    "allocate a fresh buffer the same way per call")
-                                     .add("buffers", [&] {
-                                         Json list = Json::array();
-                                         list.push(buffer.json());
-                                         if (small_buffer) {
-                                             list.push(small_buffer->json());
-                                         }
-                                         return list.text();
-                                     }())
+                                     .str("buffer",
+                                          "in-place figures write into one buffer allocated (2 MiB "
+                                          "aligned, MADV_HUGEPAGE, as the Python package) and touched "
+                                          "before timing, memset-4k into one of 4 KiB pages; e2e figures "
+                                          "allocate a fresh buffer the same way per call")
+                                     .add("buffers",
+                                          [&] {
+                                              Json list = Json::array();
+                                              list.push(buffer.json());
+                                              if (small_buffer) {
+                                                  list.push(small_buffer->json());
+                                              }
+                                              return list.text();
+                                          }())
                                      .boolean("verified_equal_to_cpu_reference", all_verified)
                                      .add("counts", counts.text())
                                      .add("methods", methods_json.text())
@@ -1499,9 +1509,10 @@ int exactness_mode(const Options& o) {
         }
         return out;
     };
-    const std::pair<const char*, ppj::Kernel> pj1_methods[] = {
-        {"cpu-reference", ppj::Kernel::level}, {"cpu", ppj::Kernel::automatic}, {"vulkan", ppj::Kernel::level},
-        {"vulkan", ppj::Kernel::index}};
+    const std::pair<const char*, ppj::Kernel> pj1_methods[] = {{"cpu-reference", ppj::Kernel::level},
+                                                               {"cpu", ppj::Kernel::automatic},
+                                                               {"vulkan", ppj::Kernel::level},
+                                                               {"vulkan", ppj::Kernel::index}};
     for (const auto& pm : pj1_methods) {
         const std::string backend = pm.first;
         const ppj::Kernel kernel = pm.second;
@@ -1542,12 +1553,9 @@ int exactness_mode(const Options& o) {
     }
     // pmj02-1: the net test at 4^k = 2^(2k) samples (the 2^k x 2^k grid is one of its shapes); the
     // last entry runs the same test on pj-1, which is no net (its failures are information).
-    const std::pair<const char*, ppj::DType> net_methods[] = {{"cpu-reference", ppj::DType::uint32},
-                                                              {"cpu", ppj::DType::uint32},
-                                                              {"cpu", ppj::DType::float32},
-                                                              {"vulkan", ppj::DType::uint32},
-                                                              {"vulkan", ppj::DType::float32},
-                                                              {"cpu", ppj::DType::uint32}};
+    const std::pair<const char*, ppj::DType> net_methods[] = {
+        {"cpu-reference", ppj::DType::uint32}, {"cpu", ppj::DType::uint32},     {"cpu", ppj::DType::float32},
+        {"vulkan", ppj::DType::uint32},        {"vulkan", ppj::DType::float32}, {"cpu", ppj::DType::uint32}};
     for (const auto& pm : net_methods) {
         const std::string backend = pm.first;
         const ppj::DType dtype = pm.second;
@@ -1566,8 +1574,8 @@ int exactness_mode(const Options& o) {
             s.reason = e.what();
         }
         s.run = [&levels_of, backend, dtype, count, pmj02](std::uint64_t seed) {
-            const ppj::Request r = make_request(count, dtype, ppj::Kernel::automatic,
-                                                pmj02 ? ppj::Algorithm::pmj02 : ppj::Algorithm::pj1);
+            const ppj::Request r =
+                make_request(count, dtype, ppj::Kernel::automatic, pmj02 ? ppj::Algorithm::pmj02 : ppj::Algorithm::pj1);
             std::vector<std::uint32_t> xy(static_cast<std::size_t>(count) * 2);
             ppj::generate_into(backend, &seed, 1, r, xy.data(), xy.size() * sizeof(std::uint32_t));
             const auto* f = reinterpret_cast<const float*>(xy.data());
@@ -1606,8 +1614,9 @@ int exactness_mode(const Options& o) {
     {
         Subject s;
         s.name = "naive float32 PJ";
-        s.what = "the same loop in float32 (float coordinates, drand48 rounded to float, cell = floor(x * n) in "
-                 "float), as a GPU texture-based port computes it";
+        s.what =
+            "the same loop in float32 (float coordinates, drand48 rounded to float, cell = floor(x * n) in "
+            "float), as a GPU texture-based port computes it";
         s.run = [&levels_of, count](std::uint64_t seed) {
             std::vector<float> xy(static_cast<std::size_t>(count) * 2);
             ppj::bench::paper_pj<float>(count, static_cast<long>(seed), xy.data());
@@ -1620,11 +1629,12 @@ int exactness_mode(const Options& o) {
         subjects.push_back(s);
     }
 
-    std::printf("Stratification at the prefixes 4^k: cells of the 2^k x 2^k grid not holding exactly one sample\n"
-                "(failures = empty + duplicated cells), summed over %llu seeds (seeds %llu..%llu); pmj02-1 (net):\n"
-                "elementary intervals of every shape 2^a x 2^(2k-a), summed over the 2k + 1 shapes\n\n",
-                static_cast<unsigned long long>(o.seeds), static_cast<unsigned long long>(o.seed),
-                static_cast<unsigned long long>(o.seed + o.seeds - 1));
+    std::printf(
+        "Stratification at the prefixes 4^k: cells of the 2^k x 2^k grid not holding exactly one sample\n"
+        "(failures = empty + duplicated cells), summed over %llu seeds (seeds %llu..%llu); pmj02-1 (net):\n"
+        "elementary intervals of every shape 2^a x 2^(2k-a), summed over the 2k + 1 shapes\n\n",
+        static_cast<unsigned long long>(o.seeds), static_cast<unsigned long long>(o.seed),
+        static_cast<unsigned long long>(o.seed + o.seeds - 1));
     std::printf("%-36s", "method");
     for (std::uint64_t k = min_level; k <= max_level; ++k) {
         std::printf(" %16s", ("4^" + std::to_string(k) + " fail/dup").c_str());
@@ -1660,17 +1670,18 @@ int exactness_mode(const Options& o) {
                 failures.push(std::to_string(ps[li].failures()));
                 duplicated.push(std::to_string(ps[li].duplicated));
             }
-            levels.push(Json::object()
-                            .integer("level", k)
-                            .integer("count", std::uint64_t{1} << (2 * k))
-                            .integer("failures", sum.failures())
-                            .integer("empty", sum.empty)
-                            .integer("duplicated", sum.duplicated)
-                            .integer("outside", sum.outside)
-                            .num("duplicated_per_seed", static_cast<double>(sum.duplicated) / static_cast<double>(o.seeds))
-                            .add("failures_by_seed", failures.text())
-                            .add("duplicated_by_seed", duplicated.text())
-                            .text());
+            levels.push(
+                Json::object()
+                    .integer("level", k)
+                    .integer("count", std::uint64_t{1} << (2 * k))
+                    .integer("failures", sum.failures())
+                    .integer("empty", sum.empty)
+                    .integer("duplicated", sum.duplicated)
+                    .integer("outside", sum.outside)
+                    .num("duplicated_per_seed", static_cast<double>(sum.duplicated) / static_cast<double>(o.seeds))
+                    .add("failures_by_seed", failures.text())
+                    .add("duplicated_by_seed", duplicated.text())
+                    .text());
             if ((s.name.rfind("pj-1", 0) == 0 || s.name.rfind("pmj02-1", 0) == 0) &&
                 (sum.failures() != 0 || sum.outside != 0)) {
                 pj1_failed = true;
@@ -1702,8 +1713,9 @@ int exactness_mode(const Options& o) {
         std::printf("\nwrote %s\n", o.json_path.c_str());
     }
     if (pj1_failed) {
-        std::printf("\nERROR: pj-1 output is not stratified at some prefix 4^k, or pmj02-1 output is not a net; "
-                    "exit status 3\n");
+        std::printf(
+            "\nERROR: pj-1 output is not stratified at some prefix 4^k, or pmj02-1 output is not a net; "
+            "exit status 3\n");
         return 3;
     }
     return 0;
