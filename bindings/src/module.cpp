@@ -47,20 +47,45 @@ py::dtype numpy_dtype(ppj::DType dtype) {
     return py::dtype::of<float>();
 }
 
-// A new buffer for `bytes` of samples (memory.hpp: from 4 MiB aligned to 2 MiB with huge-page
-// advice, so its first touch faults once per 2 MiB), owned by a capsule that frees it.
+// A buffer for `bytes` of samples (memory.hpp: from 4 MiB aligned to 2 MiB with huge-page advice,
+// so its first touch faults once per 2 MiB, and a spare block of a close size when one was kept),
+// owned by a capsule that gives it back (kept as a spare or freed) when the array goes away.
 struct Buffer {
     void* data;
     py::capsule owner;
 };
 
+constexpr const char* kSamplesCapsule = "ppj.samples";
+
+// The capsule's context is the block's size (the spares need it); errors of the moment are kept.
+void give_back_samples(PyObject* capsule) {
+    PyObject* type = nullptr;
+    PyObject* value = nullptr;
+    PyObject* traceback = nullptr;
+    PyErr_Fetch(&type, &value, &traceback);
+    ppj::memory::Block block;
+    block.data = PyCapsule_GetPointer(capsule, kSamplesCapsule);
+    block.size = reinterpret_cast<std::uintptr_t>(PyCapsule_GetContext(capsule));
+    block.alignment = block.size >= 2 * ppj::memory::kHugePage ? ppj::memory::kHugePage : 0;
+    ppj::memory::recycle(block);
+    PyErr_Restore(type, value, traceback);
+}
+
 Buffer allocate(std::size_t bytes) {
-    const ppj::memory::Block block = ppj::memory::allocate(bytes);
+    const ppj::memory::Block block = ppj::memory::reuse_or_allocate(bytes);
     if (block.data == nullptr) {
         PyErr_Format(PyExc_MemoryError, "cannot allocate %zu bytes for the samples", bytes);
         throw py::error_already_set();
     }
-    return {block.data, py::capsule(block.data, "ppj.samples", [](void* p) { ppj::memory::release(p); })};
+    PyObject* capsule = PyCapsule_New(block.data, kSamplesCapsule, give_back_samples);
+    if (capsule == nullptr || PyCapsule_SetContext(capsule, reinterpret_cast<void*>(block.size)) != 0) {
+        Py_XDECREF(capsule);  // its destructor gives the block back (context 0: freed)
+        if (capsule == nullptr) {
+            ppj::memory::release(block.data);
+        }
+        throw py::error_already_set();
+    }
+    return {block.data, py::reinterpret_steal<py::capsule>(capsule)};
 }
 
 std::string shape_text(const py::array& array) {
@@ -515,6 +540,18 @@ PYBIND11_MODULE(_core, m) {
           "Benchmark helper: the seconds of each of `repeats` calls of the C++ core alone (into one reused buffer).",
           py::arg("count"), py::arg("seed"), py::arg("offset"), py::arg("dtype"), py::arg("backend"),
           py::arg("repeats"));
+    m.def(
+        "_spares",
+        []() {
+            const ppj::memory::Spares& spares = ppj::memory::Spares::process();
+            py::dict d;
+            d["blocks"] = spares.count();
+            d["bytes"] = spares.bytes();
+            d["limit"] = spares.limit();
+            return d;
+        },
+        "_spares()\n--\n\n"
+        "The freed sample buffers kept for reuse: {'blocks', 'bytes', 'limit' (PPJ_SPARE_BYTES)}.");
     m.def(
         "_resolve",
         [](const std::string& backend, std::uint64_t count) {

@@ -6,15 +6,27 @@
 // about three times faster than over 4 KiB pages on the development machine. The benchmark also
 // allocates a 4 KiB-page buffer (MADV_NOHUGEPAGE) to report both floors, and reads back from
 // /proc/self/smaps which pages it was given.
+//
+// Spare blocks. Fresh huge pages cost more than the samples written into them (the kernel clears
+// every 2 MiB page on its first touch, and under a hypervisor the host may have to back it first:
+// a new 8 MiB array took 8-37 ms where generating into it takes 0.5 ms on the development
+// machine). So a huge-page block the Python package is done with is kept, up to PPJ_SPARE_BYTES
+// (default 64 MiB) in all, for the next array of a close size, as the C allocator keeps freed
+// memory below its trim threshold for the next malloc.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "environment.hpp"
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -66,6 +78,120 @@ inline Block allocate(std::size_t bytes, Pages pages = Pages::automatic) noexcep
 
 inline void release(void* data) noexcept {
     std::free(data);
+}
+
+// Freed huge-page blocks kept for reuse: at most `limit` bytes in all, the oldest freed first
+// when a new one does not fit. A block serves a request of `bytes` when it is at least that large
+// and at most twice it (the smallest such block), so a small array never pins a large block.
+class Spares {
+public:
+    static constexpr std::size_t kDefaultLimit = std::size_t{64} << 20;
+
+    explicit Spares(std::size_t limit) : limit_(limit) {}
+    Spares(const Spares&) = delete;
+    Spares& operator=(const Spares&) = delete;
+    ~Spares() { clear(); }
+
+    // The process-wide spares of the Python package, limited by PPJ_SPARE_BYTES (0 turns reuse off).
+    static Spares& process() {
+        static Spares spares(static_cast<std::size_t>(
+            env_number("PPJ_SPARE_BYTES", 0, std::uint64_t{1} << 40).value_or(kDefaultLimit)));
+        return spares;
+    }
+
+    // A kept block of [bytes, 2 * bytes], taken out of the spares, or an empty Block.
+    Block take(std::size_t bytes) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        auto best = blocks_.end();
+        for (auto it = blocks_.begin(); it != blocks_.end(); ++it) {
+            if (it->size >= bytes && it->size / 2 <= bytes && (best == blocks_.end() || it->size < best->size)) {
+                best = it;
+            }
+        }
+        if (best == blocks_.end()) {
+            return {};
+        }
+        const Block block = *best;
+        blocks_.erase(best);
+        bytes_ -= block.size;
+        return block;
+    }
+
+    // Keeps a huge-page block for reuse, or frees it when it is larger than the limit.
+    void keep(const Block& block) {
+        if (block.size > limit_ || block.alignment != kHugePage) {
+            release(block.data);
+            return;
+        }
+        std::vector<void*> evicted;
+        {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            // Room first, so that nothing below can throw with a block out of the list.
+            blocks_.reserve(blocks_.size() + 1);
+            evicted.reserve(blocks_.size());
+            while (bytes_ + block.size > limit_) {
+                evicted.push_back(blocks_.front().data);
+                bytes_ -= blocks_.front().size;
+                blocks_.erase(blocks_.begin());
+            }
+            blocks_.push_back(block);
+            bytes_ += block.size;
+        }
+        for (void* data : evicted) {
+            release(data);
+        }
+    }
+
+    void clear() {
+        std::vector<Block> all;
+        {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            all.swap(blocks_);
+            bytes_ = 0;
+        }
+        for (const Block& block : all) {
+            release(block.data);
+        }
+    }
+
+    std::size_t limit() const noexcept { return limit_; }
+    std::size_t bytes() const {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        return bytes_;
+    }
+    std::size_t count() const {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        return blocks_.size();
+    }
+
+private:
+    const std::size_t limit_;
+    mutable std::mutex mutex_;
+    std::vector<Block> blocks_;  // oldest first
+    std::size_t bytes_ = 0;
+};
+
+// allocate(bytes), from the spares when one fits (its pages are already there).
+inline Block reuse_or_allocate(std::size_t bytes, Spares& spares = Spares::process()) noexcept {
+    if (bytes >= 2 * kHugePage && spares.limit() != 0) {
+        try {
+            const Block block = spares.take(bytes);
+            if (block.data != nullptr) {
+                return block;
+            }
+        } catch (...) {  // a lock that cannot be taken: allocate afresh
+        }
+    }
+    return allocate(bytes);
+}
+
+// The end of a block from reuse_or_allocate: kept as a spare when it is a huge-page block, else freed.
+inline void recycle(const Block& block, Spares& spares = Spares::process()) noexcept {
+    try {
+        spares.keep(block);
+    } catch (...) {  // no memory to remember it: free it
+        release(block.data);
+    }
 }
 
 // The transparent huge page mode of the kernel: "always", "madvise", "never", or "" where

@@ -36,7 +36,8 @@ spec:
             - {name: PPJ_PORT, value: "8000"}
             - {name: PPJ_BACKEND, value: auto}
             # The in-process cache. Memory (docs/HTTP.md, Bounds): idle ~115 MiB + this + PPJ_MAX_STREAMS x 8 MiB
-            # (16 x 8 = 128 MiB here) + 1 MiB a connection (a few, behind the cache tier): under the 1 Gi limit.
+            # (16 x 8 = 128 MiB here) + 1 MiB a connection (a few, behind the cache tier) + the core's spare buffers
+            # (PPJ_SPARE_BYTES, 64 MiB): under the 1 Gi limit.
             - {name: PPJ_CACHE_BYTES, value: 512MiB}
             - {name: PPJ_MAX_COUNT, value: "16777216"}
             - {name: PPJ_MAX_STREAMS, value: "16"}

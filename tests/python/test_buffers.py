@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import gc
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -128,6 +130,62 @@ def test_no_leak_on_repeated_large_generate() -> None:
     gc.collect()
     grown = _resident_bytes() - before
     assert grown < 48 * 2**20, f"resident memory grew by {grown / 2**20:.1f} MiB"
+
+
+MIB = 1 << 20
+
+
+def test_a_freed_large_array_is_reused_for_the_next_one() -> None:
+    """Large arrays' buffers are kept when freed (up to PPJ_SPARE_BYTES) and serve the next array of a close size."""
+    count = 3 << 20  # 24 MiB of float32 pairs, a size no other test leaves behind
+    values = ppj.generate(count, 5)
+    address = values.ctypes.data
+    before = ppj._core._spares()
+    del values
+    kept = ppj._core._spares()
+    assert kept["blocks"] == before["blocks"] + 1 and kept["bytes"] == before["bytes"] + 24 * MIB
+    again = ppj.generate(count, 6)  # every word is written: nothing of seed 5 is left
+    assert again.ctypes.data == address
+    assert ppj._core._spares() == before
+    expected = np.empty_like(again)
+    ppj.generate(count, 6, out=expected)
+    assert np.array_equal(again, expected)
+
+
+def test_the_spares_stay_within_their_limit() -> None:
+    arrays = [ppj.generate(1 << 21, i) for i in range(8)]  # 8 x 16 MiB, all alive at once
+    del arrays
+    spares = ppj._core._spares()
+    assert spares["limit"] == 64 * MIB
+    assert 0 < spares["bytes"] <= spares["limit"] and spares["blocks"] <= 4
+
+
+@pytest.mark.parametrize(
+    ("setting", "limit", "warning"),
+    [
+        ("0", 0, ""),
+        ("8388608", 8 * MIB, ""),
+        ("lots", 64 * MIB, "ppj: ignoring PPJ_SPARE_BYTES=lots (allowed: a whole number in 0..1099511627776)"),
+    ],
+)
+def test_spare_bytes_setting(setting: str, limit: int, warning: str, clean_env: dict[str, str]) -> None:
+    script = (
+        "import ppj\n"
+        "a = ppj.generate(1 << 20)\n"  # 8 MiB
+        "del a\n"
+        "print(ppj._core._spares())\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", script],
+        env={**clean_env, "PPJ_SPARE_BYTES": setting},
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
+    )
+    kept = 8 * MIB if limit >= 8 * MIB else 0
+    assert result.stdout.strip() == str({"blocks": 1 if kept else 0, "bytes": kept, "limit": limit})
+    assert result.stderr.strip() == warning
 
 
 def test_no_leak_on_errors() -> None:
