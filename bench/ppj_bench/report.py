@@ -6,6 +6,7 @@ from typing import Any
 
 from ppj_bench import paper
 from ppj_bench.speed import PEERS
+from ppj_bench.speed import batch_label as speed_label
 
 CORE_ORDER = [
     "paper-cpu-pj",
@@ -269,6 +270,45 @@ def peers_markdown(result: dict[str, Any]) -> str:
         ]
         if body:
             out += [table(["call", "median ms", "ns per sample"], body), ""]
+    extra = [b for b in result.get("batches") or [] if "median_ms" in b["generate_many"]]
+    if extra:
+        body = []
+        for b in extra:
+            total = b["count"] * b["seeds"]
+            times: list[float | None] = [
+                b[key].get("median_ms") for key in ("generate_many", "separate_calls", "one_request")
+            ]
+            many_ms, loop_ms, one_ms = times
+            assert many_ms is not None
+            body.append(
+                [
+                    speed_label(b),
+                    ms(many_ms),
+                    ms(loop_ms) if loop_ms is not None else "-",
+                    ms(one_ms) if one_ms is not None else "-",
+                    f"{loop_ms / many_ms:.3g}x" if loop_ms else "-",
+                    f"{many_ms / one_ms:.3g}x" if one_ms else "-",
+                    f"{many_ms * 1e6 / total:.3f}",
+                ]
+            )
+        out += [
+            f"The same batch ({extra[0]['seeds']} seeds of {extra[0]['count']} samples, new arrays, medians) for the"
+            " other algorithm and with padded pairs; with `dimensions` a sample is that many pairs:",
+            "",
+            table(
+                [
+                    "batch",
+                    "generate_many ms",
+                    "separate calls ms",
+                    "one request ms",
+                    "separate / batch",
+                    "batch / one request",
+                    "ns per sample",
+                ],
+                body,
+            ),
+            "",
+        ]
     return "\n".join(out)
 
 

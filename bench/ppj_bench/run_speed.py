@@ -24,7 +24,8 @@ def run(args: argparse.Namespace, command: str) -> int:
     float64_pass = binary is not None and args.dtype == "float32" and max_level >= 11
     core_planned = len(counts) * runs + 9 if binary else 0  # the core's own count corrects this
     core_planned += runs if float64_pass else 0
-    peer_units = 0 if args.no_peers else len(counts) * runs + (runs if ppj is not None else 0)
+    batches = 1 + len(speed.EXTRA_BATCHES)
+    peer_units = 0 if args.no_peers else len(counts) * runs + (batches * runs if ppj is not None else 0)
     progress = Progress(not args.no_progress, core_planned + peer_units)
     result: dict[str, Any] = {
         "benchmark": "ppj bench",
@@ -60,10 +61,18 @@ def run(args: argparse.Namespace, command: str) -> int:
             if ppj is not None:
                 progress.phase("generate_many vs calls")
                 result["generate_many"] = speed.batch_vs_loop(ppj, runs, progress.tick)
+                result["batches"] = [
+                    speed.batch_vs_loop(ppj, runs, progress.tick, algorithm=a, dimensions=d)
+                    for a, d in speed.EXTRA_BATCHES
+                ]
     finally:
         progress.close()
     result["ratios"] = speed.ratios(
-        result.get("core"), result.get("peers", []), result.get("generate_many"), result.get("core_float64")
+        result.get("core"),
+        result.get("peers", []),
+        result.get("generate_many"),
+        result.get("core_float64"),
+        result.get("batches"),
     )
 
     json_path = directory / f"{label}.json"

@@ -71,40 +71,62 @@ def run_peers(
     return rows
 
 
-def batch_vs_loop(ppj: Any, runs: int, tick: Callable[[], None], seeds: int = 65536, count: int = 16) -> dict[str, Any]:
+# The batches measured beside the plain pj-1 one: (algorithm, dimensions).
+EXTRA_BATCHES: tuple[tuple[str, int | None], ...] = (("pj-1", 4), ("pmj02-1", None), ("pmj02-1", 4))
+
+
+def batch_label(batch: dict[str, Any]) -> str:
+    """How the ratios and tables name a batch: "pj-1", "pj-1, dimensions=4", ..."""
+    dimensions = batch.get("dimensions")
+    return str(batch.get("algorithm", "pj-1")) + ("" if dimensions is None else f", dimensions={dimensions}")
+
+
+def batch_vs_loop(
+    ppj: Any,
+    runs: int,
+    tick: Callable[[], None],
+    seeds: int = 65536,
+    count: int = 16,
+    algorithm: str = "pj-1",
+    dimensions: int | None = None,
+) -> dict[str, Any]:
     """One generate_many call for `seeds` seeds of `count` samples against one generate call per seed,
     and against one request of as many samples (each with a new array and with out=)."""
     import numpy as np
 
     seed_array = np.arange(seeds, dtype=np.uint64)
     total = seeds * count
-    many_out = np.empty((seeds, count, 2), dtype=np.float32)
-    one_out = np.empty((total, 2), dtype=np.float32)
+    pair = () if dimensions is None else (dimensions,)
+    many_out = np.empty((seeds, count, *pair, 2), dtype=np.float32)
+    one_out = np.empty((total, *pair, 2), dtype=np.float32)
+    options = {"algorithm": algorithm, "dimensions": dimensions}
 
     def many() -> Any:
-        return ppj.generate_many(count, seed_array)
+        return ppj.generate_many(count, seed_array, **options)
 
     def loop() -> None:
         generate = ppj.generate
         for s in range(seeds):
-            generate(count, seed=s)
+            generate(count, seed=s, **options)
 
     # Same bits either way (checked once, outside the clock).
     batch = many()
     for s in (0, 1, seeds // 2, seeds - 1):
-        if not np.array_equal(batch[s], ppj.generate(count, seed=s)):
-            raise AssertionError(f"generate_many row {s} differs from generate(seed={s})")
+        if not np.array_equal(batch[s], ppj.generate(count, seed=s, **options)):
+            raise AssertionError(f"generate_many row {s} differs from generate(seed={s}) ({options})")
     methods = {
         "generate_many": many,
         "loop": loop,
-        "generate_many_out": lambda: ppj.generate_many(count, seed_array, out=many_out),
-        "one_request": lambda: ppj.generate(total),
-        "one_request_out": lambda: ppj.generate(total, out=one_out),
+        "generate_many_out": lambda: ppj.generate_many(count, seed_array, out=many_out, **options),
+        "one_request": lambda: ppj.generate(total, **options),
+        "one_request_out": lambda: ppj.generate(total, out=one_out, **options),
     }
     measured = timing.interleaved(methods, runs, 0.0, tick, warm=True)
     return {
         "seeds": seeds,
         "count": count,
+        "algorithm": algorithm,
+        "dimensions": dimensions,
         "generate_many": measured["generate_many"],
         "separate_calls": measured["loop"],
         "generate_many_out": measured["generate_many_out"],
@@ -125,6 +147,7 @@ def ratios(
     peers: list[dict[str, Any]],
     batch: dict[str, Any] | None,
     core_float64: dict[str, Any] | None = None,
+    extra_batches: list[dict[str, Any]] | None = None,
 ) -> list[dict[str, Any]]:
     """The comparisons quoted in the README, at 4^11 samples (float32 where there is a choice)."""
     n = 4**11
@@ -287,24 +310,30 @@ def ratios(
             "unit": "us",
         }
     )
-    if batch is not None and "median_ms" in batch["generate_many"] and "median_ms" in batch["separate_calls"]:
+    for b in ([batch] if batch is not None else []) + list(extra_batches or []):
+        if "median_ms" not in b["generate_many"] or "median_ms" not in b["separate_calls"]:
+            continue
+        plain = b is batch
+        suffix = "" if plain else f" ({batch_label(b)})"
+        options = "" if plain else f", algorithm={b['algorithm']!r}"
+        options += "" if b.get("dimensions") is None else f", dimensions={b['dimensions']}"
         add(
-            "loop/generate_many",
-            f"{batch['seeds']} separate generate({batch['count']}) calls over one generate_many call",
-            batch["separate_calls"]["median_ms"],
-            batch["generate_many"]["median_ms"],
+            "loop/generate_many" + suffix,
+            f"{b['seeds']} separate generate({b['count']}{options}) calls over one generate_many call",
+            b["separate_calls"]["median_ms"],
+            b["generate_many"]["median_ms"],
         )
-        total = batch["count"] * batch["seeds"]
+        total = b["count"] * b["seeds"]
         for many, one, what in (
             ("generate_many", "one_request", "new arrays"),
             ("generate_many_out", "one_request_out", "out="),
         ):
-            if "median_ms" in batch.get(many, {}) and "median_ms" in batch.get(one, {}):
+            if "median_ms" in b.get(many, {}) and "median_ms" in b.get(one, {}):
                 add(
-                    f"{many}/{one}",
-                    f"generate_many({batch['count']}, {batch['seeds']} seeds) over generate({total}) ({what}):"
-                    " the per-sample cost of a batch over that of one request of as many samples",
-                    batch[many]["median_ms"],
-                    batch[one]["median_ms"],
+                    f"{many}/{one}" + suffix,
+                    f"generate_many({b['count']}, {b['seeds']} seeds{options}) over generate({total}{options})"
+                    f" ({what}): the per-sample cost of a batch over that of one request of as many samples",
+                    b[many]["median_ms"],
+                    b[one]["median_ms"],
                 )
     return out
