@@ -49,11 +49,25 @@ void seeds_vec(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t of
         const std::uint64_t blocks = (count + 1) / 2;
         for (std::uint64_t b = 0; b < blocks; b += 4) {
             R ctr[4];
-            R w[4][4];
+            R w[4][4] = {};  // the blocks past the request stay unread
             for (int j = 0; j < 4; ++j) {
                 ctr[j] = V::set1(static_cast<std::uint32_t>(b + static_cast<std::uint64_t>(j)));
             }
-            philox<4>(k, ctr, w);
+            // Only the blocks the request needs (count 1 or 2 needs one, not four).
+            switch (std::min<std::uint64_t>(4, blocks - b)) {
+                case 1:
+                    philox<1>(k, ctr, w);
+                    break;
+                case 2:
+                    philox<2>(k, ctr, w);
+                    break;
+                case 3:
+                    philox<3>(k, ctr, w);
+                    break;
+                default:
+                    philox<4>(k, ctr, w);
+                    break;
+            }
             for (std::uint64_t j = 0; j < 4 && 2 * (b + j) < count; ++j) {
                 rx[2 * (b + j)] = w[j][0];
                 ry[2 * (b + j)] = w[j][1];
