@@ -81,6 +81,9 @@ using M = __m256i;  // a lane mask: all ones or all zeros per lane
 
 struct V {
     static constexpr unsigned W = 8;
+    // The level kernel's Philox in 32-bit lanes: the 64-bit layout's twice larger state spills out
+    // of 16 registers. Its members (mul64 .. unpackhi64) are here because the shared code names them.
+    static constexpr bool kRows64 = false;
     static PPJ_VEC_FN R set1(std::uint32_t a) { return _mm256_set1_epi32(static_cast<int>(a)); }
     static PPJ_VEC_FN R load(const void* p) { return _mm256_loadu_si256(static_cast<const __m256i*>(p)); }
     static PPJ_VEC_FN void store(void* p, R v) { _mm256_storeu_si256(static_cast<__m256i*>(p), v); }
@@ -116,6 +119,17 @@ struct V {
         c = _mm256_unpacklo_epi64(t1, t3);
         d = _mm256_unpackhi_epi64(t1, t3);
     }
+    // 64-bit lanes: the full product of the low words, the halves swapped, a ^ b ^ c in the low halves only.
+    static PPJ_VEC_FN R mul64(R a, R m) { return _mm256_mul_epu32(a, m); }
+    static PPJ_VEC_FN R swap32(R a) { return _mm256_shuffle_epi32(a, 0xB1); }
+    static PPJ_VEC_FN R xor3_lo(R a, R b, R c) { return _mm256_blend_epi32(xor3(a, b, c), a, 0xAA); }
+    static PPJ_VEC_FN R unpacklo64(R a, R b) { return _mm256_unpacklo_epi64(a, b); }
+    static PPJ_VEC_FN R unpackhi64(R a, R b) { return _mm256_unpackhi_epi64(a, b); }
+    // a ^ b in the 64-bit lanes where bit 0 of r is set (bit 63 after the shift: the sign), a elsewhere.
+    static PPJ_VEC_FN R xor_where_odd64(R a, R b, R r) {
+        const R odd = _mm256_cmpgt_epi64(_mm256_setzero_si256(), _mm256_slli_epi64(r, 63));
+        return xor_and(a, odd, b);
+    }
     // W x W in place: lane c of r[i] becomes lane i of r[c].
     static PPJ_VEC_FN void transpose(R* r) {
         R b[8];
@@ -134,7 +148,6 @@ struct V {
             r[4 + c] = _mm256_permute2x128_si256(b[c], b[4 + c], 0x31);
         }
     }
-    static PPJ_VEC_FN R dup_even(R a) { return _mm256_shuffle_epi32(a, 0xA0); }
     static PPJ_VEC_FN R unpacklo(R a, R b) { return _mm256_unpacklo_epi32(a, b); }
     static PPJ_VEC_FN R unpackhi(R a, R b) { return _mm256_unpackhi_epi32(a, b); }
     static PPJ_VEC_FN M eq(R a, R b) { return _mm256_cmpeq_epi32(a, b); }
@@ -265,6 +278,9 @@ using M = __mmask16;
 
 struct V {
     static constexpr unsigned W = 16;
+    // The level kernel's Philox in 64-bit lanes (philox_rows): no shift and no merge copy per
+    // multiply, and half transpose4's shuffles to make rows.
+    static constexpr bool kRows64 = true;
     static PPJ_VEC_FN R set1(std::uint32_t a) { return _mm512_set1_epi32(static_cast<int>(a)); }
     static PPJ_VEC_FN R load(const void* p) { return _mm512_loadu_si512(p); }
     static PPJ_VEC_FN void store(void* p, R v) { _mm512_storeu_si512(p, v); }
@@ -297,6 +313,15 @@ struct V {
         c = _mm512_unpacklo_epi64(t1, t3);
         d = _mm512_unpackhi_epi64(t1, t3);
     }
+    static PPJ_VEC_FN R mul64(R a, R m) { return _mm512_mul_epu32(a, m); }
+    // A shuffle (port 5), not a shift: the multiplies and shifts share port 0.
+    static PPJ_VEC_FN R swap32(R a) { return _mm512_shuffle_epi32(a, _MM_PERM_CDAB); }
+    static PPJ_VEC_FN R xor3_lo(R a, R b, R c) { return _mm512_mask_ternarylogic_epi32(a, 0x5555, b, c, 0x96); }
+    static PPJ_VEC_FN R unpacklo64(R a, R b) { return _mm512_unpacklo_epi64(a, b); }
+    static PPJ_VEC_FN R unpackhi64(R a, R b) { return _mm512_unpackhi_epi64(a, b); }
+    static PPJ_VEC_FN R xor_where_odd64(R a, R b, R r) {
+        return _mm512_mask_xor_epi64(a, _mm512_test_epi64_mask(r, _mm512_set1_epi64(1)), a, b);
+    }
     static PPJ_VEC_FN void transpose(R* r) {
         // 4 x 4 within each 128-bit part, then the parts: b[4g + c] holds, in part p, column
         // 4p + c of rows 4g .. 4g + 3.
@@ -322,7 +347,6 @@ struct V {
             r[12 + c] = _mm512_shuffle_i32x4(c1, c3, 0xDD);
         }
     }
-    static PPJ_VEC_FN R dup_even(R a) { return _mm512_shuffle_epi32(a, _MM_PERM_CCAA); }
     static PPJ_VEC_FN R unpacklo(R a, R b) { return _mm512_unpacklo_epi32(a, b); }
     static PPJ_VEC_FN R unpackhi(R a, R b) { return _mm512_unpackhi_epi32(a, b); }
     static PPJ_VEC_FN M eq(R a, R b) { return _mm512_cmpeq_epi32_mask(a, b); }

@@ -7,8 +7,11 @@
 // V provides, over W lanes of uint32 (R) and lane masks (M): set1, load, store, add, sub, xor_,
 // and_, or_, srl, sll (runtime counts), srlv, sllv (per-lane counts), xor_or ((a ^ b) | c), xor_and (a ^ (b & c)),
 // mulhilo (32 x 32 -> 64 of each lane by a constant), transpose4 (4 x 4 within each 128-bit
-// part), transpose (W x W), dup_even, unpacklo/unpackhi (per 128-bit part), eq, nonzero, select,
-// mand, mor, mnot, any, all_zero. Io<D> loads and stores W words of the output in dtype D, and
+// part), transpose (W x W), unpacklo/unpackhi (per 128-bit part), eq, nonzero, select, mand,
+// mor, mnot, any, all_zero; on 64-bit lanes: mul64 (the product of the low words), swap32 (of
+// the halves), xor3_lo (a ^ b ^ c in the low halves, a in the high), unpacklo64/unpackhi64,
+// xor_where_odd64 (a ^ b where bit 0 of r is set); kRows64 (which Philox layout the level kernel
+// uses). Io<D> loads and stores W words of the output in dtype D, and
 // load_cell/put_cell in the level kernel's coordinates (shifted right by Io<D>::kShift).
 
 // The Philox4x32-10 keys of W lanes (one seed in every lane, or one seed per lane): the round
@@ -84,55 +87,130 @@ PPJ_VEC_FN void philox(const Keys& k, const R* ctr, R (*w)[4]) {
     }
 }
 
+// The Philox blocks of counters (ctr[j], 0, 0, 0), j < S, one block in every 64-bit lane (the
+// counter in its low word), as rows: in each 64-bit lane, w[j][0] = words 0, 1 and w[j][1] =
+// words 2, 3. A 64-bit lane holds a word in its low half and the full product of its multiply:
+// a and b words 0 and 2; pa and pb the products of the round before, M0 * word 0 (its low half
+// is word 3) and M1 * word 2 (its low half is word 1). A high half is otherwise junk that no
+// multiply reads, so a round is two multiplies, two swaps and two three-way xors.
+template <int S>
+PPJ_VEC_FN void philox_rows(const Keys& k, const R* ctr, R (*w)[2]) {
+    const R m0 = V::set1(0xD2511F53u);
+    const R m1 = V::set1(0xCD9E8D57u);
+    const R b2 = V::xor_(k.hi_r1, k.k1[1]);
+    R a[S];
+    R b[S];
+    R pa[S];
+    R pb[S];
+#pragma GCC unroll 8
+    for (int j = 0; j < S; ++j) {
+        // Round 0 (counter words 1..3 are 0), then round 1 (word 0 the key, its product precomputed).
+        pa[j] = V::mul64(ctr[j], m0);
+        pb[j] = V::mul64(V::xor_(V::swap32(pa[j]), k.k1[0]), m1);
+        a[j] = V::xor_(V::swap32(pb[j]), k.k0[1]);
+        b[j] = V::xor_(pa[j], b2);
+        pa[j] = k.lo_r1;
+    }
+#pragma GCC unroll 8
+    for (int r = 2; r < 9; ++r) {
+#pragma GCC unroll 8
+        for (int j = 0; j < S; ++j) {
+            const R na = V::mul64(a[j], m0);
+            const R nb = V::mul64(b[j], m1);
+            a[j] = V::xor3(V::swap32(nb), pb[j], k.k0[r]);
+            b[j] = V::xor3(V::swap32(na), pa[j], k.k1[r]);
+            pa[j] = na;
+            pb[j] = nb;
+        }
+    }
+#pragma GCC unroll 8
+    for (int j = 0; j < S; ++j) {
+        // Round 9: the swapped product's high half is the new word 1 (3), its low half takes the xors.
+        w[j][0] = V::xor3_lo(V::swap32(V::mul64(b[j], m1)), pb[j], k.k0[9]);
+        w[j][1] = V::xor3_lo(V::swap32(V::mul64(a[j], m0)), pa[j], k.k1[9]);
+    }
+}
+
 // ---- level kernel -------------------------------------------------------------------------
 //
 // A group is 2W consecutive parents [s, s + 2W) (s even). Their children of one kind are 2W
-// consecutive samples, W Philox blocks (block b serves samples 2b and 2b + 1). The blocks are
-// assigned to lanes so that a 4 x 4 transpose within each 128-bit part turns them into the
-// memory order of the rows: lane 4a + b (part a, element b) takes block P * b + a of the group,
-// P = W / 4; after the transpose vector b holds, in part a, the four words (x, y of the even
-// sample, x, y of the odd one) of block P * b + a, which are words 4 (P * b + a) .. + 3 of the
-// group: vector b is stored at word W * b. The parents are loaded in the same layout, so every
-// child is one lane-wise expression of its parent's word, its random word and its coin.
+// consecutive samples, W Philox blocks (block b serves samples 2b and 2b + 1), which become
+// vectors b = 0..3 of rows in memory order: vector b holds, in 128-bit part a, the four words
+// (x, y of the even sample, x, y of the odd one) of block P * b + a, P = W / 4, so it is stored
+// at word W * b of the group. The parents are loaded in the same layout, so every child is one
+// lane-wise expression of its parent's word, its random word and its coin.
+//
+// V::kRows64 (AVX-512): philox_rows, two vectors of W / 2 blocks per kind; a block's row is one
+// 64-bit lane of w[0] and the same lane of w[1], so the 64-bit unpacks within each 128-bit part
+// make the rows: lane l of vector h takes block W / 2 * h + P * (l % 2) + l / 2 (vector
+// b = 2h + l % 2). Otherwise (AVX2: its 16 registers do not hold the twice larger state of the
+// 64-bit layout) philox, one vector of W blocks per kind, and a 4 x 4 transpose within each
+// 128-bit part: lane 4a + b takes block P * b + a.
 
-PPJ_VEC_FN R level_lane_blocks() {
+// The block of every lane (of every 64-bit lane, in its low word, for kRows64) of vector h.
+PPJ_VEC_FN R level_lane_blocks(unsigned h) {
     alignas(64) std::uint32_t offsets[V::W];
     constexpr unsigned parts = V::W / 4;
     for (unsigned lane = 0; lane < V::W; ++lane) {
-        offsets[lane] = parts * (lane % 4) + lane / 4;
+        const unsigned l = lane / 2;
+        offsets[lane] = !V::kRows64     ? parts * (lane % 4) + lane / 4
+                        : lane % 2 == 0 ? V::W / 2 * h + parts * (l % 2) + l / 2
+                                        : 0;
     }
     return V::load(offsets);
 }
 
+struct LaneBlocks {
+    R h[2];
+    LaneBlocks() : h{level_lane_blocks(0), level_lane_blocks(1)} {}
+};
+
 // The W blocks of each group whose first sample is first[j] (even), as rows: r[j][0..3].
 template <int S>
-PPJ_VEC_FN void level_randoms(const Keys& k, R lanes, const std::uint64_t* first, R (*r)[4]) {
-    R ctr[S];
+PPJ_VEC_FN void level_randoms(const Keys& k, const LaneBlocks& lanes, const std::uint64_t* first, R (*r)[4]) {
+    if constexpr (V::kRows64) {
+        R ctr[2 * S];
+        R w[2 * S][2];
 #pragma GCC unroll 8
-    for (int j = 0; j < S; ++j) {
-        ctr[j] = V::add(V::set1(static_cast<std::uint32_t>(first[j] >> 1)), lanes);
-    }
-    philox<S>(k, ctr, r);
+        for (int j = 0; j < S; ++j) {
+            const R base = V::set1(static_cast<std::uint32_t>(first[j] >> 1));
+            ctr[2 * j] = V::add(base, lanes.h[0]);
+            ctr[2 * j + 1] = V::add(base, lanes.h[1]);
+        }
+        philox_rows<2 * S>(k, ctr, w);
 #pragma GCC unroll 8
-    for (int j = 0; j < S; ++j) {
-        V::transpose4(r[j][0], r[j][1], r[j][2], r[j][3]);
+        for (int j = 0; j < S; ++j) {
+            for (int h = 0; h < 2; ++h) {
+                r[j][2 * h] = V::unpacklo64(w[2 * j + h][0], w[2 * j + h][1]);
+                r[j][2 * h + 1] = V::unpackhi64(w[2 * j + h][0], w[2 * j + h][1]);
+            }
+        }
+    } else {
+        R ctr[S];
+#pragma GCC unroll 8
+        for (int j = 0; j < S; ++j) {
+            ctr[j] = V::add(V::set1(static_cast<std::uint32_t>(first[j] >> 1)), lanes.h[0]);
+        }
+        philox<S>(k, ctr, r);
+#pragma GCC unroll 8
+        for (int j = 0; j < S; ++j) {
+            V::transpose4(r[j][0], r[j][1], r[j][2], r[j][3]);
+        }
     }
 }
 
 // The constants of one level in the level kernel's coordinates (shifted right by Io<D>::kShift).
 struct LevelConstants {
-    R keep;     // the cell and the sub-quadrant bit of the parent
-    R sub;      // the sub-quadrant bit
-    R jitter;   // the shift of the random words
-    R coin_at;  // where the coin (bit 0 of kind 2's x word) goes: the sub-quadrant bit
-    R flip_x;   // kind 2 after the coin: x flips (y for kind 3)
+    R keep;    // the cell and the sub-quadrant bit of the parent
+    R sub;     // the sub-quadrant bit
+    R jitter;  // the shift of the random words
+    R flip_x;  // kind 2 after the coin: x flips (y for kind 3)
     R flip_y;
     LevelConstants(unsigned level, unsigned shift) {
         const unsigned bit = 31 - level;
         keep = V::set1((~0u << bit) >> shift);
         sub = V::set1((1u << bit) >> shift);
         jitter = V::set1(level + 1 + shift);
-        coin_at = V::set1(bit - shift);
         flip_x = V::unpacklo(sub, V::set1(0u));
         flip_y = V::unpacklo(V::set1(0u), sub);
     }
@@ -142,23 +220,24 @@ struct LevelConstants {
 // ternary-logic instruction, (cell ^ flips) | jitter. Stream = true: non-temporal stores (every
 // store address must be aligned to the vector size).
 template <DType D, bool Stream, int Kinds>
-PPJ_VEC_FN void level_group(const Keys& k, R lanes, const LevelConstants& c, std::uint64_t n, std::uint64_t s,
-                            void* out) {
+PPJ_VEC_FN void level_group(const Keys& k, const LaneBlocks& lanes, const LevelConstants& c, std::uint64_t n,
+                            std::uint64_t s, void* out) {
+    R r[Kinds][4];
+    const std::uint64_t first[3] = {n + s, 2 * n + s, 3 * n + s};
+    level_randoms<Kinds>(k, lanes, first, r);
+    // The parents after the blocks: the 64-bit Philox layout needs every register.
     R cell[4];
     for (int b = 0; b < 4; ++b) {
         cell[b] = V::and_(Io<D>::load_cell(out, 2 * s + b * V::W), c.keep);
     }
-    R r[Kinds][4];
-    const std::uint64_t first[3] = {n + s, 2 * n + s, 3 * n + s};
-    level_randoms<Kinds>(k, lanes, first, r);
     for (int b = 0; b < 4; ++b) {
         Io<D>::template put_cell<Stream>(out, 2 * first[0] + b * V::W,
                                          V::xor_or(cell[b], c.sub, V::srlv(r[0][b], c.jitter)));
     }
     if constexpr (Kinds >= 2) {
         for (int b = 0; b < 4; ++b) {
-            // cell ^ coin: the x word's bit 0 shifted to the sub-quadrant bit, in both halves.
-            const R flipped = V::xor_and(cell[b], V::sllv(V::dup_even(r[1][b]), c.coin_at), c.sub);
+            // cell ^ coin: the sub-quadrant bit flips in both words of a sample whose x word is odd.
+            const R flipped = V::xor_where_odd64(cell[b], c.sub, r[1][b]);
             Io<D>::template put_cell<Stream>(out, 2 * first[1] + b * V::W,
                                              V::xor_or(flipped, c.flip_x, V::srlv(r[1][b], c.jitter)));
             if constexpr (Kinds == 3) {
@@ -195,7 +274,7 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     }
     if (n >= G && s + G <= end) {
         const Keys k(key);
-        const R lanes = level_lane_blocks();
+        const LaneBlocks lanes;
         const LevelConstants c(level, Io<D>::kShift);
         for (; s + G <= std::min(end, limit[3]); s += G) {
             level_group<D, Stream, 3>(k, lanes, c, n, s, out);
@@ -265,11 +344,10 @@ void children_kind_vec(pj1::uvec2 key, unsigned level, unsigned kind, std::uint6
     }
     if (n >= G && s + G <= end) {
         const Keys k(key);
-        const R lanes = level_lane_blocks();
+        const LaneBlocks lanes;
         const unsigned bit = 31 - level;
         const R keep = V::set1(~0u << bit);
         const R sub = V::set1(1u << bit);
-        const R one = V::set1(1u);
         const R flip = kind == 2 ? V::unpacklo(sub, V::set1(0u)) : V::unpacklo(V::set1(0u), sub);
         const unsigned jitter = level + 1;
         for (; s + G <= end; s += G) {
@@ -290,9 +368,9 @@ void children_kind_vec(pj1::uvec2 key, unsigned level, unsigned kind, std::uint6
             const std::uint64_t firsts[2] = {first, 2 * n + s};
             level_randoms<2>(k, lanes, firsts, r);
             for (int b = 0; b < 4; ++b) {
-                const R coin = V::sll(V::and_(V::dup_even(r[1][b]), one), bit);
+                const R flipped = V::xor_where_odd64(cell[b], sub, r[1][b]);
                 Io<D>::store(out, 2 * (first - origin) + b * V::W,
-                             V::or_(V::xor3(cell[b], coin, flip), V::srl(r[0][b], jitter)));
+                             V::or_(V::xor_(flipped, flip), V::srl(r[0][b], jitter)));
             }
         }
     }
