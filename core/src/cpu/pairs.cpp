@@ -1,17 +1,20 @@
 // pairs.cpp - backend "cpu" for pmj02-1 and for padded pairs of any algorithm.
 //
 // pmj02-1 without padding: the window kernel (pmj02_kernels.hpp) over row ranges, straight
-// into the output dtype; one thread below kPmj02ParallelSamples, else the rows (or, for many
-// small seeds, the seeds) in chunks over the pool.
+// into the output dtype; one thread below kPmj02ParallelSamples, else the rows in chunks over
+// the pool. Many small seeds go in batches instead (pmj02_batch.hpp): the keys of a batch by
+// the Philox kernel with seeds in lanes, then the rows of all its seeds end to end.
 // Padded pairs: rows in blocks that are aligned in index space (kBlockPairs pairs per block).
 // For each block every pair is made as uint32 into a staging block laid out as the output
-// (rows of `pairs` pairs), then the block is converted into the output in one pass:
+// (rows of `pairs` pairs), then the block is converted into the output in one pass (many small
+// seeds of pmj02-1: in batches, as above):
 //   - pmj02-1 pairs by the pair kernel, at their shuffled indices;
 //   - pj-1 pairs from the pj-1 index kernel: the shuffle maps the block's indices, which share
 //     their high bits, onto an aligned block of the same size (docs/ALGORITHM.md, "Padded
 //     dimensions"), so that block is made in one vectorised run and the pair's samples are
 //     gathered from it.
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -35,6 +38,12 @@ constexpr std::uint64_t kBlockPairs = 4096;
 // Outputs from this size on are written with non-temporal stores (as the pj-1 levels are).
 constexpr std::uint64_t kStreamBytes = std::uint64_t{1} << 22;
 constexpr std::size_t kChunksPerThread = 4;
+// Pairs of keys in a batch of seeds: 48 KiB of key arrays, which stay in the second-level cache.
+constexpr std::size_t kBatchPairs = 4096;
+// Word 3 of the Philox counters of pmj02_key() (pmj02.glsl, "pmj0") and of ppj_padding_pair()
+// (padding.glsl, "pad0").
+constexpr std::uint32_t kPmj02Counter = 0x706d6a30u;
+constexpr std::uint32_t kPaddingCounter = 0x70616430u;
 
 // The smallest power of two >= v (v >= 1).
 std::uint64_t ceil_pow2(std::uint64_t v) {
@@ -62,6 +71,47 @@ void split(ThreadPool& pool, std::uint64_t total, std::uint64_t parallel_from, s
     pool.run(tasks, [&](std::size_t t) { f(start(t), start(t + 1)); });
 }
 
+// ---- batches of seeds ----------------------------------------------------------------------
+
+// Per-thread arrays of a batch of n seeds: their words, and the words of pair d of seed j at
+// d * n + j (pmj02-1: the scramble keys x, y and the shuffle key; pj-1: pair seed low, high,
+// shuffle key). Pair 0 of pj-1 is the seed itself and is not made.
+struct Batch {
+    std::vector<std::uint32_t> lo;
+    std::vector<std::uint32_t> hi;
+    std::vector<std::uint32_t> x;
+    std::vector<std::uint32_t> y;
+    std::vector<std::uint32_t> shuffle;
+};
+
+std::size_t batch_seeds(std::uint32_t pairs) {
+    return std::max<std::size_t>(1, kBatchPairs / pairs);
+}
+
+void batch_words(const Pmj02Kernels& p, const std::uint64_t* seeds, std::size_t n, std::uint32_t pairs,
+                 Algorithm algorithm, Batch& b) {
+    b.lo.resize(n);
+    b.hi.resize(n);
+    b.x.resize(n * pairs + kBatchSlack);
+    b.y.resize(n * pairs + kBatchSlack);
+    b.shuffle.resize(n * pairs + kBatchSlack);
+    for (std::size_t j = 0; j < n; ++j) {
+        b.lo[j] = static_cast<std::uint32_t>(seeds[j]);
+        b.hi[j] = static_cast<std::uint32_t>(seeds[j] >> 32);
+    }
+    if (algorithm == Algorithm::pmj02) {
+        p.philox(b.lo.data(), b.hi.data(), n, 0, kPmj02Counter, b.x.data(), b.y.data(), nullptr);
+    }
+    for (std::uint32_t d = 1; d < pairs; ++d) {
+        std::uint32_t* x = b.x.data() + d * n;
+        std::uint32_t* y = b.y.data() + d * n;
+        p.philox(b.lo.data(), b.hi.data(), n, d, kPaddingCounter, x, y, b.shuffle.data() + d * n);
+        if (algorithm == Algorithm::pmj02) {
+            p.philox(x, y, n, 0, kPmj02Counter, x, y, nullptr);  // pmj02_key() of the pair's seed
+        }
+    }
+}
+
 // ---- pmj02-1 -----------------------------------------------------------------------------
 
 void pmj02_plain(const Pmj02Kernels& p, ThreadPool& pool, const std::uint64_t* seeds, std::size_t seed_count,
@@ -79,11 +129,15 @@ void pmj02_plain(const Pmj02Kernels& p, ThreadPool& pool, const std::uint64_t* s
         }
         return;
     }
-    // Many small seeds: whole seeds per task.
+    // Many small seeds: whole seeds per task, in batches.
     split(pool, seed_count, std::max<std::uint64_t>(1, kPmj02ParallelSamples / count), 1,
           [&](std::uint64_t b, std::uint64_t e) {
-              for (std::uint64_t j = b; j < e; ++j) {
-                  rows(static_cast<std::size_t>(j), 0, count);
+              thread_local Batch batch;
+              for (std::uint64_t j = b; j < e; j += batch_seeds(1)) {
+                  const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(batch_seeds(1), e - j));
+                  batch_words(p, seeds + j, n, 1, Algorithm::pmj02, batch);
+                  p.seeds(batch.x.data(), batch.y.data(), n, request.offset, count, request.dtype, stream,
+                          bytes + j * seed_bytes);
               }
           });
 }
@@ -95,14 +149,25 @@ struct Pair {
     glm::uvec2 key;    // the pair's sequence key (pj-1: the pair seed; pmj02-1: its scramble keys)
 };
 
-std::vector<Pair> pairs_of_seed(std::uint64_t seed, std::uint32_t pairs, Algorithm algorithm) {
-    std::vector<Pair> out(pairs);
+using Pairs = std::array<Pair, kMaxDimensions>;
+
+void pairs_of_seed(std::uint64_t seed, std::uint32_t pairs, Algorithm algorithm, Pairs& out) {
     for (std::uint32_t d = 0; d < pairs; ++d) {
         out[d].words = padding::pair_of(seed, d);
         out[d].key = algorithm == Algorithm::pmj02 ? padding::pmj02_pair_key(out[d].words)
                                                    : pj1::pj1_key(out[d].words.x, out[d].words.y);
     }
-    return out;
+}
+
+// The pj-1 pairs of seed j of a batch of n (batch_words).
+void pj1_pairs_of_batch(const Batch& b, std::size_t n, std::size_t j, std::uint32_t pairs, Pairs& out) {
+    out[0].words = glm::uvec4(b.lo[j], b.hi[j], 0u, 0u);
+    out[0].key = pj1::pj1_key(b.lo[j], b.hi[j]);
+    for (std::uint32_t d = 1; d < pairs; ++d) {
+        const std::size_t at = d * n + j;
+        out[d].words = glm::uvec4(b.x[at], b.y[at], b.shuffle[at], 1u);
+        out[d].key = pj1::pj1_key(b.x[at], b.y[at]);
+    }
 }
 
 // Per-thread buffers of a block: the staging rows, and for pj-1 pairs the shuffled indices and
@@ -141,9 +206,9 @@ void pj1_pair_block(const Kernels& k, const Pmj02Kernels& p, const Pair& pair, s
 }
 
 // Rows [begin, end) of one seed (row r: sample offset + r, `pairs` pairs) into `out` as dtype.
-void padded_rows(const Kernels& k, const Pmj02Kernels& p, const std::vector<Pair>& pairs, Algorithm algorithm,
-                 const Request& request, std::uint64_t begin, std::uint64_t end, void* out) {
-    const std::uint32_t n_pairs = static_cast<std::uint32_t>(pairs.size());
+void padded_rows(const Kernels& k, const Pmj02Kernels& p, const Pairs& pairs, std::uint32_t n_pairs,
+                 Algorithm algorithm, const Request& request, std::uint64_t begin, std::uint64_t end, bool stream,
+                 void* out) {
     const std::uint64_t block = std::max<std::uint64_t>(64, kBlockPairs / ceil_pow2(n_pairs));
     thread_local Scratch s;
     s.stage.resize(block * n_pairs * 2);
@@ -161,8 +226,8 @@ void padded_rows(const Kernels& k, const Pmj02Kernels& p, const std::vector<Pair
                 pj1_pair_block(k, p, pairs[d], lo, n, n_pairs, d, s);
             }
         }
-        convert(s.stage.data(), static_cast<std::size_t>(n) * n_pairs * 2, request.dtype,
-                static_cast<unsigned char*>(out) + r * row_bytes);
+        p.convert(s.stage.data(), static_cast<std::size_t>(n) * n_pairs * 2, request.dtype, stream,
+                  static_cast<unsigned char*>(out) + r * row_bytes);
         r += n;
     }
 }
@@ -173,22 +238,39 @@ void padded(const Kernels& k, const Pmj02Kernels& p, ThreadPool& pool, const std
     const std::uint32_t n_pairs = pairs_of(request);
     const std::size_t seed_bytes = static_cast<std::size_t>(count) * n_pairs * 2 * dtype_size(request.dtype);
     auto* bytes = static_cast<unsigned char*>(out);
+    const bool stream = seed_bytes * seed_count >= kStreamBytes;
     const std::uint64_t work = count * n_pairs;
     if (work >= kPairsParallelSamples || seed_count == 1) {
+        Pairs pairs;
         for (std::size_t j = 0; j < seed_count; ++j) {
-            const std::vector<Pair> pairs = pairs_of_seed(seeds[j], n_pairs, request.algorithm);
+            pairs_of_seed(seeds[j], n_pairs, request.algorithm, pairs);
             split(pool, count, std::max<std::uint64_t>(1, kPairsParallelSamples / n_pairs), 64,
                   [&](std::uint64_t b, std::uint64_t e) {
-                      padded_rows(k, p, pairs, request.algorithm, request, b, e, bytes + j * seed_bytes);
+                      padded_rows(k, p, pairs, n_pairs, request.algorithm, request, b, e, stream,
+                                  bytes + j * seed_bytes);
                   });
         }
         return;
     }
+    // Many small seeds, in batches: pmj02-1 by the batch kernel, pj-1 seed by seed.
     split(pool, seed_count, std::max<std::uint64_t>(1, kPairsParallelSamples / work), 1,
           [&](std::uint64_t b, std::uint64_t e) {
-              for (std::uint64_t j = b; j < e; ++j) {
-                  const std::vector<Pair> pairs = pairs_of_seed(seeds[j], n_pairs, request.algorithm);
-                  padded_rows(k, p, pairs, request.algorithm, request, 0, count, bytes + j * seed_bytes);
+              thread_local Batch batch;
+              const std::size_t most = batch_seeds(n_pairs);
+              for (std::uint64_t j = b; j < e; j += most) {
+                  const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(most, e - j));
+                  batch_words(p, seeds + j, n, n_pairs, request.algorithm, batch);
+                  if (request.algorithm == Algorithm::pmj02) {
+                      p.padded_seeds(batch.x.data(), batch.y.data(), batch.shuffle.data(), n, n, n_pairs,
+                                     request.offset, count, request.dtype, stream, bytes + j * seed_bytes);
+                      continue;
+                  }
+                  Pairs pairs;
+                  for (std::size_t i = 0; i < n; ++i) {
+                      pj1_pairs_of_batch(batch, n, i, n_pairs, pairs);
+                      padded_rows(k, p, pairs, n_pairs, request.algorithm, request, 0, count, stream,
+                                  bytes + (j + i) * seed_bytes);
+                  }
               }
           });
 }

@@ -28,6 +28,25 @@ struct V {
     }
     static PPJ_VEC_FN R unpacklo(R a, R b) { return _mm512_unpacklo_epi32(a, b); }
     static PPJ_VEC_FN R unpackhi(R a, R b) { return _mm512_unpackhi_epi32(a, b); }
+    static PPJ_VEC_FN void mulhilo(R a, R m, R& hi, R& lo) {
+        const R even = _mm512_mul_epu32(a, m);
+        const R odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), m);
+        // lo: odd lanes take the low word of their product; hi: even lanes the high word of theirs.
+        lo = _mm512_mask_shuffle_epi32(even, 0xAAAA, odd, _MM_PERM_CCAA);
+        hi = _mm512_mask_shuffle_epi32(odd, 0x5555, even, _MM_PERM_DDBB);
+    }
+    static PPJ_VEC_FN R sub(R a, R b) { return _mm512_sub_epi32(a, b); }
+    static PPJ_VEC_FN R permute(R table, R index) { return _mm512_permutexvar_epi32(index, table); }
+    static PPJ_VEC_FN std::uint32_t first(R v) {
+        return static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm512_castsi512_si128(v)));
+    }
+    static PPJ_VEC_FN R min(R a, R b) { return _mm512_min_epu32(a, b); }
+    // Lanes with index >= count: index - count, seed + 1.
+    static PPJ_VEC_FN void wrap(R& index, R& seed, R count) {
+        const __mmask16 over = _mm512_cmpge_epu32_mask(index, count);
+        index = _mm512_mask_sub_epi32(index, over, index, count);
+        seed = _mm512_mask_add_epi32(seed, over, seed, _mm512_set1_epi32(1));
+    }
     // W coordinates u as dtype D at word w of `out` (Stream: non-temporal, aligned addresses).
     template <DType D, bool Stream>
     static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {

@@ -27,6 +27,9 @@ class ThreadPool;
 
 namespace ppj::cpu {
 
+// Words that the batch kernels may read past the end of a key array (one vector).
+inline constexpr std::size_t kBatchSlack = 16;
+
 struct Pmj02Kernels {
     Isa isa;           // the pj-1 instruction set it goes with (PPJ_CPU_ISA selects both)
     const char* name;  // "scalar", "avx2", "avx512", "avx512+gfni"
@@ -40,6 +43,23 @@ struct Pmj02Kernels {
                       std::uint32_t* out, std::size_t stride);
     // index[r] = ppj_owen_scramble(first + r, key), r in [0, n).
     void (*scrambled)(std::uint32_t key, std::uint64_t first, std::uint64_t n, std::uint32_t* index);
+    // Batches of seeds (pmj02_batch.hpp) and their keys; key arrays are read up to kBatchSlack
+    // words past the last seed's word:
+    // pj1_philox4x32_10 at counter (c0, 0, 0, c3) under the key (key_lo[i], key_hi[i]), i in
+    // [0, n): words 0, 1 and (unless w2 is null) 2 into w0[i], w1[i], w2[i]; outputs may be inputs.
+    void (*philox)(const std::uint32_t* key_lo, const std::uint32_t* key_hi, std::size_t n, std::uint32_t c0,
+                   std::uint32_t c3, std::uint32_t* w0, std::uint32_t* w1, std::uint32_t* w2);
+    // Seeds s in [0, seeds) of pmj02-1 with scramble keys (kx[s], ky[s]): samples offset + r, r in
+    // [0, count), into rows s * count + r of `out` as dtype (stream as for window).
+    void (*seeds)(const std::uint32_t* kx, const std::uint32_t* ky, std::uint64_t seeds, std::uint64_t offset,
+                  std::uint64_t count, DType dtype, bool stream, void* out);
+    // The same with `pairs` padded pairs per row: pair d of seed s has the scramble keys
+    // (kx[d * stride + s], ky[d * stride + s]) and, for d >= 1, the shuffle key shuffle[d * stride + s].
+    void (*padded_seeds)(const std::uint32_t* kx, const std::uint32_t* ky, const std::uint32_t* shuffle,
+                         std::size_t stride, std::uint64_t seeds, std::uint32_t pairs, std::uint64_t offset,
+                         std::uint64_t count, DType dtype, bool stream, void* out);
+    // `values` uint32 coordinates from `raw` into `out` as dtype (ppj::convert, vectorised).
+    void (*convert)(const std::uint32_t* raw, std::size_t values, DType dtype, bool stream, void* out);
 };
 
 // The widest pmj02 kernels this processor runs that are no wider than `isa` (the AVX-512 ones

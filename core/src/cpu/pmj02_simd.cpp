@@ -7,11 +7,13 @@
 // hash needs 32-bit multiplies, shifts, xors and a bit reversal, no 64-bit products or masks.
 // A bit reversal is a byte swap after reversing the bits of each byte: two 4-bit table lookups
 // (pshufb) per byte, or one GF(2) affine transform (gf2p8affineqb) where GFNI is present.
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
 
 #include "cpu_scalar.hpp"
+#include "output.hpp"
 #include "padding.hpp"
 #include "pmj02.hpp"
 #include "pmj02_kernels.hpp"
@@ -63,6 +65,63 @@ void scrambled_scalar(std::uint32_t key, std::uint64_t first, std::uint64_t n, s
     }
 }
 
+void philox_scalar(const std::uint32_t* key_lo, const std::uint32_t* key_hi, std::size_t n, std::uint32_t c0,
+                   std::uint32_t c3, std::uint32_t* w0, std::uint32_t* w1, std::uint32_t* w2) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::uvec4 block = pj1::pj1_philox4x32_10(glm::uvec4(c0, 0u, 0u, c3), glm::uvec2(key_lo[i], key_hi[i]));
+        w0[i] = block.x;
+        w1[i] = block.y;
+        if (w2 != nullptr) {
+            w2[i] = block.z;
+        }
+    }
+}
+
+template <DType D>
+void seeds_scalar_d(const std::uint32_t* kx, const std::uint32_t* ky, std::uint64_t seeds, std::uint64_t offset,
+                    std::uint64_t count, void* out) {
+    for (std::uint64_t s = 0; s < seeds; ++s) {
+        window_scalar_d<D>(glm::uvec2(kx[s], ky[s]), offset - s * count, s * count, (s + 1) * count, out);
+    }
+}
+
+void seeds_scalar(const std::uint32_t* kx, const std::uint32_t* ky, std::uint64_t seeds, std::uint64_t offset,
+                  std::uint64_t count, DType dtype, bool /*stream*/, void* out) {
+    switch (dtype) {
+        case DType::uint32:
+            return seeds_scalar_d<DType::uint32>(kx, ky, seeds, offset, count, out);
+        case DType::float32:
+            return seeds_scalar_d<DType::float32>(kx, ky, seeds, offset, count, out);
+        case DType::float64:
+            return seeds_scalar_d<DType::float64>(kx, ky, seeds, offset, count, out);
+    }
+}
+
+void convert_scalar(const std::uint32_t* raw, std::size_t values, DType dtype, bool /*stream*/, void* out) {
+    convert(raw, values, dtype, out);
+}
+
+void padded_seeds_scalar(const std::uint32_t* kx, const std::uint32_t* ky, const std::uint32_t* shuffle,
+                         std::size_t stride, std::uint64_t seeds, std::uint32_t pairs, std::uint64_t offset,
+                         std::uint64_t count, DType dtype, bool /*stream*/, void* out) {
+    const std::size_t row_values = 2 * static_cast<std::size_t>(pairs);
+    auto* bytes = static_cast<unsigned char*>(out);
+    std::uint32_t row[2 * kMaxDimensions];
+    for (std::uint64_t s = 0; s < seeds; ++s) {
+        for (std::uint64_t r = 0; r < count; ++r) {
+            for (std::uint32_t d = 0; d < pairs; ++d) {
+                const std::size_t at = d * stride + s;
+                const glm::uvec4 pair(0u, 0u, d == 0 ? 0u : shuffle[at], d == 0 ? 0u : 1u);
+                const glm::uvec2 p =
+                    padding::pmj02_pair_sample(glm::uvec2(kx[at], ky[at]), pair, static_cast<glm::uint>(offset + r));
+                row[2 * d] = p.x;
+                row[2 * d + 1] = p.y;
+            }
+            convert(row, row_values, dtype, bytes + (s * count + r) * row_values * dtype_size(dtype));
+        }
+    }
+}
+
 }  // namespace
 
 #if PPJ_PMJ02_X86
@@ -110,6 +169,25 @@ struct V {
     }
     static PPJ_VEC_FN R unpacklo(R a, R b) { return _mm256_unpacklo_epi32(a, b); }
     static PPJ_VEC_FN R unpackhi(R a, R b) { return _mm256_unpackhi_epi32(a, b); }
+    // Full 64-bit products of every lane with m (the same constant in every lane).
+    static PPJ_VEC_FN void mulhilo(R a, R m, R& hi, R& lo) {
+        const R even = _mm256_mul_epu32(a, m);
+        const R odd = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
+        lo = _mm256_blend_epi32(even, _mm256_slli_epi64(odd, 32), 0xAA);
+        hi = _mm256_blend_epi32(_mm256_srli_epi64(even, 32), odd, 0xAA);
+    }
+    static PPJ_VEC_FN R sub(R a, R b) { return _mm256_sub_epi32(a, b); }
+    static PPJ_VEC_FN R permute(R table, R index) { return _mm256_permutevar8x32_epi32(table, index); }
+    static PPJ_VEC_FN std::uint32_t first(R v) {
+        return static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm256_castsi256_si128(v)));
+    }
+    static PPJ_VEC_FN R min(R a, R b) { return _mm256_min_epu32(a, b); }
+    // Lanes with index >= count (both below 2^31): index - count, seed + 1.
+    static PPJ_VEC_FN void wrap(R& index, R& seed, R count) {
+        const R below = _mm256_cmpgt_epi32(count, index);
+        index = _mm256_sub_epi32(index, _mm256_andnot_si256(below, count));
+        seed = _mm256_sub_epi32(seed, _mm256_andnot_si256(below, _mm256_set1_epi32(-1)));
+    }
     // W coordinates u as dtype D at word w of `out` (Stream: non-temporal, aligned addresses).
     template <DType D, bool Stream>
     static PPJ_VEC_FN void put(void* out, std::uint64_t w, R u) {
@@ -141,6 +219,7 @@ struct V {
     }
 };
 
+#include "pmj02_batch.hpp"
 #include "pmj02_vector.hpp"
 
 }  // namespace
@@ -170,6 +249,7 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 }
 
 #include "pmj02_avx512_lanes.hpp"
+#include "pmj02_batch.hpp"
 #include "pmj02_vector.hpp"
 
 }  // namespace
@@ -187,6 +267,7 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 }
 
 #include "pmj02_avx512_lanes.hpp"
+#include "pmj02_batch.hpp"
 #include "pmj02_vector.hpp"
 
 }  // namespace
@@ -199,14 +280,36 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 
 namespace {
 
-const Pmj02Kernels kScalar = {Isa::scalar, "scalar", window_scalar, pair_rows_scalar, scrambled_scalar};
+const Pmj02Kernels kScalar = {Isa::scalar,   "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
+                              philox_scalar, seeds_scalar, padded_seeds_scalar, convert_scalar};
 #if PPJ_PMJ02_X86
-const Pmj02Kernels kAvx2 = {Isa::avx2, "avx2", pmj02_avx2::window_entry, pmj02_avx2::pair_rows_entry,
-                            pmj02_avx2::scrambled_entry};
-const Pmj02Kernels kAvx512 = {Isa::avx512, "avx512", pmj02_avx512::window_entry, pmj02_avx512::pair_rows_entry,
-                              pmj02_avx512::scrambled_entry};
-const Pmj02Kernels kAvx512Gfni = {Isa::avx512, "avx512+gfni", pmj02_avx512_gfni::window_entry,
-                                  pmj02_avx512_gfni::pair_rows_entry, pmj02_avx512_gfni::scrambled_entry};
+const Pmj02Kernels kAvx2 = {Isa::avx2,
+                            "avx2",
+                            pmj02_avx2::window_entry,
+                            pmj02_avx2::pair_rows_entry,
+                            pmj02_avx2::scrambled_entry,
+                            pmj02_avx2::philox_entry,
+                            pmj02_avx2::seeds_entry,
+                            pmj02_avx2::padded_seeds_entry,
+                            pmj02_avx2::convert_entry};
+const Pmj02Kernels kAvx512 = {Isa::avx512,
+                              "avx512",
+                              pmj02_avx512::window_entry,
+                              pmj02_avx512::pair_rows_entry,
+                              pmj02_avx512::scrambled_entry,
+                              pmj02_avx512::philox_entry,
+                              pmj02_avx512::seeds_entry,
+                              pmj02_avx512::padded_seeds_entry,
+                              pmj02_avx512::convert_entry};
+const Pmj02Kernels kAvx512Gfni = {Isa::avx512,
+                                  "avx512+gfni",
+                                  pmj02_avx512_gfni::window_entry,
+                                  pmj02_avx512_gfni::pair_rows_entry,
+                                  pmj02_avx512_gfni::scrambled_entry,
+                                  pmj02_avx512_gfni::philox_entry,
+                                  pmj02_avx512_gfni::seeds_entry,
+                                  pmj02_avx512_gfni::padded_seeds_entry,
+                                  pmj02_avx512_gfni::convert_entry};
 
 bool has_avx512bw() {
     return supported(Isa::avx512) && __builtin_cpu_supports("avx512bw");

@@ -16,6 +16,7 @@ struct HashKey {
     R add;
     R mul;
     explicit HashKey(std::uint32_t key) : add(V::set1(key)), mul(V::set1((key >> 16) | 1u)) {}
+    HashKey(R key, R multiplier) : add(key), mul(multiplier) {}
 };
 
 PPJ_VEC_FN R owen_hash(R v, const HashKey& k) {
