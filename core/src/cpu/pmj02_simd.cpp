@@ -219,8 +219,9 @@ struct V {
     }
 };
 
-#include "pmj02_batch.hpp"
 #include "pmj02_vector.hpp"
+// After the kernels it builds on.
+#include "pmj02_batch.hpp"
 
 }  // namespace
 }  // namespace pmj02_avx2
@@ -249,8 +250,9 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 }
 
 #include "pmj02_avx512_lanes.hpp"
-#include "pmj02_batch.hpp"
 #include "pmj02_vector.hpp"
+// After the kernels it builds on.
+#include "pmj02_batch.hpp"
 
 }  // namespace
 }  // namespace pmj02_avx512
@@ -267,8 +269,9 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 }
 
 #include "pmj02_avx512_lanes.hpp"
-#include "pmj02_batch.hpp"
 #include "pmj02_vector.hpp"
+// After the kernels it builds on.
+#include "pmj02_batch.hpp"
 
 }  // namespace
 }  // namespace pmj02_avx512_gfni
