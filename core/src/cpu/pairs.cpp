@@ -265,10 +265,11 @@ void padded(const Kernels& k, const Pmj02Kernels& p, ThreadPool& pool, const std
                                      request.offset, count, request.dtype, stream, bytes + j * seed_bytes);
                       continue;
                   }
+                  // Plain stores: a seed's rows are too few for the aligned streamed run to pay.
                   Pairs pairs;
                   for (std::size_t i = 0; i < n; ++i) {
                       pj1_pairs_of_batch(batch, n, i, n_pairs, pairs);
-                      padded_rows(k, p, pairs, n_pairs, request.algorithm, request, 0, count, stream,
+                      padded_rows(k, p, pairs, n_pairs, request.algorithm, request, 0, count, false,
                                   bytes + (j + i) * seed_bytes);
                   }
               }
