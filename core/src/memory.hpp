@@ -84,7 +84,7 @@ inline void release(void* data) noexcept {
 // when a new one does not fit. A block serves a request of `bytes` when it is at least that large
 // and at most twice it (the smallest such block), so a small array never pins a large block.
 class Spares {
-public:
+  public:
     static constexpr std::size_t kDefaultLimit = std::size_t{64} << 20;
 
     explicit Spares(std::size_t limit) : limit_(limit) {}
@@ -94,8 +94,8 @@ public:
 
     // The process-wide spares of the Python package, limited by PPJ_SPARE_BYTES (0 turns reuse off).
     static Spares& process() {
-        static Spares spares(static_cast<std::size_t>(
-            env_number("PPJ_SPARE_BYTES", 0, std::uint64_t{1} << 40).value_or(kDefaultLimit)));
+        static Spares spares(
+            static_cast<std::size_t>(env_number("PPJ_SPARE_BYTES", 0, std::uint64_t{1} << 40).value_or(kDefaultLimit)));
         return spares;
     }
 
@@ -164,7 +164,7 @@ public:
         return blocks_.size();
     }
 
-private:
+  private:
     const std::size_t limit_;
     mutable std::mutex mutex_;
     std::vector<Block> blocks_;  // oldest first
