@@ -1,7 +1,7 @@
 // cpu_simd.cpp - the kernel tables of backend "cpu": scalar, AVX2 (8 lanes) and AVX-512
 // (16 lanes), chosen at run time.
 //
-// The vector kernels are written once (cpu_vector.hpp, cpu_vector_few.hpp) over a lane type and
+// The vector kernels are written once (cpu_vector.hpp, cpu_vector_index.hpp, cpu_vector_few.hpp) over a lane type and
 // compiled here once per instruction set inside `#pragma GCC target` regions, so the rest of the
 // library stays baseline x86-64 and the binary runs on any x86-64 (no -march flags). Everything
 // in a region has internal linkage, so no inline function compiled for a wider instruction set
@@ -243,6 +243,10 @@ struct Io<DType::float64> {
 };
 
 #include "cpu_vector.hpp"
+// Uses Keys and philox from above, and cpu_vector_few.hpp uses its window_samples: in blocks of
+// their own, so that include sorting keeps this order.
+#include "cpu_vector_index.hpp"
+
 #include "cpu_vector_few.hpp"
 
 }  // namespace
@@ -425,6 +429,10 @@ struct Io<DType::float64> {
 };
 
 #include "cpu_vector.hpp"
+// Uses Keys and philox from above, and cpu_vector_few.hpp uses its window_samples: in blocks of
+// their own, so that include sorting keeps this order.
+#include "cpu_vector_index.hpp"
+
 #include "cpu_vector_few.hpp"
 
 }  // namespace
