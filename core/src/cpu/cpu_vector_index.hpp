@@ -128,7 +128,7 @@ PPJ_VEC_FN R window_block_lanes() {
 }
 
 struct WindowConstants {
-    R start_x[16 / V::W];  // samples 0..15 in lane order (vector t: indices 16m + tW + lane)
+    R start_x[16 / V::W];  // samples 0..15: vector t holds sample tW + window_lane_indices()
     R start_y[16 / V::W];
     R lanes;       // window_lane_indices
     R pair_lanes;  // window_block_lanes<W>
