@@ -21,8 +21,10 @@ struct Keys {
     R k1[10];
     R hi_r1;  // round 1: its word 0 is the key (counter words 1..3 are 0), so its product is too
     R lo_r1;
-    // A different key in every lane: (key_x, key_y) = (seed mod 2^32, seed div 2^32).
-    Keys(R key_x, R key_y) {
+    // A different key in every lane: (key_x, key_y) = (seed mod 2^32, seed div 2^32). Out of line,
+    // so the round keys stay in memory, read as operands: inlined into the level kernel, GCC keeps
+    // them in registers and spills the Philox state instead (5% slower at 4^11).
+    __attribute__((noinline)) Keys(R key_x, R key_y) {
         k0[0] = key_x;
         k1[0] = key_y;
         for (int r = 1; r < 10; ++r) {
