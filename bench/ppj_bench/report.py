@@ -122,6 +122,23 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
             )
         if core.get("buffers"):
             out.append("")
+        floor = result.get("core_floor")
+        if floor:
+            rows_floor = _lookup(floor["results"])
+            names = [m["name"] for m in floor["methods"] if m["available"]]
+            median = [count_label(4**11) + " median"]
+            minimum = [count_label(4**11) + " minimum"]
+            for m in names:
+                r = rows_floor.get((m, 4**11))
+                median.append(ms(r["median_ms"]) if r and "median_ms" in r else "-")
+                minimum.append(ms(r["min_ms"]) if r and "min_ms" in r else "-")
+            out += [
+                f"## The floor pass: cpu and the floors alone, float32 at 4^11 (32 MiB), ms over {floor['runs']}"
+                " interleaved runs",
+                "",
+                table(["samples", *names], [median, minimum]),
+                "",
+            ]
         wide = result.get("core_float64")
         if wide:
             rows64 = _lookup(wide["results"])

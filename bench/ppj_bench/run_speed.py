@@ -24,6 +24,7 @@ def run(args: argparse.Namespace, command: str) -> int:
     float64_pass = binary is not None and args.dtype == "float32" and max_level >= 11
     core_planned = len(counts) * runs + 9 if binary else 0  # the core's own count corrects this
     core_planned += runs if float64_pass else 0
+    core_planned += runs if float64_pass else 0  # the float32 floor pass goes with it
     batches = 1 + len(speed.EXTRA_BATCHES)
     peer_units = 0 if args.no_peers else len(counts) * runs + (batches * runs if ppj is not None else 0)
     progress = Progress(not args.no_progress, core_planned + peer_units)
@@ -52,7 +53,18 @@ def run(args: argparse.Namespace, command: str) -> int:
                 result["core_float64"], _ = core.run_timing(
                     binary,
                     float64_args,
-                    lambda d, t: progress.follow(core_planned - runs + d, core_planned, core_planned),
+                    lambda d, t: progress.follow(core_planned - 2 * runs + d, core_planned, core_planned),
+                    progress.write,
+                )
+                # The floor pass: cpu and the floors alone at 4^11, so that the memset finds its 32 MiB in the
+                # cache as it does in a loop of memsets (in the full run the other methods' traffic evicts them).
+                progress.phase("core benchmark, the floor at 4^11")
+                floor_args = ["--dtype", "float32", "--runs", str(max(runs, 15)), "--counts", str(4**11)]
+                floor_args += ["--methods", speed.FLOAT64_METHODS, "--no-e2e", "--no-one-time"]
+                result["core_floor"], _ = core.run_timing(
+                    binary,
+                    floor_args,
+                    lambda d, t: progress.follow(core_planned - runs + min(d, runs), core_planned, core_planned),
                     progress.write,
                 )
         if not args.no_peers:
@@ -73,6 +85,7 @@ def run(args: argparse.Namespace, command: str) -> int:
         result.get("generate_many"),
         result.get("core_float64"),
         result.get("batches"),
+        result.get("core_floor"),
     )
 
     json_path = directory / f"{label}.json"

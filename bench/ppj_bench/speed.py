@@ -148,6 +148,7 @@ def ratios(
     batch: dict[str, Any] | None,
     core_float64: dict[str, Any] | None = None,
     extra_batches: list[dict[str, Any]] | None = None,
+    core_floor: dict[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """The comparisons quoted in the README, at 4^11 samples (float32 where there is a choice)."""
     n = 4**11
@@ -169,6 +170,8 @@ def ratios(
     c = {m: _median(core_rows, m, n) for m in names}
     rows64 = core_float64.get("results", []) if core_float64 else []
     c64 = {m: _median(rows64, m, n) for m in ("cpu", "cpu-1t", "memset", "memset-nt")}
+    floor_rows = core_floor.get("results", []) if core_floor else []
+    f = {m: _median(floor_rows, m, n) for m in ("cpu", "cpu-1t", "memset", "memset-4k", "memset-nt")}
     p = {
         m: _median(peers, m, n)
         for m in (
@@ -201,16 +204,32 @@ def ratios(
         c["paper-cpu-pj"],
         c["cpu"],
     )
+    if core_floor is not None:
+        add(
+            "cpu/memset",
+            "cpu backend (all threads) time in units of a memset of the same bytes into 2 MiB pages, the floor pass"
+            " (cpu and the floors alone, 4^11 float32; the memset's 32 MiB in the cache, as in a loop of memsets)",
+            f["cpu"],
+            f["memset"],
+        )
+        add("cpu-1t/memset", "the same on one thread", f["cpu-1t"], f["memset"])
+        add("memset-4k/memset", "memset into 4 KiB pages over 2 MiB pages, the floor pass", f["memset-4k"], f["memset"])
+        add(
+            "cpu/memset-nt",
+            "cpu backend over non-temporal stores of the same bytes, the floor pass",
+            f["cpu"],
+            f["memset-nt"],
+        )
     add(
-        "cpu/memset",
-        "cpu backend (all threads) time in units of a memset of the same bytes into 2 MiB pages (core, 4^11)",
+        "cpu/memset, full run",
+        "the same from the full run's 4^11 row, where the memset's 32 MiB are evicted by the other methods' traffic"
+        " between calls: a cold floor, not the machine's",
         c["cpu"],
         c["memset"],
     )
-    add("cpu-1t/memset", "the same on one thread", c["cpu-1t"], c["memset"])
     add(
-        "memset-4k/memset",
-        "memset into 4 KiB pages over memset into 2 MiB pages (core, 4^11)",
+        "memset-4k/memset, full run",
+        "memset into 4 KiB pages over memset into 2 MiB pages (full run, 4^11)",
         c["memset-4k"],
         c["memset"],
     )
@@ -223,12 +242,7 @@ def ratios(
             c64["cpu"],
             c64["memset-nt"],
         )
-    add(
-        "cpu/memset-nt",
-        "cpu backend time in units of non-temporal stores of the same bytes (core, 4^11)",
-        c["cpu"],
-        c["memset-nt"],
-    )
+
     add(
         "paper_cpu_pj/vulkan-level",
         "vulkan level kernel speed-up over the published loop (core, 4^11)",
