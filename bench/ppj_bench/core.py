@@ -103,24 +103,27 @@ def run_timing(
     with tempfile.TemporaryDirectory(prefix="ppj-bench-") as tmp:
         out_json = Path(tmp) / "core.json"
         command = [str(binary), *args, "--progress", "--json", str(out_json)]
-        process = subprocess.Popen(
-            command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_environment()
-        )
-        assert process.stderr is not None and process.stdout is not None
-        # stdout is small (tables); read stderr line by line for the progress, then stdout.
+        # stdout (the tables) goes to a file, so a long table can never fill a pipe nobody reads while
+        # stderr is read line by line for the progress.
         errors: list[str] = []
-        for line in process.stderr:
-            if line.startswith("progress "):
-                parts = line.split()
-                if on_progress is not None and len(parts) == 3:
-                    on_progress(int(parts[1]), int(parts[2]))
-            elif line.strip() and "XDG_RUNTIME_DIR" not in line:
-                errors.append(line.rstrip())
-                if log is not None:
-                    log(line.rstrip())
-        # The table without the "wrote FILE" line (a temporary file of this run).
-        printed = "".join(line for line in process.stdout if not line.startswith("wrote "))
-        code = process.wait()
+        with (
+            open(Path(tmp) / "stdout.txt", "w+", encoding="utf-8") as stdout,
+            subprocess.Popen(command, stdout=stdout, stderr=subprocess.PIPE, text=True, env=_environment()) as process,
+        ):
+            assert process.stderr is not None
+            for line in process.stderr:
+                if line.startswith("progress "):
+                    parts = line.split()
+                    if on_progress is not None and len(parts) == 3:
+                        on_progress(int(parts[1]), int(parts[2]))
+                elif line.strip() and "XDG_RUNTIME_DIR" not in line:
+                    errors.append(line.rstrip())
+                    if log is not None:
+                        log(line.rstrip())
+            code = process.wait()
+            stdout.seek(0)
+            # The table without the "wrote FILE" line (a temporary file of this run).
+            printed = "".join(line for line in stdout if not line.startswith("wrote "))
         if code != 0:
             raise CoreBenchError(f"{' '.join(command)} exited with {code}: {' '.join(errors[-5:])}")
         with open(out_json, encoding="utf-8") as f:

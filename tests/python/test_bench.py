@@ -118,3 +118,37 @@ def test_core_bench_buffers_are_huge_pages_where_the_kernel_grants_them(tmp_path
     else:
         assert huge["huge_bytes"] == 0 and "transparent huge pages" in huge["why_not_huge"], huge
     assert f"{huge['huge_bytes'] >> 20} MiB of it in huge pages" in result.stdout
+
+
+def test_the_floor_pass_gives_the_cpu_over_memset_ratios() -> None:
+    """cpu/memset comes from the floor pass (cpu and the floors alone), the full run's figure is listed beside it."""
+    from ppj_bench import core, machine, report, speed
+
+    binary = core.find()
+    n = str(4**11)
+    floor, _ = core.run_timing(
+        binary, ["--counts", n, "--runs", "1", "--methods", speed.FLOAT64_METHODS, "--no-e2e", "--no-one-time"]
+    )
+    full, _ = core.run_timing(
+        binary,
+        ["--counts", n, "--runs", "1", "--methods", "cpu,memset,memset-4k", "--no-e2e", "--no-one-time", "--no-verify"],
+    )
+
+    def median(result: dict, method: str) -> float:
+        return next(r["median_ms"] for r in result["results"] if r["method"] == method and r["count"] == 4**11)
+
+    ratios = {r["key"]: r for r in speed.ratios(full, [], None, None, None, floor)}
+    assert ratios["cpu/memset"]["value"] == median(floor, "cpu") / median(floor, "memset")
+    assert ratios["cpu-1t/memset"]["value"] == median(floor, "cpu-1t") / median(floor, "memset")
+    assert ratios["cpu/memset, full run"]["value"] == median(full, "cpu") / median(full, "memset")
+    assert "floor pass" in ratios["cpu/memset"]["meaning"] and "cold floor" in ratios["cpu/memset, full run"]["meaning"]
+    result = {"label": "smoke", "command": "test", "machine": machine.describe(None), "core": full, "core_floor": floor}
+    text = report.speed_markdown(result, "smoke")
+    assert "## The floor pass: cpu and the floors alone, float32 at 4^11" in text
+    assert (
+        f"| 4194304 (4^11) minimum | {report.ms(next(r['min_ms'] for r in floor['results'] if r['method'] == 'cpu'))}"
+        in text
+    )
+    # Without a floor pass there is no cpu/memset claim, only the full run's figure.
+    plain = {r["key"] for r in speed.ratios(full, [], None)}
+    assert "cpu/memset" not in plain and "cpu/memset, full run" in plain
