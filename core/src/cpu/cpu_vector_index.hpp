@@ -22,6 +22,53 @@ PPJ_VEC_FN R window_lane_indices() {
     return V::load(offsets);
 }
 
+// The base-4 digit `level` of G vectors of indices: which child each lane steps to (0: none),
+// where a step is taken and where it is a `3` (whose coin is its sibling's); and whether any
+// lane has digits left, takes a step, needs a sibling's block.
+template <int G>
+struct LevelDigits {
+    R which[G];
+    M step[G];
+    M is3[G];
+    bool more = false;
+    bool any_step = false;
+    bool sibling = false;
+    PPJ_VEC_FN LevelDigits(const R* index, unsigned level) {
+        const R three = V::set1(3u);
+        for (int g = 0; g < G; ++g) {
+            const R digits = V::srl(index[g], 2 * level);
+            more = more || !V::all_zero(digits);
+            which[g] = V::and_(digits, three);
+            step[g] = V::nonzero(which[g]);
+            any_step = any_step || V::any(step[g]);
+            is3[g] = V::mand(V::eq(which[g], three), step[g]);
+            sibling = sibling || V::any(is3[g]);
+        }
+    }
+};
+
+// Vector g's step at `level`: the lanes that take one go to their child, from its random words
+// (rx, ry) and the x word its coin comes from (its own, or its sibling's for a `3`).
+template <int G>
+PPJ_VEC_FN void child_step(const LevelDigits<G>& d, int g, unsigned level, R rx, R ry, R coin_word, R& x, R& y) {
+    const unsigned bit = 31 - level;
+    const R keep = V::set1(~0u << bit);
+    const R sub = V::set1(1u << bit);
+    const R zero = V::set1(0u);
+    const M coin = V::nonzero(V::and_(coin_word, V::set1(1u)));
+    const M is1 = V::eq(d.which[g], V::set1(1u));
+    const M is2 = V::eq(d.which[g], V::set1(2u));
+    const M is3 = d.is3[g];
+    // Which halves flip: kind 1 both; kind 2 x when coin = 0, y when coin = 1; kind 3 the other
+    // way round.
+    const M flip_x = V::mor(is1, V::mor(V::mand(is2, V::mnot(coin)), V::mand(is3, coin)));
+    const M flip_y = V::mor(is1, V::mor(V::mand(is2, coin), V::mand(is3, V::mnot(coin))));
+    const R nx = V::or_(V::xor_(V::and_(x, keep), V::select(flip_x, sub, zero)), V::srl(rx, level + 1));
+    const R ny = V::or_(V::xor_(V::and_(y, keep), V::select(flip_y, sub, zero)), V::srl(ry, level + 1));
+    x = V::select(d.step[g], nx, x);
+    y = V::select(d.step[g], ny, y);
+}
+
 // G independent vectors of indices at once (their Philox blocks interleave), any key per lane:
 // the seeds-in-lanes kernel (cpu_vector_few.hpp) calls it with a different key in every lane.
 template <int G>
@@ -32,39 +79,23 @@ PPJ_VEC_FN void window_samples(const Keys& k, R first_x, R first_y, const R* ind
         y[g] = first_y;
         prefix[g] = V::set1(0u);
     }
-    const R zero = V::set1(0u);
     const R one = V::set1(1u);
-    const R two = V::set1(2u);
-    const R three = V::set1(3u);
     for (unsigned level = 0; level < 16; ++level) {
-        R which[G];
-        M step[G];
-        M is3[G];
-        bool more = false;
-        bool any_step = false;
-        bool sibling = false;
-        for (int g = 0; g < G; ++g) {
-            const R digits = V::srl(index[g], 2 * level);
-            more = more || !V::all_zero(digits);
-            which[g] = V::and_(digits, three);
-            step[g] = V::nonzero(which[g]);
-            any_step = any_step || V::any(step[g]);
-            is3[g] = V::mand(V::eq(which[g], three), step[g]);
-            sibling = sibling || V::any(is3[g]);
-        }
-        if (!more) {
+        const LevelDigits<G> d(index, level);
+        if (!d.more) {
             break;
         }
-        if (!any_step) {
+        if (!d.any_step) {
             continue;
         }
+        const bool sibling = d.sibling;
         const R n = V::set1(1u << (2 * level));
         // Blocks 0..G-1: the samples' own random words; G..2G-1: the siblings' (the coin of a `3`
         // is the x word of its sibling 2N + s = prefix - N).
         R ctr[2 * G];
         R w[2 * G][4];
         for (int g = 0; g < G; ++g) {
-            prefix[g] = V::add(prefix[g], V::sll(which[g], 2 * level));
+            prefix[g] = V::add(prefix[g], V::sll(d.which[g], 2 * level));
             ctr[g] = V::srl(prefix[g], 1);
             ctr[G + g] = V::srl(V::sub(prefix[g], n), 1);
         }
@@ -73,9 +104,6 @@ PPJ_VEC_FN void window_samples(const Keys& k, R first_x, R first_y, const R* ind
         } else {
             philox<G>(k, ctr, w);
         }
-        const unsigned bit = 31 - level;
-        const R keep = V::set1(~0u << bit);
-        const R sub = V::set1(1u << bit);
         for (int g = 0; g < G; ++g) {
             const M odd = V::nonzero(V::and_(prefix[g], one));
             const R rx = V::select(odd, w[g][2], w[g][0]);
@@ -83,19 +111,9 @@ PPJ_VEC_FN void window_samples(const Keys& k, R first_x, R first_y, const R* ind
             R coin_word = rx;
             if (sibling) {
                 const M sibling_odd = V::nonzero(V::and_(V::sub(prefix[g], n), one));
-                coin_word = V::select(is3[g], V::select(sibling_odd, w[G + g][2], w[G + g][0]), rx);
+                coin_word = V::select(d.is3[g], V::select(sibling_odd, w[G + g][2], w[G + g][0]), rx);
             }
-            const M coin = V::nonzero(V::and_(coin_word, one));
-            const M is1 = V::eq(which[g], one);
-            const M is2 = V::eq(which[g], two);
-            // Which halves flip: kind 1 both; kind 2 x when coin = 0, y when coin = 1; kind 3 the
-            // other way round.
-            const M flip_x = V::mor(is1, V::mor(V::mand(is2, V::mnot(coin)), V::mand(is3[g], coin)));
-            const M flip_y = V::mor(is1, V::mor(V::mand(is2, coin), V::mand(is3[g], V::mnot(coin))));
-            const R nx = V::or_(V::xor_(V::and_(x[g], keep), V::select(flip_x, sub, zero)), V::srl(rx, level + 1));
-            const R ny = V::or_(V::xor_(V::and_(y[g], keep), V::select(flip_y, sub, zero)), V::srl(ry, level + 1));
-            x[g] = V::select(step[g], nx, x[g]);
-            y[g] = V::select(step[g], ny, y[g]);
+            child_step(d, g, level, rx, ry, coin_word, x[g], y[g]);
         }
     }
 }
@@ -166,32 +184,15 @@ PPJ_VEC_FN void window_shared(const Keys& k, const WindowConstants& c, std::uint
     for (int h = 0; h < B; ++h) {
         block_index[h] = V::add(V::set1(base + 2 * h * V::W), G == 1 ? c.one_lanes : c.pair_lanes);
     }
-    const R zero = V::set1(0u);
-    const R one = V::set1(1u);
-    const R two = V::set1(2u);
-    const R three = V::set1(3u);
     for (unsigned level = 2; level < 16; ++level) {
-        R which[G];
-        M step[G];
-        M is3[G];
-        bool more = false;
-        bool any_step = false;
-        bool sibling = false;
-        for (int g = 0; g < G; ++g) {
-            const R digits = V::srl(index[g], 2 * level);
-            more = more || !V::all_zero(digits);
-            which[g] = V::and_(digits, three);
-            step[g] = V::nonzero(which[g]);
-            any_step = any_step || V::any(step[g]);
-            is3[g] = V::mand(V::eq(which[g], three), step[g]);
-            sibling = sibling || V::any(is3[g]);
-        }
-        if (!more) {
+        const LevelDigits<G> d(index, level);
+        if (!d.more) {
             break;
         }
-        if (!any_step) {
+        if (!d.any_step) {
             continue;
         }
+        const bool sibling = d.sibling;
         // The counter of a block is prefix >> 1, prefix = index mod 4^(level + 1); a sibling's is
         // (prefix - N) >> 1 = (prefix >> 1) - N / 2.
         const R half_n = V::set1(1u << (2 * level - 1));
@@ -209,9 +210,6 @@ PPJ_VEC_FN void window_shared(const Keys& k, const WindowConstants& c, std::uint
         } else {
             philox<B>(k, ctr, w);
         }
-        const unsigned bit = 31 - level;
-        const R keep = V::set1(~0u << bit);
-        const R sub = V::set1(1u << bit);
         for (int g = 0; g < G; ++g) {
             const int h = g / 2;
             const bool lo = g % 2 == 0;
@@ -221,17 +219,9 @@ PPJ_VEC_FN void window_shared(const Keys& k, const WindowConstants& c, std::uint
             if (sibling) {
                 const R* s = G == 1 ? w[0] : w[B + h];
                 const R sibling_x = G == 1 || !lo ? V::unpackhi(s[0], s[2]) : V::unpacklo(s[0], s[2]);
-                coin_word = V::select(is3[g], sibling_x, rx);
+                coin_word = V::select(d.is3[g], sibling_x, rx);
             }
-            const M coin = V::nonzero(V::and_(coin_word, one));
-            const M is1 = V::eq(which[g], one);
-            const M is2 = V::eq(which[g], two);
-            const M flip_x = V::mor(is1, V::mor(V::mand(is2, V::mnot(coin)), V::mand(is3[g], coin)));
-            const M flip_y = V::mor(is1, V::mor(V::mand(is2, coin), V::mand(is3[g], V::mnot(coin))));
-            const R nx = V::or_(V::xor_(V::and_(x[g], keep), V::select(flip_x, sub, zero)), V::srl(rx, level + 1));
-            const R ny = V::or_(V::xor_(V::and_(y[g], keep), V::select(flip_y, sub, zero)), V::srl(ry, level + 1));
-            x[g] = V::select(step[g], nx, x[g]);
-            y[g] = V::select(step[g], ny, y[g]);
+            child_step(d, g, level, rx, ry, coin_word, x[g], y[g]);
         }
     }
 }
