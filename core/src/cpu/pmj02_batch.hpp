@@ -131,16 +131,7 @@ void seeds_vec(const std::uint32_t* kx, const std::uint32_t* ky, std::uint64_t s
         V::template put<D, decltype(stream)::value>(out, 2 * row + V::W, V::unpackhi(x, y));
         rows.next();
     };
-    if (Stream && aligned) {
-        for (; r + V::W <= end; r += V::W) {
-            block(r, std::true_type{});
-        }
-        _mm_sfence();  // non-temporal stores are weakly ordered: visible before the call returns
-    } else {
-        for (; r + V::W <= end; r += V::W) {
-            block(r, std::false_type{});
-        }
-    }
+    r = vector_rows<Stream>(r, end, aligned, block);
     for (; r < end; ++r) {
         scalar_row(r);
     }

@@ -77,6 +77,23 @@ PPJ_VEC_FN R natural_lane_offsets() {
 
 // ---- plain pmj02-1: rows r in [begin, end) of `out` are samples offset + r ------------------
 
+// block(row, stream) for each whole vector of rows from r below end, with non-temporal stores
+// (std::true_type) when Stream is asked and the stores are aligned; returns the first row left.
+template <bool Stream, typename Block>
+PPJ_VEC_FN std::uint64_t vector_rows(std::uint64_t r, std::uint64_t end, bool aligned, const Block& block) {
+    if (Stream && aligned) {
+        for (; r + V::W <= end; r += V::W) {
+            block(r, std::true_type{});
+        }
+        _mm_sfence();  // non-temporal stores are weakly ordered: visible before the call returns
+    } else {
+        for (; r + V::W <= end; r += V::W) {
+            block(r, std::false_type{});
+        }
+    }
+    return r;
+}
+
 template <DType D, bool Stream>
 void window_vec(glm::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, void* out) {
     constexpr std::uint64_t row_bytes = 2 * (D == DType::float64 ? 8 : 4);
@@ -97,16 +114,7 @@ void window_vec(glm::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::
         V::template put<D, decltype(stream)::value>(out, 2 * row, V::unpacklo(x, y));
         V::template put<D, decltype(stream)::value>(out, 2 * row + V::W, V::unpackhi(x, y));
     };
-    if (Stream && aligned) {
-        for (; r + V::W <= end; r += V::W) {
-            block(r, std::true_type{});
-        }
-        _mm_sfence();  // non-temporal stores are weakly ordered: visible before the call returns
-    } else {
-        for (; r + V::W <= end; r += V::W) {
-            block(r, std::false_type{});
-        }
-    }
+    r = vector_rows<Stream>(r, end, aligned, block);
     for (; r < end; ++r) {
         scalar::store_row<D>(out, r, pmj02::pmj02_sample(key, static_cast<glm::uint>(offset + r)));
     }
