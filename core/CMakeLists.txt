@@ -12,6 +12,7 @@ add_library(ppj_core STATIC
   src/cpu/pairs.cpp
 )
 add_library(ppj::ppj ALIAS ppj_core)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cpu_isa.cmake)
 # Installed as libppj.a, exported as ppj::ppj. The public headers (include/ppj) and the shader
 # definitions (shaders, installed beside them as include/ppj/*.glsl) are one include tree:
 # ppj/glsl.hpp includes "pj1.glsl" from its own directory once installed.

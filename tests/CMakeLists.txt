@@ -18,6 +18,14 @@ gtest_discover_tests(ppj_core_tests
   PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
   TIMEOUT 900)
 
+# The per-instruction-set objects of backend "cpu" export only their tables (no wide code can be
+# the copy the linker keeps for a baseline caller).
+if(TARGET ppj_cpu_isa)
+  add_test(NAME cpu.WideObjectsExportOnlyTheirTables
+           COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:ppj_cpu_isa>,|>"
+                   -DEXPECTED=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/isa_objects.cmake)
+endif()
+
 # The pmj02-1 definition and the padded dimensions (no backend yet): their own executable, its
 # tests named "pmj02." first (ctest -R pmj02).
 add_executable(ppj_pmj02_tests cpp/test_pmj02.cpp)

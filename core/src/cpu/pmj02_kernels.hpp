@@ -62,6 +62,10 @@ struct Pmj02Kernels {
     void (*convert)(const std::uint32_t* raw, std::size_t values, DType dtype, bool stream, void* out);
 };
 
+// The scalar Philox of the batch kernels (the table's philox, and the tails of the vector ones).
+void philox_scalar(const std::uint32_t* key_lo, const std::uint32_t* key_hi, std::size_t n, std::uint32_t c0,
+                   std::uint32_t c3, std::uint32_t* w0, std::uint32_t* w1, std::uint32_t* w2);
+
 // The widest pmj02 kernels this processor runs that are no wider than `isa` (the AVX-512 ones
 // need AVX512BW, and use GFNI for the bit reversals where the processor has it).
 const Pmj02Kernels& pmj02_kernels(Isa isa) noexcept;
