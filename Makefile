@@ -16,7 +16,7 @@ CORE_SOURCES := $(shell find core bindings cmake -type f -not -name '*.pyc' 2>/d
 CPP_SOURCES := $(shell find core bindings tests bench examples -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) 2>/dev/null | sort)
 PY_SOURCES := $(shell find bindings service -name '*.py' -o -name '*.pyi' -o -name 'py.typed' 2>/dev/null) pyproject.toml
 
-.PHONY: all deps deps-deploy build venv test test-cpp test-python test-container test-deploy serve bench lint format clean
+.PHONY: all deps deps-deploy build build-clang venv test test-cpp test-cpp-clang test-python test-container test-deploy serve bench lint format clean
 
 all: build venv
 
@@ -33,6 +33,16 @@ $(BUILD)/build.ninja: CMakeLists.txt | deps
 build: deps $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
 
+# The core and its C++ tests built with clang as well (the vector kernels too: per-file flags, no
+# GCC-only pragma); Vulkan and the benchmark off, as the clang build is there for the CPU kernels.
+BUILD_CLANG := build-clang
+$(BUILD_CLANG)/build.ninja: CMakeLists.txt | deps
+	cmake -S . -B $(BUILD_CLANG) -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
+		-DPPJ_VULKAN=OFF -DPPJ_BENCH=OFF
+
+build-clang: deps $(BUILD_CLANG)/build.ninja
+	cmake --build $(BUILD_CLANG) -j $(JOBS)
+
 # The virtual environment with ppj installed from this tree (rebuilt when a source changes).
 $(VENV)/.ppj-installed: $(CORE_SOURCES) $(PY_SOURCES) | deps
 	test -x $(VPY) || $(PYTHON) -m venv $(VENV)
@@ -42,10 +52,13 @@ $(VENV)/.ppj-installed: $(CORE_SOURCES) $(PY_SOURCES) | deps
 
 venv: $(VENV)/.ppj-installed
 
-test: lint test-cpp test-python test-container
+test: lint test-cpp test-cpp-clang test-python test-container
 
 test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j 1
+
+test-cpp-clang: build-clang
+	cd $(BUILD_CLANG) && ctest --output-on-failure -j 1
 
 # PPJ_REQUIRE_BROWSER: the explorer page's test fails, rather than skips, without chromium (the test group has it).
 test-python: venv deps-deploy

@@ -10,6 +10,7 @@ add_library(ppj_core STATIC
   src/cpu/cpu_simd.cpp
   src/cpu/pmj02_simd.cpp
   src/cpu/pairs.cpp
+  src/cpu/self_check.cpp
 )
 add_library(ppj::ppj ALIAS ppj_core)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cpu_isa.cmake)

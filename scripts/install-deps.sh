@@ -5,8 +5,8 @@
 #
 # build:   compilers, CMake, Vulkan headers and loader, glslang, GLM, pybind11, Python headers
 # runtime: what a running service needs (Vulkan loader, Mesa lavapipe, Python)
-# test:    build + runtime + GoogleTest, the Khronos validation layer, vulkaninfo, clang-format (make lint), chromium (the explorer page's
-#          headless-browser test)
+# test:    build + runtime + GoogleTest, the Khronos validation layer, vulkaninfo, clang-format (make lint), clang (make test builds
+#          the core and its C++ tests with it too), chromium (the explorer page's headless-browser test)
 # deploy:  nginx, buildah, podman, runc, catatonit, debootstrap (the container and cache-tier tests)
 # bench:   wrk (the HTTP load benchmark, bench/http; without it the benchmark falls back to a slower Python client)
 # The README's make targets, .ci/run and the Dockerfile all call this one script. Packages go in with
@@ -22,7 +22,7 @@ build=(g++ make cmake ninja-build pkg-config git libvulkan-dev glslang-tools lib
        python3 python3-dev python3-venv python3-pip)
 runtime=(libvulkan1 mesa-vulkan-drivers python3 python3-venv ca-certificates)
 test=("${build[@]}" "${runtime[@]}" googletest libgtest-dev vulkan-validationlayers vulkan-tools curl clang-format
-      chromium)
+      clang chromium)
 deploy=(nginx-light buildah podman runc catatonit debootstrap uidmap slirp4netns fuse-overlayfs)
 bench=(wrk)
 

@@ -6,6 +6,7 @@ add_executable(ppj_core_tests
   cpp/test_backends.cpp
   cpp/test_arguments.cpp
   cpp/test_cpu.cpp
+  cpp/test_cpu_isa.cpp
   cpp/test_memory.cpp
 )
 target_link_libraries(ppj_core_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
@@ -25,6 +26,11 @@ if(TARGET ppj_cpu_isa)
            COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:ppj_cpu_isa>,|>"
                    -DEXPECTED=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/isa_objects.cmake)
 endif()
+# The first-use self-check in a process of its own: the avx2 table corrupted by the test hook, the
+# process falls back to scalar and says so (test_cpu_isa.cpp).
+add_test(NAME cpu.SelfCheckFallback COMMAND ppj_core_tests --gtest_filter=CpuIsaCorrupted.*)
+set_tests_properties(cpu.SelfCheckFallback PROPERTIES
+  ENVIRONMENT "PPJ_CPU_ISA=avx2;PPJ_CPU_SELF_CHECK_CORRUPT=avx2;XDG_RUNTIME_DIR=/tmp" TIMEOUT 120)
 
 # The pmj02-1 definition and the padded dimensions (no backend yet): their own executable, its
 # tests named "pmj02." first (ctest -R pmj02).

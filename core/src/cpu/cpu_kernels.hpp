@@ -19,6 +19,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "ppj/ppj.hpp"
 #include "sequence.hpp"
@@ -65,8 +66,20 @@ bool supported(Isa isa) noexcept;
 const Kernels& kernels(Isa isa) noexcept;
 
 // The widest supported instruction set, unless PPJ_CPU_ISA (scalar, avx2, avx512) names a
-// narrower one that is supported.
+// narrower one that is supported; then the first of it and the narrower ones that passes its
+// self-check (checked_kernels), once per process.
 const Kernels& best_kernels() noexcept;
+
+// The first-use self-check (self_check.cpp): whether `k` and pmj02_kernels(k.isa) give the scalar
+// kernels' bits on a small fixed window of every algorithm, path and dtype. corrupt: one bit of
+// the table's output is flipped first (the test hook that proves a mismatch is caught).
+bool self_check(const Kernels& k, bool corrupt);
+
+// From `widest` down, the first supported table that passes self_check (scalar last, unchecked);
+// each one that fails is reported on stderr (and appended to *warnings when given), by name. The
+// table named `corrupt` (null: none) is checked with corrupt = true: best_kernels passes
+// PPJ_CPU_SELF_CHECK_CORRUPT, a test hook.
+const Kernels& checked_kernels(Isa widest, const char* corrupt, std::string* warnings);
 
 // The portable scalar loops (also the tails of the vector kernels).
 void children_scalar(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint64_t end, std::uint64_t count,

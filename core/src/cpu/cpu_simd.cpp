@@ -14,6 +14,7 @@
 #include "cpu_scalar.hpp"
 #include "environment.hpp"
 #include "isa_tables.hpp"
+#include "scalar_tails.hpp"
 
 namespace ppj::cpu {
 
@@ -53,6 +54,49 @@ void window_scalar(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, st
     }
 }
 
+namespace tail {
+
+void parent_children(DType dtype, glm::uvec2 key, unsigned level, std::uint64_t n, std::uint64_t s, std::uint64_t count,
+                     unsigned first_kind, void* out) noexcept {
+    switch (dtype) {
+        case DType::uint32:
+            return scalar::parent_children<DType::uint32>(key, level, n, s, count, first_kind, out);
+        case DType::float32:
+            return scalar::parent_children<DType::float32>(key, level, n, s, count, first_kind, out);
+        case DType::float64:
+            return scalar::parent_children<DType::float64>(key, level, n, s, count, first_kind, out);
+    }
+}
+
+void window_child(DType dtype, glm::uvec2 key, unsigned level, std::uint64_t n, std::uint64_t s, unsigned kind,
+                  std::uint64_t origin, void* out) noexcept {
+    switch (dtype) {
+        case DType::uint32:
+            return scalar::window_child<DType::uint32>(key, level, n, s, kind, origin, out);
+        case DType::float32:
+            return scalar::window_child<DType::float32>(key, level, n, s, kind, origin, out);
+        case DType::float64:
+            return scalar::window_child<DType::float64>(key, level, n, s, kind, origin, out);
+    }
+}
+
+void pj1_row(DType dtype, glm::uvec2 key, std::uint64_t index, std::uint64_t row, void* out) noexcept {
+    const glm::uvec2 p = pj1::pj1_sample(key, static_cast<glm::uint>(index));
+    switch (dtype) {
+        case DType::uint32:
+            return scalar::store_row<DType::uint32>(out, row, p);
+        case DType::float32:
+            return scalar::store_row<DType::float32>(out, row, p);
+        case DType::float64:
+            return scalar::store_row<DType::float64>(out, row, p);
+    }
+}
+
+glm::uvec2 pj1_first(glm::uvec2 key) noexcept {
+    return pj1::pj1_first(key);
+}
+
+}  // namespace tail
 
 namespace {
 
@@ -120,7 +164,7 @@ const Kernels& best_kernels() noexcept {
                 warn_setting("PPJ_CPU_ISA", want, allowed);
             }
         }
-        return kernels(isa);
+        return checked_kernels(isa, std::getenv("PPJ_CPU_SELF_CHECK_CORRUPT"), nullptr);
     }();
     return best;
 }

@@ -272,7 +272,7 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
     constexpr std::uint64_t rows_per_vector = V::W * 4 / (2 * sizeof(typename Io<D>::Word));
     const std::uint64_t head = std::min(end, s + (phase + rows_per_vector - s % rows_per_vector) % rows_per_vector);
     for (; s < head; ++s) {
-        scalar::parent_children<D>(key, level, n, s, count, 1, out);
+        tail::parent_children(D, key, level, n, s, count, 1, out);
     }
     if (n >= G && s + G <= end) {
         const Keys k(key);
@@ -284,18 +284,18 @@ void children_vec(pj1::uvec2 key, unsigned level, std::uint64_t begin, std::uint
         for (; s + G <= std::min(end, limit[2]); s += G) {
             level_group<D, Stream, 2>(k, lanes, c, n, s, out);
             for (std::uint64_t p = s; p < std::min(s + G, limit[3]); ++p) {
-                scalar::parent_children<D>(key, level, n, p, count, 3, out);
+                tail::parent_children(D, key, level, n, p, count, 3, out);
             }
         }
         for (; s + G <= end; s += G) {
             level_group<D, Stream, 1>(k, lanes, c, n, s, out);
             for (std::uint64_t p = s; p < std::min(s + G, limit[2]); ++p) {
-                scalar::parent_children<D>(key, level, n, p, count, 2, out);
+                tail::parent_children(D, key, level, n, p, count, 2, out);
             }
         }
     }
     for (; s < end; ++s) {
-        scalar::parent_children<D>(key, level, n, s, count, 1, out);
+        tail::parent_children(D, key, level, n, s, count, 1, out);
     }
     if (Stream) {
         // Non-temporal stores are weakly ordered: make them visible before another thread reads
@@ -342,7 +342,7 @@ void children_kind_vec(pj1::uvec2 key, unsigned level, unsigned kind, std::uint6
     const std::uint64_t n = std::uint64_t{1} << (2 * level);
     std::uint64_t s = begin;
     if (s < end && s % 2 != 0) {
-        scalar::window_child<D>(key, level, n, s++, kind, origin, out);
+        tail::window_child(D, key, level, n, s++, kind, origin, out);
     }
     if (n >= G && s + G <= end) {
         const Keys k(key);
@@ -377,7 +377,7 @@ void children_kind_vec(pj1::uvec2 key, unsigned level, unsigned kind, std::uint6
         }
     }
     for (; s < end; ++s) {
-        scalar::window_child<D>(key, level, n, s, kind, origin, out);
+        tail::window_child(D, key, level, n, s, kind, origin, out);
     }
 }
 

@@ -159,7 +159,7 @@ struct WindowConstants {
         for (int t = 0; t < T; ++t) {
             index[t] = V::add(V::set1(t * V::W), lanes);
         }
-        const pj1::uvec2 first = pj1::pj1_first(key);
+        const pj1::uvec2 first = tail::pj1_first(key);
         window_samples<T>(k, V::set1(first.x), V::set1(first.y), index, start_x, start_y);
         alignas(64) std::uint32_t upper_words[V::W];
         for (unsigned lane = 0; lane < V::W; ++lane) {
@@ -243,7 +243,7 @@ void window_vec(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::
     std::uint64_t i = begin;
     const std::uint64_t head = std::min(end, begin + (V::W - (offset + begin) % V::W) % V::W);
     for (; i < head; ++i) {
-        scalar::store_row<D>(out, i, pj1::pj1_sample(key, static_cast<pj1::uint>(offset + i)));
+        tail::pj1_row(D, key, offset + i, i, out);
     }
     if (i + V::W <= end) {
         const Keys k(key);
@@ -261,7 +261,7 @@ void window_vec(pj1::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::
         }
     }
     for (; i < end; ++i) {
-        scalar::store_row<D>(out, i, pj1::pj1_sample(key, static_cast<pj1::uint>(offset + i)));
+        tail::pj1_row(D, key, offset + i, i, out);
     }
 }
 

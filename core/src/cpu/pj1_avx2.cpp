@@ -15,6 +15,7 @@
 #include "cpu_kernels.hpp"
 #include "cpu_scalar.hpp"
 #include "isa_tables.hpp"
+#include "scalar_tails.hpp"
 
 #define PPJ_VEC_FN inline __attribute__((always_inline))
 #ifndef PPJ_CPU_STREAM_BYTES

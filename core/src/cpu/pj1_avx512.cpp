@@ -15,6 +15,7 @@
 #include "cpu_kernels.hpp"
 #include "cpu_scalar.hpp"
 #include "isa_tables.hpp"
+#include "scalar_tails.hpp"
 
 #define PPJ_VEC_FN inline __attribute__((always_inline))
 #ifndef PPJ_CPU_STREAM_BYTES
@@ -31,7 +32,6 @@
 namespace ppj::cpu {
 namespace avx512 {
 namespace {
-
 
 using R = __m512i;
 using M = __mmask16;
@@ -220,15 +220,15 @@ struct Io<DType::float64> {
 
 // Fields in the order of struct Kernels (cpu_kernels.hpp).
 extern const Kernels kPj1Avx512 = {Isa::avx512,
-                                 "avx512",
-                                 2 * avx512::V::W,
-                                 64,
-                                 avx512::children_entry,
-                                 avx512::children_window_entry,
-                                 avx512::window_entry,
-                                 avx512::seeds_entry,
-                                 avx512::V::W,
-                                 avx512::kSeedLanesMaxCount,
-                                 avx512::first_entry};
+                                   "avx512",
+                                   2 * avx512::V::W,
+                                   64,
+                                   avx512::children_entry,
+                                   avx512::children_window_entry,
+                                   avx512::window_entry,
+                                   avx512::seeds_entry,
+                                   avx512::V::W,
+                                   avx512::kSeedLanesMaxCount,
+                                   avx512::first_entry};
 
 }  // namespace ppj::cpu

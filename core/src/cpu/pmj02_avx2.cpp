@@ -15,16 +15,14 @@
 #include "cpu_scalar.hpp"
 #include "isa_tables.hpp"
 #include "output.hpp"
-#include "padding.hpp"
-#include "pmj02.hpp"
 #include "pmj02_kernels.hpp"
+#include "scalar_tails.hpp"
 
 #define PPJ_VEC_FN inline __attribute__((always_inline))
 
 namespace ppj::cpu {
 namespace pmj02_avx2 {
 namespace {
-
 
 using R = __m256i;
 
@@ -120,13 +118,13 @@ struct V {
 
 // Fields in the order of struct Pmj02Kernels (pmj02_kernels.hpp).
 extern const Pmj02Kernels kPmj02Avx2 = {Isa::avx2,
-                                     "avx2",
-                                     pmj02_avx2::window_entry,
-                                     pmj02_avx2::pair_rows_entry,
-                                     pmj02_avx2::scrambled_entry,
-                                     pmj02_avx2::philox_entry,
-                                     pmj02_avx2::seeds_entry,
-                                     pmj02_avx2::padded_seeds_entry,
-                                     pmj02_avx2::convert_entry};
+                                        "avx2",
+                                        pmj02_avx2::window_entry,
+                                        pmj02_avx2::pair_rows_entry,
+                                        pmj02_avx2::scrambled_entry,
+                                        pmj02_avx2::philox_entry,
+                                        pmj02_avx2::seeds_entry,
+                                        pmj02_avx2::padded_seeds_entry,
+                                        pmj02_avx2::convert_entry};
 
 }  // namespace ppj::cpu

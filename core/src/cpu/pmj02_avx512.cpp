@@ -1,5 +1,5 @@
-// pmj02_avx512.cpp - the pmj02-1 and padded-pair kernels of backend "cpu" for AVX-512 (16 lanes, AVX512BW for the byte shuffles), chosen at
-// run time (pmj02_simd.cpp).
+// pmj02_avx512.cpp - the pmj02-1 and padded-pair kernels of backend "cpu" for AVX-512 (16 lanes, AVX512BW for the byte
+// shuffles), chosen at run time (pmj02_simd.cpp).
 //
 // The kernels are written once (pmj02_vector.hpp, pmj02_batch.hpp) over a lane type; this
 // translation unit compiles them for one instruction set, by the flags CMake gives this file alone
@@ -15,9 +15,8 @@
 #include "cpu_scalar.hpp"
 #include "isa_tables.hpp"
 #include "output.hpp"
-#include "padding.hpp"
-#include "pmj02.hpp"
 #include "pmj02_kernels.hpp"
+#include "scalar_tails.hpp"
 
 #define PPJ_VEC_FN inline __attribute__((always_inline))
 
@@ -31,7 +30,6 @@
 namespace ppj::cpu {
 namespace pmj02_avx512 {
 namespace {
-
 
 // Bits of each byte reversed by two 4-bit table lookups.
 PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
@@ -53,13 +51,13 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 
 // Fields in the order of struct Pmj02Kernels (pmj02_kernels.hpp).
 extern const Pmj02Kernels kPmj02Avx512 = {Isa::avx512,
-                                     "avx512",
-                                     pmj02_avx512::window_entry,
-                                     pmj02_avx512::pair_rows_entry,
-                                     pmj02_avx512::scrambled_entry,
-                                     pmj02_avx512::philox_entry,
-                                     pmj02_avx512::seeds_entry,
-                                     pmj02_avx512::padded_seeds_entry,
-                                     pmj02_avx512::convert_entry};
+                                          "avx512",
+                                          pmj02_avx512::window_entry,
+                                          pmj02_avx512::pair_rows_entry,
+                                          pmj02_avx512::scrambled_entry,
+                                          pmj02_avx512::philox_entry,
+                                          pmj02_avx512::seeds_entry,
+                                          pmj02_avx512::padded_seeds_entry,
+                                          pmj02_avx512::convert_entry};
 
 }  // namespace ppj::cpu

@@ -112,7 +112,7 @@ void seeds_vec(const std::uint32_t* kx, const std::uint32_t* ky, std::uint64_t s
     const auto scalar_row = [&](std::uint64_t row) {
         const std::uint64_t s = row / count;
         const glm::uint index = static_cast<glm::uint>(offset + row % count);
-        scalar::store_row<D>(out, row, pmj02::pmj02_sample(glm::uvec2(kx[s], ky[s]), index));
+        tail::pmj02_row(D, glm::uvec2(kx[s], ky[s]), index, row, out);
     };
     const auto at = [out](std::uint64_t row) { return reinterpret_cast<std::uintptr_t>(out) + row * row_bytes; };
     std::uint64_t r = 0;

@@ -19,7 +19,7 @@
 #include "padding.hpp"
 #include "pmj02.hpp"
 #include "pmj02_kernels.hpp"
-
+#include "scalar_tails.hpp"
 
 namespace ppj::cpu {
 namespace {
@@ -119,6 +119,30 @@ void philox_scalar(const std::uint32_t* key_lo, const std::uint32_t* key_hi, std
         }
     }
 }
+
+namespace tail {
+
+void pmj02_row(DType dtype, glm::uvec2 key, std::uint64_t index, std::uint64_t row, void* out) noexcept {
+    const glm::uvec2 p = pmj02::pmj02_sample(key, static_cast<glm::uint>(index));
+    switch (dtype) {
+        case DType::uint32:
+            return scalar::store_row<DType::uint32>(out, row, p);
+        case DType::float32:
+            return scalar::store_row<DType::float32>(out, row, p);
+        case DType::float64:
+            return scalar::store_row<DType::float64>(out, row, p);
+    }
+}
+
+glm::uvec2 pmj02_pair(glm::uvec2 key, glm::uvec4 pair, std::uint64_t index) noexcept {
+    return padding::pmj02_pair_sample(key, pair, static_cast<glm::uint>(index));
+}
+
+std::uint32_t owen_scramble(std::uint64_t index, std::uint32_t key) noexcept {
+    return owen::ppj_owen_scramble(static_cast<glm::uint>(index), key);
+}
+
+}  // namespace tail
 
 namespace {
 

@@ -102,7 +102,7 @@ void window_vec(glm::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::
     // Scalar rows until the vector stores are aligned (streamed stores must be; plain ones gain).
     const auto at = [out](std::uint64_t row) { return reinterpret_cast<std::uintptr_t>(out) + row * row_bytes; };
     for (; r < end && at(r) % vector_bytes != 0 && r < begin + V::W; ++r) {
-        scalar::store_row<D>(out, r, pmj02::pmj02_sample(key, static_cast<glm::uint>(offset + r)));
+        tail::pmj02_row(D, key, offset + r, r, out);
     }
     const bool aligned = at(r) % vector_bytes == 0;
     const SampleKeys k(key);
@@ -116,7 +116,7 @@ void window_vec(glm::uvec2 key, std::uint64_t offset, std::uint64_t begin, std::
     };
     r = vector_rows<Stream>(r, end, aligned, block);
     for (; r < end; ++r) {
-        scalar::store_row<D>(out, r, pmj02::pmj02_sample(key, static_cast<glm::uint>(offset + r)));
+        tail::pmj02_row(D, key, offset + r, r, out);
     }
 }
 
@@ -162,7 +162,7 @@ void pair_rows_entry(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, s
         }
     }
     for (; r < n; ++r) {
-        const glm::uvec2 p = padding::pmj02_pair_sample(key, pair, static_cast<glm::uint>(first + r));
+        const glm::uvec2 p = tail::pmj02_pair(key, pair, first + r);
         out[r * stride] = p.x;
         out[r * stride + 1] = p.y;
     }
@@ -180,6 +180,6 @@ void scrambled_entry(std::uint32_t key, std::uint64_t first, std::uint64_t n, st
         }
     }
     for (; r < n; ++r) {
-        index[r] = owen::ppj_owen_scramble(static_cast<glm::uint>(first + r), key);
+        index[r] = tail::owen_scramble(first + r, key);
     }
 }
