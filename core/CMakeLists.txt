@@ -37,7 +37,7 @@ endif()
 
 # The shader definitions a user's shader or C++ includes (not the backend's own kernels).
 set(PPJ_SHADER_INCLUDES)
-foreach(_file pj1 owen pmj02 padding float)
+foreach(_file pj1 owen pmj02 padding sobol float)
   list(APPEND PPJ_SHADER_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/shaders/${_file}.glsl)
 endforeach()
 set(PPJ_SHADER_INCLUDES ${PPJ_SHADER_INCLUDES} PARENT_SCOPE)

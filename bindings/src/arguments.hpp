@@ -286,9 +286,9 @@ inline ppj::DType to_dtype(py::handle handle) {
     throw py::value_error(kUnknown + given + kSpellings);
 }
 
-// One of the algorithms, by name ("pj-1", "pmj02-1").
+// One of the algorithms, by name ("pj-1", "pmj02-1", "sobol-1").
 inline ppj::Algorithm to_algorithm(py::handle handle) {
-    return ppj::parse_algorithm(to_str(handle, "algorithm", "'pj-1', 'pmj02-1'"));  // ValueError naming them
+    return ppj::parse_algorithm(to_str(handle, "algorithm", "'pj-1', 'pmj02-1', 'sobol-1'"));  // ValueError naming them
 }
 
 // dimensions: None (or not given) for the plain shape, else an integer in 1..64 (not bool).

@@ -346,10 +346,12 @@ backend : {'auto', 'cpu', 'cpu-reference', 'vulkan'}
     process opens the device and builds its pipelines: on lavapipe about 0.1 s with Mesa's
     shader cache warm, 0.3 s with it cold; later calls do not pay this. `auto` stays on
     the CPU for small requests.
-algorithm : {'pj-1', 'pmj02-1'}
+algorithm : {'pj-1', 'pmj02-1', 'sobol-1'}
     The sequence (ppj.ALGORITHMS): pj-1, progressive jittered (every 4^k prefix one sample
-    per cell of the 2^k x 2^k grid), or pmj02-1, a progressive (0,2)-sequence (every 2^m
-    prefix and aligned block one sample per elementary interval of area 2^-m).
+    per cell of the 2^k x 2^k grid), pmj02-1, a progressive (0,2)-sequence (every 2^m
+    prefix and aligned block one sample per elementary interval of area 2^-m), or sobol-1,
+    Owen-scrambled Sobol' in four-dimensional domains (pairs 2k and 2k + 1 are one 4D
+    point; pair 0 and the plain shape are pmj02-1).
 dimensions : int, optional
     1..64: that many decorrelated pairs per sample, shape (count, dimensions, 2); pair 0 is
     the plain sequence and every pair keeps its prefix properties. None: shape (count, 2).
@@ -480,7 +482,7 @@ PYBIND11_MODULE(_core, m) {
     py::options options;
     options.disable_function_signatures();
 
-    m.doc() = "The compiled core of ppj (pj-1 and pmj02-1 sample sequences); use the package `ppj`.";
+    m.doc() = "The compiled core of ppj (pj-1, pmj02-1 and sobol-1 sample sequences); use the package `ppj`.";
     m.attr("__version__") = ppj::kVersion;
     m.attr("ALGORITHM") = ppj::kAlgorithm;
     py::list algorithms;

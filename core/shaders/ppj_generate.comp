@@ -1,6 +1,7 @@
 // ppj_generate.comp - the Vulkan kernels: compiled once per kernel, with one of PPJ_KERNEL_LEVEL,
-// PPJ_KERNEL_INDEX (pj-1), PPJ_KERNEL_PMJ02 (pmj02-1), PPJ_KERNEL_PAIRS_PJ1 or
-// PPJ_KERNEL_PAIRS_PMJ02 (padded pairs) defined (core/src/vulkan/CMakeLists.txt).
+// PPJ_KERNEL_INDEX (pj-1), PPJ_KERNEL_PMJ02 (pmj02-1), PPJ_KERNEL_PAIRS_PJ1,
+// PPJ_KERNEL_PAIRS_PMJ02 or PPJ_KERNEL_PAIRS_SOBOL (padded pairs; sobol-1's domains) defined
+// (core/src/vulkan/CMakeLists.txt).
 //
 // Level kernel (the parallel PJ of the seed paper): the host writes samples 0..3 (level 0) with
 // the index kernel; then one dispatch per level N = 4^level >= 4, which makes the children
@@ -23,7 +24,10 @@
 // Pairs kernels (dimensions = D >= 2): one invocation per sample, which makes its D pairs: pair d
 // is the sample of its sequence at the pair's shuffled index (padding.glsl). A row is then D
 // uvec2, and the host's chunks count rows of D * 8 bytes. The keys buffer holds per (seed, pair)
-// the pair's sequence key, shuffle key and shuffled flag, computed on the host.
+// the pair's sequence key, shuffle key and shuffled flag, computed on the host. sobol-1 (dimensions
+// >= 2) is the same kernel over its domains (sobol.glsl): pair d's keys are its half of its
+// domain's four keys and its shuffle the domain's; an even pair is pmj02_sample, an odd one
+// Sobol' dimensions 2 and 3 (sobol1_sample). Without dimensions sobol-1 is the pmj02 kernel.
 //
 // Memory: a sample is one uvec2 (8 bytes), loaded and stored whole. (Two as one uvec4 where
 // aligned cost a branch on the slot's parity, slower on llvmpipe; one uint64_t per sample,
@@ -41,11 +45,15 @@
 
 #define PPJ_FN
 #include "pj1.glsl"
-#if defined(PPJ_KERNEL_PMJ02) || defined(PPJ_KERNEL_PAIRS_PJ1) || defined(PPJ_KERNEL_PAIRS_PMJ02)
+#if defined(PPJ_KERNEL_PMJ02) || defined(PPJ_KERNEL_PAIRS_PJ1) || defined(PPJ_KERNEL_PAIRS_PMJ02) || \
+    defined(PPJ_KERNEL_PAIRS_SOBOL)
 #include "padding.glsl"
 #include "pmj02.glsl"
 #endif
-#if defined(PPJ_KERNEL_PAIRS_PJ1) || defined(PPJ_KERNEL_PAIRS_PMJ02)
+#if defined(PPJ_KERNEL_PAIRS_SOBOL)
+#include "sobol.glsl"
+#endif
+#if defined(PPJ_KERNEL_PAIRS_PJ1) || defined(PPJ_KERNEL_PAIRS_PMJ02) || defined(PPJ_KERNEL_PAIRS_SOBOL)
 #define PPJ_PAIRS 1
 #endif
 
@@ -202,6 +210,8 @@ void pairs_of_samples(uvec2 origin, uint j, uint first) {
                 uint shuffled = ppj_padding_index(uvec4(0u, 0u, pair.z, pair.w), step.first_index + first + k);
 #if defined(PPJ_KERNEL_PAIRS_PJ1)
                 uvec2 u = pj1_sample(pair.xy, shuffled);
+#elif defined(PPJ_KERNEL_PAIRS_SOBOL)
+                uvec2 u = sobol1_sample(pair.xy, d, shuffled);
 #else
                 uvec2 u = pmj02_sample(pair.xy, shuffled);
 #endif
@@ -229,6 +239,6 @@ void main() {
 #elif defined(PPJ_PAIRS)
     pairs_of_samples(origin, j, s * PPJ_PER_INVOCATION);
 #else
-#error "define PPJ_KERNEL_LEVEL, PPJ_KERNEL_INDEX, PPJ_KERNEL_PMJ02, PPJ_KERNEL_PAIRS_PJ1 or PPJ_KERNEL_PAIRS_PMJ02"
+#error "define PPJ_KERNEL_LEVEL, PPJ_KERNEL_INDEX, PPJ_KERNEL_PMJ02 or a PPJ_KERNEL_PAIRS_ kernel"
 #endif
 }

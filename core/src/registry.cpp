@@ -42,6 +42,8 @@ const char* algorithm_name(Algorithm algorithm) noexcept {
             return "pj-1";
         case Algorithm::pmj02:
             return "pmj02-1";
+        case Algorithm::sobol1:
+            return "sobol-1";
     }
     return "?";
 }
@@ -101,8 +103,10 @@ void validate(const Request& request, std::size_t seed_count) {
         throw InvalidArgument("dimensions must be in 1.." + std::to_string(kMaxDimensions) + "; got " +
                               std::to_string(request.dimensions));
     }
-    if (request.algorithm != Algorithm::pj1 && request.algorithm != Algorithm::pmj02) {
-        throw InvalidArgument("algorithm must be one of pj-1, pmj02-1");
+    if (request.algorithm != Algorithm::pj1 && request.algorithm != Algorithm::pmj02 &&
+        request.algorithm != Algorithm::sobol1) {
+        throw InvalidArgument("algorithm must be one of pj-1, pmj02-1, sobol-1; got the value " +
+                              std::to_string(static_cast<int>(request.algorithm)));
     }
     (void)output_bytes(request, seed_count);
 }

@@ -1,9 +1,11 @@
-// nets.hpp - the (0,m,2)-net check shared by the pmj02-1 tests (definition and backends).
+// nets.hpp - the net checks shared by the pmj02-1 and sobol-1 tests: the (0,m,2)-net check and
+// the t-value of a point set in any number of coordinates.
 #pragma once
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace ppj::test {
@@ -33,6 +35,53 @@ inline std::uint64_t net_failures(const std::uint32_t* xy, std::size_t first, un
 
 inline std::uint64_t net_failures(const std::vector<std::uint32_t>& xy, std::size_t first, unsigned m) {
     return net_failures(xy.data(), first, m);
+}
+
+// The points first .. first + 2^m of rows of `stride` uint32 words, coordinate c of a row at word
+// columns[c], form a (t,m,s)-net in base 2 (s = columns.size()): for every split of m - t binary
+// digits over the s coordinates (a_1 + .. + a_s = m - t), each box of 2^a_1 x .. x 2^a_s
+// elementary intervals holds exactly 2^t points.
+inline bool is_net(const std::uint32_t* rows, std::size_t stride, const std::vector<unsigned>& columns,
+                   std::size_t first, unsigned m, unsigned t) {
+    const unsigned digits = m - t;
+    const std::size_t count = std::size_t{1} << m;
+    std::vector<std::uint32_t> hits(std::size_t{1} << digits);
+    std::vector<unsigned> a(columns.size(), 0);
+    // Every split, the last coordinate taking what is left: true when every box holds 2^t.
+    std::function<bool(std::size_t, unsigned)> splits = [&](std::size_t c, unsigned left) {
+        if (c + 1 < columns.size()) {
+            for (unsigned take = 0; take <= left; ++take) {
+                a[c] = take;
+                if (!splits(c + 1, left - take)) {
+                    return false;
+                }
+            }
+            return true;
+        }
+        a[c] = left;
+        std::fill(hits.begin(), hits.end(), 0u);
+        for (std::size_t i = first; i < first + count; ++i) {
+            std::size_t box = 0;
+            for (std::size_t k = 0; k < columns.size(); ++k) {
+                const std::uint32_t u = rows[stride * i + columns[k]];
+                box = (box << a[k]) | (a[k] == 0 ? 0 : u >> (32 - a[k]));
+            }
+            ++hits[box];
+        }
+        return std::all_of(hits.begin(), hits.end(), [t](std::uint32_t h) { return h == (1u << t); });
+    };
+    return splits(0, digits);
+}
+
+// The smallest t for which those points form a (t,m,s)-net (m for a set that is none).
+inline unsigned t_value(const std::uint32_t* rows, std::size_t stride, const std::vector<unsigned>& columns,
+                        std::size_t first, unsigned m) {
+    for (unsigned t = 0; t < m; ++t) {
+        if (is_net(rows, stride, columns, first, m, t)) {
+            return t;
+        }
+    }
+    return m;
 }
 
 }  // namespace ppj::test

@@ -13,7 +13,7 @@ import pytest
 import ppj
 
 ROOT = Path(__file__).resolve().parents[2]
-NAMES = ("pj1", "owen", "pmj02", "padding", "float")
+NAMES = ("pj1", "owen", "pmj02", "padding", "sobol", "float")
 
 
 def test_shader_include_dir_holds_the_definitions() -> None:
@@ -32,6 +32,7 @@ def test_shader_include_dir_holds_the_definitions() -> None:
         ("pj1", "pj1_sample(pj1_key(p.x, p.y), p.z)"),
         ("pmj02", "pmj02_sample(pmj02_key(p.x, p.y), p.z)"),
         ("padding", "uvec2(ppj_padding_index(ppj_padding_pair(p.x, p.y, 1u), p.z))"),
+        ("sobol", "sobol1_pair_sample(p.x, p.y, 3u, p.z)"),
         ("float", "floatBitsToUint(ppj_float32(p.xy))"),
     ],
 )

@@ -1,5 +1,5 @@
-// glsl.hpp - the shader definitions (pj1.glsl, owen.glsl, pmj02.glsl, padding.glsl, float.glsl,
-// installed beside this header) compiled as C++.
+// glsl.hpp - the shader definitions (pj1.glsl, owen.glsl, pmj02.glsl, padding.glsl, sobol.glsl,
+// float.glsl, installed beside this header) compiled as C++.
 //
 // Each .glsl file is written in the common subset of GLSL 4.50 and C++ with GLM, which mirrors
 // GLSL's names, so C++ and shaders compile the same text: every hash is defined once. This
@@ -50,6 +50,20 @@ using owen::ppj_owen_scramble;
 using pj1::pj1_philox4x32_10;
 #include "padding.glsl"
 }  // namespace ppj::padding
+
+// sobol-1: Owen-scrambled Sobol' dimensions 0..3 in four-dimensional domains of two pairs.
+namespace ppj::sobol {
+using glm::bitfieldReverse;
+using glm::uint;
+using glm::uvec2;
+using glm::uvec4;
+using owen::ppj_owen_hash;
+using padding::ppj_padding_index;
+using padding::ppj_padding_pair;
+using pj1::pj1_philox4x32_10;
+using pmj02::pmj02_sample;
+#include "sobol.glsl"
+}  // namespace ppj::sobol
 
 // uint32 coordinates as float32 and float64, by the output dtypes' rules.
 namespace ppj::floats {

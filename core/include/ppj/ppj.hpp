@@ -1,5 +1,5 @@
-// ppj.hpp - the public C++ interface of the ppj core: the sequences pj-1 and pmj02-1 from
-// several backends, with optional padded dimensions.
+// ppj.hpp - the public C++ interface of the ppj core: the sequences pj-1, pmj02-1 and sobol-1
+// from several backends, with optional padded dimensions.
 //
 // A sample is a pair of uint32 fixed-point coordinates (x, y), value = u / 2^32. Sample i of
 // the sequence with a given seed is a pure function of (algorithm, seed, i): every backend,
@@ -55,13 +55,14 @@ DType parse_dtype(std::string_view name);
 std::size_t dtype_size(DType dtype) noexcept;
 
 // The sequences. pj1: progressive jittered (the default); pmj02: a progressive (0,2)-sequence
-// (Owen-scrambled Sobol'), "pmj02-1".
-enum class Algorithm { pj1, pmj02 };
+// (Owen-scrambled Sobol'), "pmj02-1"; sobol1: Owen-scrambled Sobol' in four-dimensional
+// domains (pairs 2k and 2k + 1), "sobol-1", whose pair 0 is pmj02-1.
+enum class Algorithm { pj1, pmj02, sobol1 };
 
 // Every algorithm, in the order of their names in messages and listings.
-inline constexpr Algorithm kAlgorithms[] = {Algorithm::pj1, Algorithm::pmj02};
+inline constexpr Algorithm kAlgorithms[] = {Algorithm::pj1, Algorithm::pmj02, Algorithm::sobol1};
 
-// "pj-1", "pmj02-1".
+// "pj-1", "pmj02-1", "sobol-1".
 const char* algorithm_name(Algorithm algorithm) noexcept;
 // Parses an algorithm name; throws InvalidArgument naming the allowed values.
 Algorithm parse_algorithm(std::string_view name);

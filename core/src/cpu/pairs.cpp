@@ -1,4 +1,4 @@
-// pairs.cpp - backend "cpu" for pmj02-1 and for padded pairs of any algorithm.
+// pairs.cpp - backend "cpu" for pmj02-1, sobol-1 and padded pairs of any algorithm.
 //
 // pmj02-1 without padding: the window kernel (pmj02_kernels.hpp) over row ranges, straight
 // into the output dtype; one thread below kPmj02ParallelSamples, else the rows in chunks over
@@ -9,6 +9,9 @@
 // (rows of `pairs` pairs), then the block is converted into the output in one pass (many small
 // seeds of pmj02-1: in batches, as above):
 //   - pmj02-1 pairs by the pair kernel, at their shuffled indices;
+//   - sobol-1 pairs likewise, at their domain's shuffled index: an even pair by the pmj02-1 pair
+//     kernel with its domain's first two keys, an odd one by the kernel of Sobol' dimensions 2
+//     and 3 (sobol_vector.hpp) with the last two; sobol-1 without dimensions is pmj02-1;
 //   - pj-1 pairs from the pj-1 index kernel: the shuffle maps the block's indices, which share
 //     their high bits, onto an aligned block of the same size (docs/ALGORITHM.md, "Padded
 //     dimensions"), so that block is made in one vectorised run and the pair's samples are
@@ -23,6 +26,7 @@
 #include "padding.hpp"
 #include "pmj02.hpp"
 #include "pmj02_kernels.hpp"
+#include "ppj/glsl.hpp"
 #include "thread_pool.hpp"
 
 namespace ppj::cpu {
@@ -151,7 +155,22 @@ struct Pair {
 
 using Pairs = std::array<Pair, kMaxDimensions>;
 
+// sobol-1: pair d takes its domain's words (those of pair d - d % 2) and half of its four keys.
+void sobol_pairs_of_seed(std::uint64_t seed, std::uint32_t pairs, Pairs& out) {
+    for (std::uint32_t d = 0; d < pairs; d += 2) {
+        const glm::uvec4 words = padding::pair_of(seed, d);
+        const glm::uvec4 keys = sobol::sobol1_keys(words.x, words.y);
+        for (std::uint32_t e = d; e < std::min(d + 2, pairs); ++e) {
+            out[e].words = words;
+            out[e].key = sobol::sobol1_pair_key(keys, e);
+        }
+    }
+}
+
 void pairs_of_seed(std::uint64_t seed, std::uint32_t pairs, Algorithm algorithm, Pairs& out) {
+    if (algorithm == Algorithm::sobol1) {
+        return sobol_pairs_of_seed(seed, pairs, out);
+    }
     for (std::uint32_t d = 0; d < pairs; ++d) {
         out[d].words = padding::pair_of(seed, d);
         out[d].key = algorithm == Algorithm::pmj02 ? padding::pmj02_pair_key(out[d].words)
@@ -219,7 +238,10 @@ void padded_rows(const Kernels& k, const Pmj02Kernels& p, const Pairs& pairs, st
         const std::uint64_t lo = request.offset + r;
         const std::uint64_t n = std::min(end - r, block - lo % block);  // up to the next multiple of block
         for (std::uint32_t d = 0; d < n_pairs; ++d) {
-            if (algorithm == Algorithm::pmj02) {
+            if (algorithm == Algorithm::sobol1 && d % 2 == 1) {
+                p.sobol_odd_rows(pairs[d].key, pairs[d].words.z, pairs[d].words.w != 0, lo, n, s.stage.data() + 2 * d,
+                                 2 * static_cast<std::size_t>(n_pairs));
+            } else if (algorithm != Algorithm::pj1) {
                 p.pair_rows(pairs[d].key, pairs[d].words.z, pairs[d].words.w != 0, lo, n, s.stage.data() + 2 * d,
                             2 * static_cast<std::size_t>(n_pairs));
             } else {
@@ -252,11 +274,20 @@ void padded(const Kernels& k, const Pmj02Kernels& p, ThreadPool& pool, const std
         }
         return;
     }
-    // Many small seeds, in batches: pmj02-1 by the batch kernel, pj-1 seed by seed.
+    // Many small seeds, in batches: pmj02-1 by the batch kernel, pj-1 and sobol-1 seed by seed.
     split(pool, seed_count, std::max<std::uint64_t>(1, kPairsParallelSamples / work), 1,
           [&](std::uint64_t b, std::uint64_t e) {
               thread_local Batch batch;
               const std::size_t most = batch_seeds(n_pairs);
+              if (request.algorithm == Algorithm::sobol1) {
+                  Pairs pairs;
+                  for (std::uint64_t j = b; j < e; ++j) {
+                      sobol_pairs_of_seed(seeds[j], n_pairs, pairs);
+                      padded_rows(k, p, pairs, n_pairs, request.algorithm, request, 0, count, false,
+                                  bytes + j * seed_bytes);
+                  }
+                  return;
+              }
               for (std::uint64_t j = b; j < e; j += most) {
                   const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(most, e - j));
                   batch_words(p, seeds + j, n, n_pairs, request.algorithm, batch);
@@ -284,7 +315,7 @@ void generate_pairs(const Kernels& pj1_kernels, const Pmj02Kernels& kernels, Thr
         return;
     }
     if (pairs_of(request) == 1) {
-        // Pair 0 is the plain sequence: only pmj02-1 comes here.
+        // Pair 0 is the plain sequence: only pmj02-1 and sobol-1 (whose pair 0 is pmj02-1) come here.
         pmj02_plain(kernels, pool, seeds, seed_count, request, out);
         return;
     }

@@ -60,6 +60,10 @@ struct Pmj02Kernels {
                          std::uint64_t count, DType dtype, bool stream, void* out);
     // `values` uint32 coordinates from `raw` into `out` as dtype (ppj::convert, vectorised).
     void (*convert)(const std::uint32_t* raw, std::size_t values, DType dtype, bool stream, void* out);
+    // sobol-1's odd pair of a domain, as pair_rows (sobol_kernels.hpp, sobol_vector.hpp): `key`
+    // is words 2 and 3 of the domain's keys, the shuffle that of the domain.
+    void (*sobol_odd_rows)(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, std::uint64_t first,
+                           std::uint64_t n, std::uint32_t* out, std::size_t stride);
 };
 
 // The widest pmj02 kernels this processor runs that are no wider than `isa` (the AVX-512 ones

@@ -17,6 +17,7 @@
 #include "padding.hpp"
 #include "pmj02.hpp"
 #include "pmj02_kernels.hpp"
+#include "sobol_kernels.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define PPJ_PMJ02_X86 1
@@ -222,6 +223,7 @@ struct V {
 #include "pmj02_vector.hpp"
 // After the kernels it builds on.
 #include "pmj02_batch.hpp"
+#include "sobol_vector.hpp"
 
 }  // namespace
 }  // namespace pmj02_avx2
@@ -253,6 +255,7 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 #include "pmj02_vector.hpp"
 // After the kernels it builds on.
 #include "pmj02_batch.hpp"
+#include "sobol_vector.hpp"
 
 }  // namespace
 }  // namespace pmj02_avx512
@@ -272,6 +275,7 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 #include "pmj02_vector.hpp"
 // After the kernels it builds on.
 #include "pmj02_batch.hpp"
+#include "sobol_vector.hpp"
 
 }  // namespace
 }  // namespace pmj02_avx512_gfni
@@ -283,8 +287,9 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 
 namespace {
 
-const Pmj02Kernels kScalar = {Isa::scalar,   "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
-                              philox_scalar, seeds_scalar, padded_seeds_scalar, convert_scalar};
+const Pmj02Kernels kScalar = {
+    Isa::scalar,   "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
+    philox_scalar, seeds_scalar, padded_seeds_scalar, convert_scalar,   sobol_odd_rows_scalar};
 #if PPJ_PMJ02_X86
 const Pmj02Kernels kAvx2 = {Isa::avx2,
                             "avx2",
@@ -294,7 +299,8 @@ const Pmj02Kernels kAvx2 = {Isa::avx2,
                             pmj02_avx2::philox_entry,
                             pmj02_avx2::seeds_entry,
                             pmj02_avx2::padded_seeds_entry,
-                            pmj02_avx2::convert_entry};
+                            pmj02_avx2::convert_entry,
+                            pmj02_avx2::sobol_odd_rows_entry};
 const Pmj02Kernels kAvx512 = {Isa::avx512,
                               "avx512",
                               pmj02_avx512::window_entry,
@@ -303,7 +309,8 @@ const Pmj02Kernels kAvx512 = {Isa::avx512,
                               pmj02_avx512::philox_entry,
                               pmj02_avx512::seeds_entry,
                               pmj02_avx512::padded_seeds_entry,
-                              pmj02_avx512::convert_entry};
+                              pmj02_avx512::convert_entry,
+                              pmj02_avx512::sobol_odd_rows_entry};
 const Pmj02Kernels kAvx512Gfni = {Isa::avx512,
                                   "avx512+gfni",
                                   pmj02_avx512_gfni::window_entry,
@@ -312,7 +319,8 @@ const Pmj02Kernels kAvx512Gfni = {Isa::avx512,
                                   pmj02_avx512_gfni::philox_entry,
                                   pmj02_avx512_gfni::seeds_entry,
                                   pmj02_avx512_gfni::padded_seeds_entry,
-                                  pmj02_avx512_gfni::convert_entry};
+                                  pmj02_avx512_gfni::convert_entry,
+                                  pmj02_avx512_gfni::sobol_odd_rows_entry};
 
 bool has_avx512bw() {
     return supported(Isa::avx512) && __builtin_cpu_supports("avx512bw");

@@ -5,7 +5,8 @@
 // anywhere, then for N = 1, 4, 16, ... and each old sample s, the samples N+s, 2N+s and 3N+s
 // in the three other sub-quadrants of s's cell. This file follows that loop in that order, with
 // the integer arithmetic and the random numbers of pj1.glsl. pmj02-1 is Sobol' from its direction
-// numbers, Owen-scrambled; a padded pair is its sequence read at its shuffled index. It is all
+// numbers, Owen-scrambled; a padded pair is its sequence read at its shuffled index; sobol-1 is
+// Sobol' dimensions 0..3 from their direction numbers, in domains of two pairs (reference_sobol.hpp). It is all
 // written to be read, not to be fast: every other backend is tested equal to it bit for bit.
 #include <algorithm>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #include "backends.hpp"
 #include "output.hpp"
 #include "reference_pmj02.hpp"
+#include "reference_sobol.hpp"
 #include "sequence.hpp"
 
 namespace ppj {
@@ -68,7 +70,9 @@ class ReferenceBackend final : public Backend {
         for (std::size_t j = 0; j < seed_count; ++j) {
             const uvec2 key = pj1::key_of(seeds[j]);
             std::uint32_t* xy = raw + j * values;
-            if (pairs > 1) {
+            if (request.algorithm == Algorithm::sobol1) {
+                reference::sobol_window(seeds[j], request.offset, request.count, pairs, xy);
+            } else if (pairs > 1) {
                 reference::padded_window(request.algorithm == Algorithm::pmj02, seeds[j], request.offset, request.count,
                                          pairs, xy);
             } else if (request.algorithm == Algorithm::pmj02) {

@@ -8,9 +8,10 @@
 //     (the seed paper's PPJ);
 //   index kernel (pj-1, any window): one dispatch, every sample from its ancestors;
 //   pmj02 kernel (pmj02-1): one dispatch, every sample from its index;
-//   pairs kernels (dimensions >= 2, either algorithm): one dispatch, each invocation one sample
+//   pairs kernels (dimensions >= 2, one per algorithm): one dispatch, each invocation one sample
 //     with all its pairs; the rows are then 8 * pairs bytes, and the keys buffer holds each
-//     pair's keys (computed here, once per seed and pair).
+//     pair's keys (computed here, once per seed and pair; for sobol-1 the pair's half of its
+//     domain's keys and the domain's shuffle). sobol-1 without dimensions is pmj02-1's kernel.
 // kernel = level with offset > 0 runs the index kernel: the level method would have to make the
 // whole prefix [0, offset + count) first (up to 2^32 samples), and both kernels give the same
 // bits. kernel = level for a single seed larger than one pass (more chunks than the device
@@ -42,6 +43,7 @@
 #include "pipelines.hpp"
 #include "plan.hpp"
 #include "pmj02.hpp"
+#include "ppj/glsl.hpp"
 #include "validation.hpp"
 
 namespace ppj {
@@ -254,15 +256,23 @@ void Vulkan::write_keys(const std::uint64_t* seeds, const Request& request, cons
     const VkDeviceSize alignment = std::max<VkDeviceSize>(context_.limits().minStorageBufferOffsetAlignment, 16);
     bindings.owned.push_back(pool_.acquire(vk::lay_out_keys(passes, alignment, layout.key_bytes)));
     auto* keys = static_cast<std::uint32_t*>(bindings.owned[0]->mapped);
-    const bool pmj02 = request.algorithm == Algorithm::pmj02;
+    // sobol-1's pair 0 is pmj02-1: its plain requests take pmj02-1's keys and kernel.
+    const bool pmj02 = request.algorithm != Algorithm::pj1;
+    const bool sobol = request.algorithm == Algorithm::sobol1;
     for (const Pass& p : passes) {
         std::uint32_t* k = keys + p.keys_offset / 4;
         for (std::uint32_t j = 0; j < p.seeds; ++j) {
             const std::uint64_t seed = seeds[p.seed_begin + j];
             if (layout.pairs > 1) {
+                glm::uvec4 domain_keys(0u);
                 for (std::uint32_t d = 0; d < layout.pairs; ++d) {
-                    const glm::uvec4 pair = padding::pair_of(seed, d);
-                    const glm::uvec2 key = pmj02 ? padding::pmj02_pair_key(pair) : pj1::pj1_key(pair.x, pair.y);
+                    const glm::uvec4 pair = padding::pair_of(seed, sobol ? d - d % 2 : d);
+                    if (sobol && d % 2 == 0) {
+                        domain_keys = sobol::sobol1_keys(pair.x, pair.y);
+                    }
+                    const glm::uvec2 key = sobol   ? sobol::sobol1_pair_key(domain_keys, d)
+                                           : pmj02 ? padding::pmj02_pair_key(pair)
+                                                   : pj1::pj1_key(pair.x, pair.y);
                     std::uint32_t* w = k + 4 * (std::size_t{j} * layout.pairs + d);
                     w[0] = key.x;
                     w[1] = key.y;
@@ -411,8 +421,11 @@ void Vulkan::record(VkCommandBuffer cmd, const std::vector<Pass>& passes, const 
         // samples per invocation held at once, is slower on llvmpipe).
         recorder.level_steps(vk::level_steps(count, fuse_levels_, float32_in_shader));
     } else {
-        const bool pmj02 = request.algorithm == Algorithm::pmj02;
-        const vk::Pipeline& pipeline = layout.pairs > 1 ? (pmj02 ? pipelines_.pairs_pmj02 : pipelines_.pairs_pj1)->get()
+        const bool pmj02 = request.algorithm != Algorithm::pj1;  // sobol-1 without dimensions: pmj02-1
+        vk::LazyPipeline& pairs = request.algorithm == Algorithm::sobol1 ? *pipelines_.pairs_sobol
+                                  : pmj02                                ? *pipelines_.pairs_pmj02
+                                                                         : *pipelines_.pairs_pj1;
+        const vk::Pipeline& pipeline = layout.pairs > 1 ? pairs.get()
                                        : pmj02          ? pipelines_.pmj02->get()
                                                         : pipelines_.index;
         const std::uint32_t per_invocation = layout.pairs > 1 ? pipelines_.pairs_per_invocation

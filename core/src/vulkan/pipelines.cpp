@@ -8,6 +8,7 @@
 #include "ppj_level_spv.h"
 #include "ppj_pairs_pj1_spv.h"
 #include "ppj_pairs_pmj02_spv.h"
+#include "ppj_pairs_sobol_spv.h"
 #include "ppj_pmj02_spv.h"
 #include "validation.hpp"
 
@@ -117,6 +118,8 @@ Pipelines make_pipelines(VkDevice device, const Shape& shape) {
                                                  sizeof(ppj_pairs_pj1_spv));
     p.pairs_pmj02 = std::make_unique<LazyPipeline>(device, p.layout.get(), slots, pairs_per, ppj_pairs_pmj02_spv,
                                                    sizeof(ppj_pairs_pmj02_spv));
+    p.pairs_sobol = std::make_unique<LazyPipeline>(device, p.layout.get(), slots, pairs_per, ppj_pairs_sobol_spv,
+                                                   sizeof(ppj_pairs_sobol_spv));
     note_setup_time(&VulkanSetupTimes::pipelines_ms, ms_since(start));
     return p;
 }

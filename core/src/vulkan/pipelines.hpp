@@ -45,6 +45,7 @@ struct Pipelines {
     std::unique_ptr<LazyPipeline> pmj02;
     std::unique_ptr<LazyPipeline> pairs_pj1;
     std::unique_ptr<LazyPipeline> pairs_pmj02;
+    std::unique_ptr<LazyPipeline> pairs_sobol;
     std::uint32_t pmj02_per_invocation = 1;  // of the chunks of the device's shape
     std::uint32_t pairs_per_invocation = 1;  // of the smallest chunks of padded rows (64 pairs)
 };
