@@ -46,6 +46,17 @@ gtest_discover_tests(ppj_pairs_tests TEST_PREFIX "pairs."
   PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
   TIMEOUT 900)
 
+# sobol-1: the definition, its nets and t-values (cpu-reference), and every backend bit-identical to
+# it: its own executable, tests named "sobol." first (ctest -R sobol), Vulkan with validation on.
+add_executable(ppj_sobol_tests cpp/test_sobol.cpp cpp/test_sobol_backends.cpp)
+target_link_libraries(ppj_sobol_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
+target_compile_options(ppj_sobol_tests PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(ppj_sobol_tests PRIVATE PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(ppj_sobol_tests TEST_PREFIX "sobol."
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
+  TIMEOUT 900)
+
 # The header-only per-sample API (ppj/sample.hpp) through the public target only, with the
 # warnings a strict user would have: its own executable, tests named "sample." first.
 add_executable(ppj_sample_tests cpp/test_sample.cpp)

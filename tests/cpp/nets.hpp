@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <functional>
 #include <vector>
 
 namespace ppj::test {
@@ -45,32 +44,48 @@ inline bool is_net(const std::uint32_t* rows, std::size_t stride, const std::vec
                    std::size_t first, unsigned m, unsigned t) {
     const unsigned digits = m - t;
     const std::size_t count = std::size_t{1} << m;
+    const std::size_t s = columns.size();
+    // The coordinates column by column, as 64-bit words so that a shift by 32 takes no digit.
+    std::vector<std::uint64_t> u(s * count);
+    for (std::size_t c = 0; c < s; ++c) {
+        for (std::size_t i = 0; i < count; ++i) {
+            u[c * count + i] = rows[stride * (first + i) + columns[c]];
+        }
+    }
     std::vector<std::uint32_t> hits(std::size_t{1} << digits);
-    std::vector<unsigned> a(columns.size(), 0);
-    // Every split, the last coordinate taking what is left: true when every box holds 2^t.
-    std::function<bool(std::size_t, unsigned)> splits = [&](std::size_t c, unsigned left) {
-        if (c + 1 < columns.size()) {
-            for (unsigned take = 0; take <= left; ++take) {
-                a[c] = take;
-                if (!splits(c + 1, left - take)) {
-                    return false;
-                }
+    std::vector<std::uint32_t> box(count);
+    std::vector<unsigned> a(s, 0);
+    a[s - 1] = digits;
+    while (true) {
+        std::fill(box.begin(), box.end(), 0u);
+        for (std::size_t c = 0; c < s; ++c) {
+            const std::uint64_t* col = u.data() + c * count;
+            const unsigned shift = 32 - a[c];
+            for (std::size_t i = 0; i < count; ++i) {
+                box[i] = static_cast<std::uint32_t>((std::uint64_t{box[i]} << a[c]) | (col[i] >> shift));
             }
-            return true;
         }
-        a[c] = left;
         std::fill(hits.begin(), hits.end(), 0u);
-        for (std::size_t i = first; i < first + count; ++i) {
-            std::size_t box = 0;
-            for (std::size_t k = 0; k < columns.size(); ++k) {
-                const std::uint32_t u = rows[stride * i + columns[k]];
-                box = (box << a[k]) | (a[k] == 0 ? 0 : u >> (32 - a[k]));
-            }
-            ++hits[box];
+        for (std::uint32_t b : box) {
+            ++hits[b];
         }
-        return std::all_of(hits.begin(), hits.end(), [t](std::uint32_t h) { return h == (1u << t); });
-    };
-    return splits(0, digits);
+        if (!std::all_of(hits.begin(), hits.end(), [t](std::uint32_t h) { return h == (1u << t); })) {
+            return false;
+        }
+        // The next split: move one digit from the last coordinate's left neighbour chain (odometer).
+        std::size_t c = s - 1;
+        while (c > 0 && a[c] == 0) {
+            --c;
+        }
+        if (c == 0) {
+            return true;  // every digit is in coordinate 0: that was the last split
+        }
+        // a[c] > 0: give one digit to coordinate c - 1, the rest of a[c] back to the last.
+        const unsigned rest = a[c] - 1;
+        a[c] = 0;
+        ++a[c - 1];
+        a[s - 1] = rest;
+    }
 }
 
 // The smallest t for which those points form a (t,m,s)-net (m for a set that is none).

@@ -28,9 +28,10 @@ std::string error_of(F&& f) {
 }
 
 TEST(Algorithms, NamesAndParsing) {
-    ASSERT_EQ(std::size(kAlgorithms), 2u);
+    ASSERT_EQ(std::size(kAlgorithms), 3u);
     EXPECT_STREQ(algorithm_name(kAlgorithms[0]), "pj-1");
     EXPECT_STREQ(algorithm_name(kAlgorithms[1]), "pmj02-1");
+    EXPECT_STREQ(algorithm_name(kAlgorithms[2]), "sobol-1");
     EXPECT_STREQ(kAlgorithm, "pj-1");
     for (Algorithm a : kAlgorithms) {
         EXPECT_EQ(parse_algorithm(algorithm_name(a)), a);
@@ -40,10 +41,10 @@ TEST(Algorithms, NamesAndParsing) {
 }
 
 TEST(Algorithms, UnknownAlgorithmNamesTheAllowedOnes) {
-    for (const char* bad : {"pmj02", "pj-2", "", "PJ-1", "sobol"}) {
+    for (const char* bad : {"pmj02", "pj-2", "", "PJ-1", "sobol", "sobol-2"}) {
         const std::string message = error_of([&] { parse_algorithm(bad); });
         EXPECT_NE(message.find("algorithm"), std::string::npos) << message;
-        EXPECT_NE(message.find("pj-1, pmj02-1"), std::string::npos) << message;
+        EXPECT_NE(message.find("pj-1, pmj02-1, sobol-1"), std::string::npos) << message;
         EXPECT_NE(message.find(std::string("'") + bad + "'"), std::string::npos) << message;
     }
 }
