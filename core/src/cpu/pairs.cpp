@@ -11,7 +11,8 @@
 //   - pmj02-1 pairs by the pair kernel, at their shuffled indices;
 //   - sobol-1 pairs likewise, at their domain's shuffled index: an even pair by the pmj02-1 pair
 //     kernel with its domain's first two keys, an odd one by the kernel of Sobol' dimensions 2
-//     and 3 (sobol_vector.hpp) with the last two; sobol-1 without dimensions is pmj02-1;
+//     and 3 (sobol_vector.hpp) with the last two; sobol-1 without dimensions is pmj02-1, and
+//     with dimensions = 2 (one domain) has a kernel of its own that writes the output directly;
 //   - pj-1 pairs from the pj-1 index kernel: the shuffle maps the block's indices, which share
 //     their high bits, onto an aligned block of the same size (docs/ALGORITHM.md, "Padded
 //     dimensions"), so that block is made in one vectorised run and the pair's samples are
@@ -144,6 +145,35 @@ void pmj02_plain(const Pmj02Kernels& p, ThreadPool& pool, const std::uint64_t* s
                           bytes + j * seed_bytes);
               }
           });
+}
+
+// ---- sobol-1 with dimensions = 2: one domain, straight into the output ---------------------
+
+void sobol_plain(const Pmj02Kernels& p, ThreadPool& pool, const std::uint64_t* seeds, std::size_t seed_count,
+                 const Request& request, void* out) {
+    const std::uint64_t count = request.count;
+    const std::size_t seed_bytes = static_cast<std::size_t>(count) * 4 * dtype_size(request.dtype);
+    const bool stream = seed_bytes * seed_count >= kStreamBytes;
+    auto* bytes = static_cast<unsigned char*>(out);
+    const auto rows = [&](std::size_t j, std::uint64_t begin, std::uint64_t end) {
+        const glm::uvec4 keys =
+            sobol::sobol1_keys(static_cast<std::uint32_t>(seeds[j]), static_cast<std::uint32_t>(seeds[j] >> 32));
+        p.sobol_window(keys, request.offset, begin, end, request.dtype, stream, bytes + j * seed_bytes);
+    };
+    // Two pairs per sample: half the samples of pmj02-1's threshold.
+    const std::uint64_t parallel = kPmj02ParallelSamples / 2;
+    if (count >= parallel || seed_count == 1) {
+        for (std::size_t j = 0; j < seed_count; ++j) {
+            split(pool, count, parallel, 64, [&](std::uint64_t b, std::uint64_t e) { rows(j, b, e); });
+        }
+        return;
+    }
+    // Many small seeds: whole seeds per task.
+    split(pool, seed_count, std::max<std::uint64_t>(1, parallel / count), 1, [&](std::uint64_t b, std::uint64_t e) {
+        for (std::uint64_t j = b; j < e; ++j) {
+            rows(static_cast<std::size_t>(j), 0, count);
+        }
+    });
 }
 
 // ---- padded pairs ------------------------------------------------------------------------
@@ -317,6 +347,10 @@ void generate_pairs(const Kernels& pj1_kernels, const Pmj02Kernels& kernels, Thr
     if (pairs_of(request) == 1) {
         // Pair 0 is the plain sequence: only pmj02-1 and sobol-1 (whose pair 0 is pmj02-1) come here.
         pmj02_plain(kernels, pool, seeds, seed_count, request, out);
+        return;
+    }
+    if (request.algorithm == Algorithm::sobol1 && pairs_of(request) == 2) {
+        sobol_plain(kernels, pool, seeds, seed_count, request, out);
         return;
     }
     padded(pj1_kernels, kernels, pool, seeds, seed_count, request, out);

@@ -64,6 +64,10 @@ struct Pmj02Kernels {
     // is words 2 and 3 of the domain's keys, the shuffle that of the domain.
     void (*sobol_odd_rows)(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, std::uint64_t first,
                            std::uint64_t n, std::uint32_t* out, std::size_t stride);
+    // sobol-1 with dimensions = 2 (one domain, its keys `keys` = sobol1_keys of the seed): samples
+    // offset + r, r in [begin, end), into rows r (x0, y0, x1, y1) of `out` as dtype, as window.
+    void (*sobol_window)(glm::uvec4 keys, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
+                         bool stream, void* out);
 };
 
 // The widest pmj02 kernels this processor runs that are no wider than `isa` (the AVX-512 ones

@@ -288,8 +288,9 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 namespace {
 
 const Pmj02Kernels kScalar = {
-    Isa::scalar,   "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
-    philox_scalar, seeds_scalar, padded_seeds_scalar, convert_scalar,   sobol_odd_rows_scalar};
+    Isa::scalar,        "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
+    philox_scalar,      seeds_scalar, padded_seeds_scalar, convert_scalar,   sobol_odd_rows_scalar,
+    sobol_window_scalar};
 #if PPJ_PMJ02_X86
 const Pmj02Kernels kAvx2 = {Isa::avx2,
                             "avx2",
@@ -300,7 +301,8 @@ const Pmj02Kernels kAvx2 = {Isa::avx2,
                             pmj02_avx2::seeds_entry,
                             pmj02_avx2::padded_seeds_entry,
                             pmj02_avx2::convert_entry,
-                            pmj02_avx2::sobol_odd_rows_entry};
+                            pmj02_avx2::sobol_odd_rows_entry,
+                            pmj02_avx2::sobol_window_entry};
 const Pmj02Kernels kAvx512 = {Isa::avx512,
                               "avx512",
                               pmj02_avx512::window_entry,
@@ -310,7 +312,8 @@ const Pmj02Kernels kAvx512 = {Isa::avx512,
                               pmj02_avx512::seeds_entry,
                               pmj02_avx512::padded_seeds_entry,
                               pmj02_avx512::convert_entry,
-                              pmj02_avx512::sobol_odd_rows_entry};
+                              pmj02_avx512::sobol_odd_rows_entry,
+                              pmj02_avx512::sobol_window_entry};
 const Pmj02Kernels kAvx512Gfni = {Isa::avx512,
                                   "avx512+gfni",
                                   pmj02_avx512_gfni::window_entry,
@@ -320,7 +323,8 @@ const Pmj02Kernels kAvx512Gfni = {Isa::avx512,
                                   pmj02_avx512_gfni::seeds_entry,
                                   pmj02_avx512_gfni::padded_seeds_entry,
                                   pmj02_avx512_gfni::convert_entry,
-                                  pmj02_avx512_gfni::sobol_odd_rows_entry};
+                                  pmj02_avx512_gfni::sobol_odd_rows_entry,
+                                  pmj02_avx512_gfni::sobol_window_entry};
 
 bool has_avx512bw() {
     return supported(Isa::avx512) && __builtin_cpu_supports("avx512bw");

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "cpu_scalar.hpp"
 #include "padding.hpp"
 #include "ppj/glsl.hpp"
 
@@ -54,6 +55,35 @@ inline void sobol_odd_rows_scalar(glm::uvec2 key, std::uint32_t shuffle_key, boo
         const glm::uvec2 p = sobol::sobol1_odd_sample(key, j);
         out[r * stride] = p.x;
         out[r * stride + 1] = p.y;
+    }
+}
+
+// Row r of sobol-1 with dimensions = 2 (one domain, unshuffled, keys `keys`): sample `index`'s
+// (x0, y0, x1, y1) as dtype D at words 4r .. 4r + 3 of `out`.
+template <DType D>
+void sobol_store_row(void* out, std::uint64_t r, glm::uvec4 keys, glm::uint index) {
+    scalar::store_row<D>(out, 2 * r, pmj02::pmj02_sample(glm::uvec2(keys.x, keys.y), index));
+    scalar::store_row<D>(out, 2 * r + 1, sobol::sobol1_odd_sample(glm::uvec2(keys.z, keys.w), index));
+}
+
+template <DType D>
+void sobol_window_scalar_d(glm::uvec4 keys, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, void* out) {
+    for (std::uint64_t r = begin; r < end; ++r) {
+        sobol_store_row<D>(out, r, keys, static_cast<glm::uint>(offset + r));
+    }
+}
+
+// Samples offset + r, r in [begin, end), of sobol-1 with dimensions = 2 and domain keys `keys`
+// (sobol1_keys of the seed) into rows r of `out` as dtype; one sample at a time.
+inline void sobol_window_scalar(glm::uvec4 keys, std::uint64_t offset, std::uint64_t begin, std::uint64_t end,
+                                DType dtype, bool /*stream*/, void* out) {
+    switch (dtype) {
+        case DType::uint32:
+            return sobol_window_scalar_d<DType::uint32>(keys, offset, begin, end, out);
+        case DType::float32:
+            return sobol_window_scalar_d<DType::float32>(keys, offset, begin, end, out);
+        case DType::float64:
+            return sobol_window_scalar_d<DType::float64>(keys, offset, begin, end, out);
     }
 }
 
