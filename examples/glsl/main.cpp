@@ -1,7 +1,7 @@
 // main.cpp - a minimal Vulkan host for ppj_samples.comp: one dispatch, then the samples the
 // shader wrote, printed as examples/cpp prints them (index, x, y as uint32, x, y as float32).
 //
-//   ppj_glsl_example [--algorithm pj-1|pmj02-1] [--seed S] [--offset K] [--count N] [--pair D]
+//   ppj_glsl_example [--algorithm pj-1|pmj02-1|sobol-1] [--seed S] [--offset K] [--count N] [--pair D]
 //
 // Runs on the first Vulkan device with a compute queue (Mesa lavapipe where there is no GPU).
 // PPJ_EXAMPLE_VALIDATION=1 turns the Khronos validation layer on; any message it reports then
@@ -62,10 +62,10 @@ Params parse(int argc, char** argv) {
         }
         const std::string v = argv[++i];
         if (a == "--algorithm") {
-            if (v != "pj-1" && v != "pmj02-1") {
-                throw std::invalid_argument("--algorithm must be pj-1 or pmj02-1; got '" + v + "'");
+            if (v != "pj-1" && v != "pmj02-1" && v != "sobol-1") {
+                throw std::invalid_argument("--algorithm must be pj-1, pmj02-1 or sobol-1; got '" + v + "'");
             }
-            p.algorithm = (v == "pmj02-1") ? 1u : 0u;
+            p.algorithm = (v == "pmj02-1") ? 1u : (v == "sobol-1") ? 2u : 0u;
         } else if (a == "--seed") {
             seed = parse_number(a, v, ~std::uint64_t{0});
         } else if (a == "--offset") {

@@ -1,5 +1,6 @@
 # cases.cmake - the windows every example run is compared on, "algorithm|seed|offset|count|pair":
-# the start and the end of the index space, both algorithms, pair 0 and padded pairs up to 63.
+# the start and the end of the index space, every algorithm, pair 0 and padded pairs up to 63 (for
+# sobol-1 odd pairs too: Sobol' dimensions 2 and 3 of a domain).
 set(PPJ_EMBEDDING_CASES
   "pj-1|0|0|1024|0"
   "pj-1|0xffffffffffffffff|4294966272|1024|0"
@@ -8,7 +9,11 @@ set(PPJ_EMBEDDING_CASES
   "pj-1|12345|100000|256|1"
   "pj-1|12345|0|256|63"
   "pmj02-1|3|65536|256|5"
-  "pmj02-1|3|0|256|63")
+  "pmj02-1|3|0|256|63"
+  "sobol-1|7|0|1024|1"
+  "sobol-1|0xffffffffffffffff|4294966272|1024|1"
+  "sobol-1|3|65536|256|4"
+  "sobol-1|3|0|256|63")
 
 # ppj_embedding_compare(NAME OUTPUT EXPECTED): fails naming the first line that differs.
 function(ppj_embedding_compare name output expected)

@@ -1,9 +1,9 @@
 // expected.cpp - the lines examples/cpp and examples/glsl must print, made without the per-sample
 // API: by the specification backend, cpu-reference (the published loop for pj-1, Sobol' by its
-// direction numbers for pmj02-1, padded pairs from a request with dimensions pair + 1), in
+// direction numbers for pmj02-1 and sobol-1, padded pairs from a request with dimensions pair + 1), in
 // uint32 and float32 output as ppj.generate(..., backend="cpu-reference") returns them.
 //
-//   ppj_embedding_expected --algorithm pj-1|pmj02-1 --seed S --offset K --count N --pair D
+//   ppj_embedding_expected --algorithm pj-1|pmj02-1|sobol-1 --seed S --offset K --count N --pair D
 #include <cinttypes>
 #include <cmath>
 #include <cstdint>
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if ((algorithm != "pj-1" && algorithm != "pmj02-1") || pair >= 64 || offset + count > ppj::kIndexSpace) {
+    if ((algorithm != "pj-1" && algorithm != "pmj02-1" && algorithm != "sobol-1") || pair >= 64 || offset + count > ppj::kIndexSpace) {
         std::fprintf(stderr, "ppj_embedding_expected: bad arguments\n");
         return 2;
     }

@@ -33,7 +33,7 @@ def net_failures(xy: np.ndarray, m: int) -> int:
 
 
 def test_algorithm_names() -> None:
-    assert ppj.ALGORITHMS == ("pj-1", "pmj02-1")
+    assert ppj.ALGORITHMS == ("pj-1", "pmj02-1", "sobol-1")
     assert ppj.ALGORITHM == "pj-1"
     assert "ALGORITHMS" in ppj.__all__
 
@@ -195,7 +195,7 @@ def test_bad_input(function) -> None:
     call = getattr(ppj, function)
     first = (4,) if function == "generate" else (4, [1, 2])
     for bad in ("pmj02", "PJ-1", "", "sobol"):
-        with pytest.raises(ValueError, match=r"algorithm must be one of pj-1, pmj02-1; got '"):
+        with pytest.raises(ValueError, match=r"algorithm must be one of pj-1, pmj02-1, sobol-1; got '"):
             call(*first, algorithm=bad)
     for bad in (None, 1, b"pj-1"):
         with pytest.raises(TypeError, match=r"algorithm must be a str, one of 'pj-1', 'pmj02-1'"):
