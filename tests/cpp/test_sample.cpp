@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "doc_tables.hpp"
@@ -214,6 +215,54 @@ TEST(Sample, SequenceIsAPureFunctionOfTheIndex) {
             EXPECT_EQ(ppj::pmj02::sample(3, indices[k], pair), first[2 * k + 1]);
         }
     }
+}
+
+// The Sequence is written once over the algorithm: each algorithm's Sequence is
+// BasicSequence over its traits and names its Algorithm, ppj::sample(Algorithm, ...) reaches
+// the same samples, and a further algorithm is one traits struct (here one whose key is not a
+// uvec2, as a new algorithm's may not be) with the padding applied by the template.
+template <class Sequence>
+void expect_same_as_sample_of_its_algorithm(std::uint64_t seed, std::uint32_t pair) {
+    const Sequence sequence(seed, pair);
+    for (const std::uint32_t i : {0u, 1u, 3u, 4u, 15u, 16u, 1000u, 0xFFFFFFFEu, 0xFFFFFFFFu}) {
+        ASSERT_EQ(sequence(i), ppj::sample(Sequence::algorithm, seed, i, pair))
+            << ppj::algorithm_name(Sequence::algorithm) << " seed " << seed << " pair " << pair << " index " << i;
+    }
+}
+
+struct ScalarKeyTraits {
+    static constexpr ppj::Algorithm algorithm = ppj::Algorithm::pj1;
+    static std::uint32_t key(std::uint32_t lo, std::uint32_t hi) noexcept { return lo ^ hi; }
+    static glm::uvec2 sample(std::uint32_t key, std::uint32_t index) noexcept {
+        return glm::uvec2(index ^ key, ~index);
+    }
+};
+
+TEST(Sample, SequenceIsOneTemplateOverTheAlgorithm) {
+    static_assert(std::is_same_v<ppj::pj1::Sequence, ppj::BasicSequence<ppj::pj1::Traits>>);
+    static_assert(std::is_same_v<ppj::pmj02::Sequence, ppj::BasicSequence<ppj::pmj02::Traits>>);
+    static_assert(ppj::pj1::Sequence::algorithm == ppj::Algorithm::pj1);
+    static_assert(ppj::pmj02::Sequence::algorithm == ppj::Algorithm::pmj02);
+    for (const std::uint64_t seed : kSeeds) {
+        for (const std::uint32_t pair : {0u, 1u, ppj::padding::kMaxPairs - 1}) {
+            expect_same_as_sample_of_its_algorithm<ppj::pj1::Sequence>(seed, pair);
+            expect_same_as_sample_of_its_algorithm<ppj::pmj02::Sequence>(seed, pair);
+        }
+    }
+    // A third traits struct: pair 0 is its plain sample, a padded pair scrambles the index first
+    // (the same padded index the library's pairs use), and the pair check comes from the template.
+    const ppj::BasicSequence<ScalarKeyTraits> plain(0x0000000500000003ULL);  // seed words 3, 5
+    EXPECT_EQ(plain(9), (ppj::Sample{9u ^ 6u, ~9u}));
+    const std::uint64_t seed = 0x0000000500000003ULL;
+    const ppj::BasicSequence<ScalarKeyTraits> padded(seed, 2);
+    const glm::uvec4 words = ppj::padding::ppj_padding_pair(3u, 5u, 2u);
+    ASSERT_NE(words.w, 0u) << "pair 2 is a padded pair";
+    for (const std::uint32_t i : {0u, 9u, 1u << 20, 0xFFFFFFFFu}) {
+        const std::uint32_t scrambled = ppj::padding::ppj_padding_index(words, i);
+        EXPECT_EQ(padded(i), (ppj::Sample{scrambled ^ (words.x ^ words.y), ~scrambled})) << "index " << i;
+    }
+    EXPECT_NE(padded(9), plain(9));
+    EXPECT_THROW(ppj::BasicSequence<ScalarKeyTraits>(1, ppj::padding::kMaxPairs), ppj::InvalidArgument);
 }
 
 TEST(Sample, PairOutOfRangeIsRejected) {

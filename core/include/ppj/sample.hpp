@@ -65,25 +65,45 @@ inline glm::uvec4 pair_words(std::uint64_t seed, std::uint32_t pair) {
 }
 }  // namespace detail
 
-namespace pj1 {
-
-// The sequence pj-1 of one seed, or its padded pair `pair` (0 = the sequence itself, 0..63).
-// Constructing it costs nothing for pair 0 and one Philox block for a padded pair.
-class Sequence {
+// The per-sample sequence, written once over the algorithm. An algorithm is a traits struct
+// with the Algorithm it is, a scramble key made from the pair's two seed words
+// (`key(uint, uint)`, one Philox block or none) and a sample made from the key and the padded
+// index (`sample(key, uint) -> uvec2`). A new algorithm adds one such struct, its namespace's
+// `using Sequence = BasicSequence<Traits>;` and its case in ppj::sample(Algorithm, ...).
+template <class Traits>
+class BasicSequence {
   public:
-    explicit Sequence(std::uint64_t seed, std::uint32_t pair = 0)
-        : pair_(detail::pair_words(seed, pair)), key_(pj1_key(pair_.x, pair_.y)) {}
+    using Key = decltype(Traits::key(0u, 0u));
+    static constexpr Algorithm algorithm = Traits::algorithm;
 
-    // Sample `index`: about log4(index) Philox steps.
+    // The sequence of `seed`, or its padded pair `pair` (0 = the sequence itself, 0..63; a
+    // padded pair costs one Philox block more); throws for pair >= padding::kMaxPairs.
+    explicit BasicSequence(std::uint64_t seed, std::uint32_t pair = 0)
+        : pair_(detail::pair_words(seed, pair)), key_(Traits::key(pair_.x, pair_.y)) {}
+
+    // Sample `index` of this sequence (of its pair).
     Sample operator()(std::uint32_t index) const {
-        const uvec2 xy = pj1_sample(key_, padding::ppj_padding_index(pair_, index));
+        const glm::uvec2 xy = Traits::sample(key_, padding::ppj_padding_index(pair_, index));
         return {xy.x, xy.y};
     }
 
   private:
-    uvec4 pair_;
-    uvec2 key_;
+    glm::uvec4 pair_;
+    Key key_;
 };
+
+namespace pj1 {
+
+// pj-1: no key work for pair 0 (pj1_key only arranges the seed words); a sample is about
+// log4(index) Philox steps from its ancestors.
+struct Traits {
+    static constexpr Algorithm algorithm = Algorithm::pj1;
+    static uvec2 key(uint lo, uint hi) noexcept { return pj1_key(lo, hi); }
+    static uvec2 sample(const uvec2& key, uint index) noexcept { return pj1_sample(key, index); }
+};
+
+// The sequence pj-1 of one seed, or its padded pair `pair` (0..63).
+using Sequence = BasicSequence<Traits>;
 
 // Sample `index` of pj-1 with seed `seed` (pair `pair` of the padded output).
 inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
@@ -94,23 +114,16 @@ inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair
 
 namespace pmj02 {
 
-// The sequence pmj02-1 of one seed, or its padded pair `pair` (0..63). Constructing it costs
-// one Philox block (the scramble keys), two for a padded pair.
-class Sequence {
-  public:
-    explicit Sequence(std::uint64_t seed, std::uint32_t pair = 0)
-        : pair_(detail::pair_words(seed, pair)), key_(pmj02_key(pair_.x, pair_.y)) {}
-
-    // Sample `index`: two hashes and two bit reversals.
-    Sample operator()(std::uint32_t index) const {
-        const uvec2 xy = pmj02_sample(key_, padding::ppj_padding_index(pair_, index));
-        return {xy.x, xy.y};
-    }
-
-  private:
-    uvec4 pair_;
-    uvec2 key_;
+// pmj02-1: the scramble keys cost one Philox block per sequence; a sample is two hashes and
+// two bit reversals whatever the index.
+struct Traits {
+    static constexpr Algorithm algorithm = Algorithm::pmj02;
+    static uvec2 key(uint lo, uint hi) noexcept { return pmj02_key(lo, hi); }
+    static uvec2 sample(const uvec2& key, uint index) noexcept { return pmj02_sample(key, index); }
 };
+
+// The sequence pmj02-1 of one seed, or its padded pair `pair` (0..63).
+using Sequence = BasicSequence<Traits>;
 
 // Sample `index` of pmj02-1 with seed `seed` (pair `pair`): recomputes the keys every call.
 inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
@@ -126,7 +139,13 @@ inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair
 
 // Sample `index` of `algorithm` (as Request::algorithm names it), pair `pair`.
 inline Sample sample(Algorithm algorithm, std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
-    return algorithm == Algorithm::pmj02 ? pmj02::sample(seed, index, pair) : pj1::sample(seed, index, pair);
+    switch (algorithm) {
+        case Algorithm::pmj02:
+            return pmj02::sample(seed, index, pair);
+        case Algorithm::pj1:
+            break;
+    }
+    return pj1::sample(seed, index, pair);
 }
 
 }  // namespace ppj
