@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import importlib.abc
 import importlib.machinery
+import importlib.metadata
 import json
 import subprocess
 import sys
 import types
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -325,6 +327,53 @@ def test_delegation_errors(monkeypatch, capsys, tmp_path) -> None:
     assert cli.main(["bench", "--quick"]) == 1
     error = capsys.readouterr().err
     assert error == "ppj bench: error: 'ppj bench' is not available: the package ppj_bench is not installed\n"
+
+
+def test_handed_commands_are_the_entry_points_of_the_pyproject() -> None:
+    # The installed metadata names the functions; cli.py reads them and imports neither package.
+    entries = {e.name: e.value for e in importlib.metadata.entry_points(group=cli.COMMAND_GROUP)}
+    assert entries["serve"] == "ppj_service:main"
+    assert entries["bench"] == "ppj_bench:main"
+    assert set(cli._handed_commands()) >= {"serve", "bench"}
+    source = Path(cli.__file__).read_text(encoding="utf-8")
+    assert "import ppj_service" not in source and "from ppj_service" not in source
+    assert "import ppj_bench" not in source and "from ppj_bench" not in source
+
+
+def test_a_command_no_package_declares(monkeypatch, capsys) -> None:
+    monkeypatch.setattr(cli, "_handed_commands", dict)
+    assert cli.main(["serve", "--port", "1"]) == 1
+    assert capsys.readouterr().err == (
+        "ppj serve: error: 'ppj serve' is not available: no installed package declares it "
+        "(entry-point group ppj.commands): pip install 'ppj[serve]'\n"
+    )
+    assert cli.main(["bench"]) == 1
+    assert "'ppj bench' is not available: no installed package declares it" in capsys.readouterr().err
+
+
+def test_a_command_of_another_installed_package(monkeypatch, capsys, tmp_path) -> None:
+    # A distribution on the path that declares `ppj hello` in the group: listed in --help and run with its arguments.
+    (tmp_path / "hello_pkg.py").write_text(
+        "import sys\n\ndef main(argv):\n    print('hello', *argv)\n    return 4\n", encoding="utf-8"
+    )
+    info = tmp_path / "hello_pkg-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: hello-pkg\nVersion: 1.0\n", encoding="utf-8")
+    (info / "entry_points.txt").write_text("[ppj.commands]\nhello = hello_pkg:main\n", encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert cli.main(["hello", "a", "--b"]) == 4
+    assert capsys.readouterr().out == "hello a --b\n"
+    with pytest.raises(SystemExit):
+        cli.main(["--help"])
+    assert "hello" in capsys.readouterr().out
+    # Its module gone: the message names the package, without an extra of ppj to install.
+    (tmp_path / "hello_pkg.py").unlink()
+    monkeypatch.delitem(sys.modules, "hello_pkg")
+    importlib.invalidate_caches()
+    assert cli.main(["hello"]) == 1
+    assert capsys.readouterr().err == (
+        "ppj hello: error: 'ppj hello' is not available: the package hello_pkg is not installed\n"
+    )
 
 
 def _image(path):

@@ -4,8 +4,9 @@
 [-o FILE]`` writes samples as .npy, .bin (little-endian rows), .csv or .json, chosen by the file's suffix
 (or ``--format``), or CSV to standard output. ``ppj info`` lists the algorithms, the backends and their
 devices. ``ppj plot COUNT -o FILE.png`` draws the points, optionally over the 2^k x 2^k grid of the 4^k
-cells. ``ppj serve`` and ``ppj bench`` hand their arguments to the packages ``ppj_service`` and
-``ppj_bench``.
+cells. ``ppj serve``, ``ppj bench`` and any other command an installed package declares in the entry-point
+group ``ppj.commands`` (pyproject.toml names ``ppj_service:main`` and ``ppj_bench:main``) hand their arguments to
+that function: this module reads the names from the installed metadata and imports no package above it.
 
 Integers are decimal digits only, as over HTTP (ppj.integers). Every error is one line on standard error and a
 non-zero exit status.
@@ -14,10 +15,11 @@ non-zero exit status.
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import json
 import os
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import IO, Any, NoReturn
 
 import ppj
@@ -35,6 +37,12 @@ MAX_SEED = ppj.MAX_SEED
 PLOT_MAX_COUNT = 1 << 20
 PLOT_MAX_GRID = 10
 PLOT_MAX_SIZE = 8192
+
+# The entry-point group of the commands handed to other packages, and the ones this project's pyproject declares
+# (their help line, and the extra that installs what they need).
+COMMAND_GROUP = "ppj.commands"
+HANDED_COMMANDS = {"serve": "run the HTTP service", "bench": "run the benchmarks"}
+OWN_COMMANDS = ("generate", "info", "plot")
 
 # Exit statuses: 1 for a failure while running, 2 for a bad command line or argument.
 EXIT_FAILURE = 1
@@ -208,37 +216,44 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_serve(argv: Sequence[str]) -> int:
-    """``ppj serve ARGS``: ``ppj_service.main(ARGS)``, imported only here (the ``serve`` extra's dependencies)."""
-    try:
-        from ppj_service import main
-    except ImportError as error:
-        raise _unavailable("serve", "ppj_service", error) from None
-    return int(main(list(argv)) or 0)
+def _handed_commands() -> dict[str, importlib.metadata.EntryPoint]:
+    """Command name -> its entry point in the group ``ppj.commands`` of the installed distributions."""
+    found: dict[str, importlib.metadata.EntryPoint] = {}
+    for entry in importlib.metadata.entry_points(group=COMMAND_GROUP):
+        if entry.name not in OWN_COMMANDS:
+            found.setdefault(entry.name, entry)
+    return found
 
 
-def _cmd_bench(argv: Sequence[str]) -> int:
-    """``ppj bench ARGS``: ``ppj_bench.main(ARGS)``, imported only here (the ``bench`` extra's dependencies)."""
+def _run_handed(command: str, entry: importlib.metadata.EntryPoint | None, argv: Sequence[str]) -> int:
+    """``ppj COMMAND ARGS``: the entry point's function called with ARGS; a clear error when it cannot be loaded."""
+    if entry is None:
+        raise CliError(
+            f"'ppj {command}' is not available: no installed package declares it "
+            f"(entry-point group {COMMAND_GROUP}): pip install 'ppj[{command}]'"
+        )
+    package = entry.module.partition(".")[0]
     try:
-        from ppj_bench import main
+        main: Callable[[list[str]], int | None] = entry.load()
     except ImportError as error:
-        raise _unavailable("bench", "ppj_bench", error) from None
+        raise _unavailable(command, package, error) from None
+    except AttributeError:
+        raise CliError(f"'ppj {command}' is not available: the package {package} has no {entry.attr}()") from None
     return int(main(list(argv)) or 0)
 
 
 def _unavailable(command: str, package: str, error: ImportError) -> CliError:
-    """Why ``ppj COMMAND`` cannot run: its package is missing or has no main(), or a module it needs is missing."""
-    if not isinstance(error, ModuleNotFoundError) and error.name == package:
-        return CliError(f"'ppj {command}' is not available: the package {package} has no main()")
+    """Why ``ppj COMMAND`` cannot run: its package is missing, or a module it needs is missing."""
+    extra = f"pip install 'ppj[{command}]'" if command in HANDED_COMMANDS else f"install what {package} needs"
     if error.name == package:
         return CliError(f"'ppj {command}' is not available: the package {package} is not installed")
     if error.name is None:
-        return CliError(f"'ppj {command}' cannot be loaded ({error}): pip install 'ppj[{command}]'")
+        return CliError(f"'ppj {command}' cannot be loaded ({error}): {extra}")
     top = error.name.partition(".")[0]  # what pip installs: starlette for starlette.applications
-    return CliError(f"'ppj {command}' needs the module {top}: pip install 'ppj[{command}]'")
+    return CliError(f"'ppj {command}' needs the module {top}: {extra}")
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
     parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1).")
     parser.add_argument("--version", action="version", version=f"ppj {ppj.__version__} ({ppj.ALGORITHM})")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -312,8 +327,9 @@ def _parser() -> argparse.ArgumentParser:
         ],
     )
 
-    commands.add_parser("serve", help="run the HTTP service (arguments go to ppj_service)", add_help=False)
-    commands.add_parser("bench", help="run the benchmarks (arguments go to ppj_bench)", add_help=False)
+    for name in sorted(set(HANDED_COMMANDS) | set(handed)):
+        what = HANDED_COMMANDS.get(name, "a command of an installed package")
+        commands.add_parser(name, help=f"{what} (arguments go to the package that declares it)", add_help=False)
     return parser
 
 
@@ -321,11 +337,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Runs the ``ppj`` command line with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
     args_list = list(sys.argv[1:] if argv is None else argv)
     try:
-        if args_list and args_list[0] == "serve":
-            return _cmd_serve(args_list[1:])
-        if args_list and args_list[0] == "bench":
-            return _cmd_bench(args_list[1:])
-        parser = _parser()
+        handed = _handed_commands()
+        if args_list and (args_list[0] in handed or args_list[0] in HANDED_COMMANDS):
+            return _run_handed(args_list[0], handed.get(args_list[0]), args_list[1:])
+        parser = _parser(list(handed))
         args = parser.parse_args(args_list)
         if args.command is None:
             parser.print_help(sys.stderr)
@@ -357,7 +372,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _fail(message: str, status: int, argv: Sequence[str]) -> int:
     """Prints the one-line error on standard error; returns the exit status."""
-    command = argv[0] if argv and argv[0] in ("generate", "info", "plot", "serve", "bench") else None
+    command = argv[0] if argv and argv[0] in (*OWN_COMMANDS, *HANDED_COMMANDS, *_handed_commands()) else None
     prog = f"ppj {command}" if command else "ppj"
     print(f"{prog}: error: {' '.join(str(message).split())}", file=sys.stderr)
     return status
