@@ -11,7 +11,7 @@ JOBS ?= $(shell nproc)
 # Headless runs: the Vulkan loader's display code asks for a runtime directory.
 export XDG_RUNTIME_DIR ?= /tmp
 
-CORE_SOURCES := $(shell find core bindings cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt $(wildcard bench/*.cpp bench/*.hpp bench/CMakeLists.txt)
+CORE_SOURCES := $(shell find core bindings cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt $(wildcard bench/core/*.cpp bench/core/*.hpp bench/CMakeLists.txt)
 # The C++ sources that .clang-format governs (make lint checks them, make format rewrites them).
 CPP_SOURCES := $(shell find core bindings tests bench examples -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) 2>/dev/null | sort)
 PY_SOURCES := $(shell find bindings service -name '*.py' -o -name '*.pyi' -o -name 'py.typed' 2>/dev/null) pyproject.toml

@@ -1,14 +1,27 @@
-# ppj_core_bench: the core benchmark (bench/core_bench.cpp); see bench/README.md.
-add_executable(ppj_core_bench core_bench.cpp)
+# ppj_core_bench: the core benchmark, one job per file in bench/core/ (main.cpp is the run loop);
+# see bench/README.md. The core's internals come through core/src/internal.hpp alone.
+add_executable(
+  ppj_core_bench
+  core/main.cpp
+  core/options.cpp
+  core/json.cpp
+  core/machine.cpp
+  core/methods.cpp
+  core/timing.cpp
+  core/time_mode.cpp
+  core/time_report.cpp
+  core/one_time.cpp
+  core/exactness_mode.cpp
+  core/points_mode.cpp)
 target_link_libraries(ppj_core_bench PRIVATE ppj_core_internal)
 target_compile_options(ppj_core_bench PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
-# Instance and device creation timed with the plain Vulkan API (one-time costs), when the core
-# is built with Vulkan.
+# The one-time costs of the backend's own context (instance and device, core/src/vulkan/context.cpp)
+# and its setup timers, when the core is built with Vulkan: internal.hpp's Vulkan part.
 if(PPJ_VULKAN)
   find_package(Vulkan QUIET)
   if(Vulkan_FOUND)
-    target_compile_definitions(ppj_core_bench PRIVATE PPJ_BENCH_RAW_VULKAN=1)
+    target_compile_definitions(ppj_core_bench PRIVATE PPJ_INTERNAL_VULKAN=1)
     target_link_libraries(ppj_core_bench PRIVATE Vulkan::Vulkan)
   endif()
 endif()

@@ -20,7 +20,7 @@ def repo_root() -> Path | None:
     """The source tree this package sits in (bench/ppj_bench inside it), if it does."""
     here = Path(__file__).resolve().parent
     root = here.parent.parent
-    if (root / "bench" / "core_bench.cpp").is_file() and (root / "CMakeLists.txt").is_file():
+    if (root / "bench" / "core" / "main.cpp").is_file() and (root / "CMakeLists.txt").is_file():
         return root
     return None
 

@@ -194,8 +194,8 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
         one = core.get("one_time")
         if one and one.get("figures_ms"):
             labels = {
-                "raw_instance_ms": "Vulkan instance creation (plain API)",
-                "raw_device_ms": "Vulkan device creation (plain API)",
+                "raw_instance_ms": "Vulkan instance creation (the backend's context alone)",
+                "raw_device_ms": "Vulkan device creation (the backend's context alone)",
                 "cold_create_ms": "vulkan backend creation (instance, device, pipelines), empty shader cache",
                 "cold_backend_instance_ms": "- of which instance (the backend's own timer)",
                 "cold_backend_device_ms": "- of which device choice and creation",
@@ -219,7 +219,7 @@ def speed_markdown(result: dict[str, Any], stem: str) -> str:
             for key, fig in one["figures_ms"].items():
                 if "error" in fig:
                     what = {
-                        "raw_": "plain-API child",
+                        "raw_": "context child",
                         "cold_": "backend child, empty cache",
                         "warm_": "backend child, filled cache",
                     }.get(key, key)

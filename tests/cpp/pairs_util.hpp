@@ -7,19 +7,12 @@
 #include <vector>
 
 #include "ppj/ppj.hpp"
+#include "request.hpp"
 
 namespace ppj::test {
 
-inline Request request_of(Algorithm algorithm, std::uint64_t count, std::uint64_t offset = 0,
-                          std::uint32_t dimensions = 0, DType dtype = DType::uint32) {
-    Request r;
-    r.algorithm = algorithm;
-    r.count = count;
-    r.offset = offset;
-    r.dimensions = dimensions;
-    r.dtype = dtype;
-    return r;
-}
+// A Request from its fields: the core's one helper (request.hpp), shared with the benchmark.
+using ppj::request_of;
 
 // The output bytes of `request` for `seeds` from `backend`, the buffer first filled with a
 // pattern so that rows left unwritten show up.
