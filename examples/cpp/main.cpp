@@ -2,7 +2,7 @@
 //   ppj/sample.hpp  header-only, one sample at a time from (seed, index): for a renderer's loop;
 //   ppj/ppj.hpp     the library's backends (cpu, vulkan), a whole window into your buffer.
 //
-//   ppj_example [--algorithm pj-1|pmj02-1] [--seed S] [--offset K] [--count N] [--pair D] [--library]
+//   ppj_example [--algorithm pj-1|pmj02-1|sobol-1] [--seed S] [--offset K] [--count N] [--pair D] [--library]
 //   ppj_example --version
 //
 // Prints one line per sample: index, x and y as uint32, x and y as float32 (%.9g, which reads
@@ -57,8 +57,8 @@ Options parse(int argc, char** argv) {
         };
         if (a == "--algorithm") {
             o.algorithm = value();
-            if (o.algorithm != "pj-1" && o.algorithm != "pmj02-1") {
-                throw std::invalid_argument("--algorithm must be pj-1 or pmj02-1; got '" + o.algorithm + "'");
+            if (o.algorithm != "pj-1" && o.algorithm != "pmj02-1" && o.algorithm != "sobol-1") {
+                throw std::invalid_argument("--algorithm must be pj-1, pmj02-1 or sobol-1; got '" + o.algorithm + "'");
             }
         } else if (a == "--seed") {
             o.seed = parse_number(a, value(), ~std::uint64_t{0});
@@ -88,17 +88,22 @@ void print(std::uint64_t index, const ppj::Sample& s) {
 }
 
 // Header-only: a Sequence per seed (and pair), then one call per sample.
+template <class Sequence>
+void print_sequence(const Options& o) {
+    const Sequence sequence(o.seed, o.pair);
+    for (std::uint64_t i = o.offset; i < o.offset + o.count; ++i) {
+        print(i, sequence(static_cast<std::uint32_t>(i)));
+    }
+}
+
+// sobol-1: pair 2k + 1 with pair 2k is one 4D point (the lens with the pixel, say).
 void print_inline(const Options& o) {
     if (o.algorithm == "pj-1") {
-        const ppj::pj1::Sequence sequence(o.seed, o.pair);
-        for (std::uint64_t i = o.offset; i < o.offset + o.count; ++i) {
-            print(i, sequence(static_cast<std::uint32_t>(i)));
-        }
+        print_sequence<ppj::pj1::Sequence>(o);
+    } else if (o.algorithm == "pmj02-1") {
+        print_sequence<ppj::pmj02::Sequence>(o);
     } else {
-        const ppj::pmj02::Sequence sequence(o.seed, o.pair);
-        for (std::uint64_t i = o.offset; i < o.offset + o.count; ++i) {
-            print(i, sequence(static_cast<std::uint32_t>(i)));
-        }
+        print_sequence<ppj::sobol1::Sequence>(o);
     }
 }
 

@@ -60,6 +60,29 @@ TEST(Sample, Pmj02TestVectorsOfAlgorithmDoc) {
     }
 }
 
+TEST(Sample, Sobol1TestVectorsOfAlgorithmDoc) {
+    const auto rows = ppj::test::load_doc_table("sobol-vectors", 5);
+    ASSERT_GE(rows.size(), 60u);
+    for (const auto& row : rows) {
+        const std::uint64_t seed = ppj::test::number(row[0]);
+        const auto index = static_cast<std::uint32_t>(ppj::test::number(row[1]));
+        const auto pair = static_cast<std::uint32_t>(ppj::test::number(row[2]));
+        const ppj::Sample expected{static_cast<std::uint32_t>(ppj::test::number(row[3])),
+                                   static_cast<std::uint32_t>(ppj::test::number(row[4]))};
+        EXPECT_EQ(ppj::sobol1::sample(seed, index, pair), expected)
+            << row[0] << " index " << row[1] << " pair " << pair;
+        EXPECT_EQ(ppj::sobol1::Sequence(seed, pair)(index), expected) << row[0] << " index " << row[1];
+        EXPECT_EQ(ppj::sample(ppj::Algorithm::sobol1, seed, index, pair), expected) << row[0] << " index " << row[1];
+    }
+    // Pair 0 and the even pairs are pmj02-1's; both pairs of a domain read one index.
+    for (const std::uint64_t seed : kSeeds) {
+        for (const std::uint32_t pair : {0u, 2u, 62u}) {
+            EXPECT_EQ(ppj::sobol1::Sequence(seed, pair)(77), ppj::pmj02::Sequence(seed, pair)(77));
+        }
+        EXPECT_NE(ppj::sobol1::Sequence(seed, 1)(77), ppj::pmj02::Sequence(seed, 1)(77));
+    }
+}
+
 TEST(Sample, PaddedTestVectorsOfAlgorithmDoc) {
     const auto rows = ppj::test::load_doc_table("padded-vectors", 6);
     ASSERT_GE(rows.size(), 40u);
@@ -141,9 +164,12 @@ TEST(Sample, LastPairEqualsTheBackends) {
         const std::vector<std::uint32_t> all = ppj::generate_u32("cpu", 42, request);
         const ppj::pj1::Sequence pj1(42, last);
         const ppj::pmj02::Sequence pmj02(42, last);
+        const ppj::sobol1::Sequence sobol1(42, last);
         for (std::uint64_t i = 0; i < request.count; ++i) {
             const auto index = static_cast<std::uint32_t>(request.offset + i);
-            const ppj::Sample s = algorithm == ppj::Algorithm::pmj02 ? pmj02(index) : pj1(index);
+            const ppj::Sample s = algorithm == ppj::Algorithm::pmj02    ? pmj02(index)
+                                  : algorithm == ppj::Algorithm::sobol1 ? sobol1(index)
+                                                                        : pj1(index);
             const std::uint64_t at = 2 * (i * ppj::kMaxDimensions + last);
             ASSERT_EQ(s, (ppj::Sample{all[at], all[at + 1]})) << ppj::algorithm_name(algorithm) << " index " << index;
         }
@@ -243,10 +269,13 @@ TEST(Sample, SequenceIsOneTemplateOverTheAlgorithm) {
     static_assert(std::is_same_v<ppj::pmj02::Sequence, ppj::BasicSequence<ppj::pmj02::Traits>>);
     static_assert(ppj::pj1::Sequence::algorithm == ppj::Algorithm::pj1);
     static_assert(ppj::pmj02::Sequence::algorithm == ppj::Algorithm::pmj02);
+    static_assert(std::is_same_v<ppj::sobol1::Sequence, ppj::BasicSequence<ppj::sobol1::Traits>>);
+    static_assert(ppj::sobol1::Sequence::algorithm == ppj::Algorithm::sobol1);
     for (const std::uint64_t seed : kSeeds) {
         for (const std::uint32_t pair : {0u, 1u, ppj::padding::kMaxPairs - 1}) {
             expect_same_as_sample_of_its_algorithm<ppj::pj1::Sequence>(seed, pair);
             expect_same_as_sample_of_its_algorithm<ppj::pmj02::Sequence>(seed, pair);
+            expect_same_as_sample_of_its_algorithm<ppj::sobol1::Sequence>(seed, pair);
         }
     }
     // A third traits struct: pair 0 is its plain sample, a padded pair scrambles the index first
@@ -276,6 +305,12 @@ TEST(Sample, PairOutOfRangeIsRejected) {
             EXPECT_NE(message.find("got " + std::to_string(pair)), std::string::npos) << message;
         }
         EXPECT_THROW(ppj::pmj02::sample(1, 0, pair), ppj::InvalidArgument);
+        try {
+            ppj::sobol1::Sequence sequence(1, pair);  // its words are those of pair - pair % 2
+            ADD_FAILURE() << "sobol-1 pair " << pair << " was accepted";
+        } catch (const ppj::InvalidArgument& e) {
+            EXPECT_NE(std::string(e.what()).find("got " + std::to_string(pair)), std::string::npos) << e.what();
+        }
         EXPECT_THROW(ppj::sample(1, 0, pair), ppj::InvalidArgument);
     }
     EXPECT_NO_THROW(ppj::pmj02::Sequence(1, ppj::padding::kMaxPairs - 1));

@@ -60,7 +60,7 @@ TEST(Definition, DirectionNumbersAreTheDocsTableAndTheRecurrence) {
         EXPECT_EQ(test::number(rows[b][1]), v2[b]) << "dimension 2, bit " << b;
         EXPECT_EQ(test::number(rows[b][2]), v3[b]) << "dimension 3, bit " << b;
         // The shader's constants are rev(v).
-        const uvec2 r = sobol::sobol1_dims23_reversed(1u << b);
+        const uvec2 r = sobol1::sobol1_dims23_reversed(1u << b);
         EXPECT_EQ(r.x, rev(v2[b])) << "bit " << b;
         EXPECT_EQ(r.y, rev(v3[b])) << "bit " << b;
         // In the reversed domain bit b contributes only to bits 0..b: nested, as Owen scrambling needs.
@@ -73,13 +73,13 @@ TEST(Definition, DimensionsTwoAndThreeEqualTheReadableSumAndAreLinear) {
     const auto indices = some_indices();
     for (std::size_t n = 0; n < indices.size(); ++n) {
         const std::uint32_t j = indices[n];
-        const uvec2 r = sobol::sobol1_dims23_reversed(j);
+        const uvec2 r = sobol1::sobol1_dims23_reversed(j);
         const uvec2 x = reference::sobol_dims23(j);
         ASSERT_EQ(r.x, rev(x.x)) << "index " << j;
         ASSERT_EQ(r.y, rev(x.y)) << "index " << j;
         const std::uint32_t k = indices[(n * 7 + 3) % indices.size()];
-        const uvec2 a = sobol::sobol1_dims23_reversed(j ^ k);
-        const uvec2 b = sobol::sobol1_dims23_reversed(k);
+        const uvec2 a = sobol1::sobol1_dims23_reversed(j ^ k);
+        const uvec2 b = sobol1::sobol1_dims23_reversed(k);
         ASSERT_EQ(a.x, r.x ^ b.x);
         ASSERT_EQ(a.y, r.y ^ b.y);
     }
@@ -91,10 +91,10 @@ TEST(Definition, KeysOfTheDocsTableAndPmj02Keys) {
     for (const auto& row : rows) {
         const std::uint64_t seed = test::number(row[0]);
         const auto domain = static_cast<std::uint32_t>(test::number(row[1]));
-        const uvec4 words = sobol::sobol1_domain(static_cast<std::uint32_t>(seed),
-                                                 static_cast<std::uint32_t>(seed >> 32), 2 * domain + 1);
+        const uvec4 words = sobol1::sobol1_domain(static_cast<std::uint32_t>(seed),
+                                                  static_cast<std::uint32_t>(seed >> 32), 2 * domain + 1);
         EXPECT_EQ(words, padding::pair_of(seed, 2 * domain));
-        const uvec4 keys = sobol::sobol1_keys(words.x, words.y);
+        const uvec4 keys = sobol1::sobol1_keys(words.x, words.y);
         EXPECT_EQ(keys.x, test::number(row[2])) << row[0] << " domain " << row[1];
         EXPECT_EQ(keys.y, test::number(row[3])) << row[0] << " domain " << row[1];
         EXPECT_EQ(keys.z, test::number(row[4])) << row[0] << " domain " << row[1];
@@ -119,8 +119,8 @@ TEST(Definition, VectorsOfTheDocsTableOnTheDefinitionAndCpuReference) {
         const auto pair = static_cast<std::uint32_t>(test::number(row[2]));
         const uvec2 want(static_cast<std::uint32_t>(test::number(row[3])),
                          static_cast<std::uint32_t>(test::number(row[4])));
-        EXPECT_EQ(sobol::sobol1_pair_sample(static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
-                                            pair, index),
+        EXPECT_EQ(sobol1::sobol1_pair_sample(static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                                             pair, index),
                   want)
             << row[0] << " index " << row[1] << " pair " << row[2];
         for (std::uint32_t dimensions : {pair + 1, 64u}) {

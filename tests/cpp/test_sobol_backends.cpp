@@ -141,7 +141,7 @@ TEST(SobolKernels, OddRowsEqualTheDefinition) {
                         const glm::uint j = shuffled
                                                 ? owen::ppj_owen_scramble(static_cast<glm::uint>(offset), 0xfeedf00du)
                                                 : static_cast<glm::uint>(offset);
-                        const glm::uvec2 p = sobol::sobol1_odd_sample(key, j);
+                        const glm::uvec2 p = sobol1::sobol1_odd_sample(key, j);
                         ASSERT_EQ(want[2], p.x);
                         ASSERT_EQ(want[3], p.y);
                     }

@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if ((algorithm != "pj-1" && algorithm != "pmj02-1" && algorithm != "sobol-1") || pair >= 64 || offset + count > ppj::kIndexSpace) {
+    if ((algorithm != "pj-1" && algorithm != "pmj02-1" && algorithm != "sobol-1") || pair >= 64 ||
+        offset + count > ppj::kIndexSpace) {
         std::fprintf(stderr, "ppj_embedding_expected: bad arguments\n");
         return 2;
     }

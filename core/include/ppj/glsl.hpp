@@ -52,7 +52,7 @@ using pj1::pj1_philox4x32_10;
 }  // namespace ppj::padding
 
 // sobol-1: Owen-scrambled Sobol' dimensions 0..3 in four-dimensional domains of two pairs.
-namespace ppj::sobol {
+namespace ppj::sobol1 {
 using glm::bitfieldReverse;
 using glm::uint;
 using glm::uvec2;
@@ -63,7 +63,7 @@ using padding::ppj_padding_pair;
 using pj1::pj1_philox4x32_10;
 using pmj02::pmj02_sample;
 #include "sobol.glsl"
-}  // namespace ppj::sobol
+}  // namespace ppj::sobol1
 
 // uint32 coordinates as float32 and float64, by the output dtypes' rules.
 namespace ppj::floats {

@@ -12,9 +12,11 @@
 // and two bit reversals whatever the index, but its keys cost one Philox block per sequence,
 // so keep a Sequence per seed rather than calling pmj02::sample(seed, ...) in a loop. A padded
 // pair (pair >= 1) adds one Owen scramble of the index per sample and one Philox block per
-// Sequence. bench/README.md has the measured figures (methods inline-pj1, inline-pmj02).
+// Sequence. sobol-1's even pairs cost what pmj02-1's do; an odd pair 2k + 1 (Sobol' dimensions
+// 2 and 3 of domain k) costs a 32-step unrolled product more, and reads the index of its domain
+// (that of pair 2k). bench/README.md has the measured figures (methods inline-pj1, inline-pmj02).
 //
-//   ppj::pj1::Sequence pixel(seed);            // or ppj::pmj02::Sequence, (seed, pair)
+//   ppj::pj1::Sequence pixel(seed);            // or ppj::pmj02::Sequence, ppj::sobol1::Sequence, (seed, pair)
 //   for (std::uint32_t i = 0; i < spp; ++i) {
 //       const std::array<float, 2> u = ppj::to_float32(pixel(i));
 //       ...
@@ -24,6 +26,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 
 #include "glsl.hpp"
 #include "ppj.hpp"
@@ -55,31 +58,51 @@ inline std::array<double, 2> to_float64(const Sample& s) noexcept {
 }
 
 namespace detail {
-// The words of pair `pair` of the sequence `seed` (padding.glsl); throws for pair >= kMaxPairs.
-inline glm::uvec4 pair_words(std::uint64_t seed, std::uint32_t pair) {
+// The words of padded pair `words_of` of the sequence `seed` (padding.glsl) for the output's
+// pair `pair`; throws for pair >= kMaxPairs.
+inline glm::uvec4 pair_words(std::uint64_t seed, std::uint32_t pair, std::uint32_t words_of) {
     if (pair >= padding::kMaxPairs) {
         throw InvalidArgument("pair must be in 0.." + std::to_string(padding::kMaxPairs - 1) + " (an output has 1.." +
                               std::to_string(padding::kMaxPairs) + " pairs); got " + std::to_string(pair));
     }
-    return padding::ppj_padding_pair(static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), pair);
+    return padding::ppj_padding_pair(static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                                     words_of);
 }
+
+// What a traits struct says of a pair: by default a pair reads its own padded words and its key
+// is made from their two seed words alone (`key(lo, hi)`). A traits struct whose pairs differ in
+// more than their words (sobol-1: two pairs per domain) has `words_pair(pair)`, the padded pair
+// whose words it reads, and `pair_key(lo, hi, pair)`.
+template <class Traits, class = void>
+struct PairRule {
+    static std::uint32_t words_pair(std::uint32_t pair) noexcept { return pair; }
+    static auto key(glm::uint lo, glm::uint hi, std::uint32_t /*pair*/) noexcept { return Traits::key(lo, hi); }
+};
+template <class Traits>
+struct PairRule<Traits, std::void_t<decltype(Traits::pair_key(0u, 0u, 0u))>> {
+    static std::uint32_t words_pair(std::uint32_t pair) noexcept { return Traits::words_pair(pair); }
+    static auto key(glm::uint lo, glm::uint hi, std::uint32_t pair) noexcept { return Traits::pair_key(lo, hi, pair); }
+};
 }  // namespace detail
 
 // The per-sample sequence, written once over the algorithm. An algorithm is a traits struct
 // with the Algorithm it is, a scramble key made from the pair's two seed words
-// (`key(uint, uint)`, one Philox block or none) and a sample made from the key and the padded
-// index (`sample(key, uint) -> uvec2`). A new algorithm adds one such struct, its namespace's
+// (`key(uint, uint)`, one Philox block or none; or `words_pair` and `pair_key`, see
+// detail::PairRule) and a sample made from the key and the padded index (`sample(key, uint) ->
+// uvec2`). A new algorithm adds one such struct, its namespace's
 // `using Sequence = BasicSequence<Traits>;` and its case in ppj::sample(Algorithm, ...).
 template <class Traits>
 class BasicSequence {
+    using Rule = detail::PairRule<Traits>;
+
   public:
-    using Key = decltype(Traits::key(0u, 0u));
+    using Key = decltype(Rule::key(0u, 0u, 0u));
     static constexpr Algorithm algorithm = Traits::algorithm;
 
     // The sequence of `seed`, or its padded pair `pair` (0 = the sequence itself, 0..63; a
     // padded pair costs one Philox block more); throws for pair >= padding::kMaxPairs.
     explicit BasicSequence(std::uint64_t seed, std::uint32_t pair = 0)
-        : pair_(detail::pair_words(seed, pair)), key_(Traits::key(pair_.x, pair_.y)) {}
+        : pair_(detail::pair_words(seed, pair, Rule::words_pair(pair))), key_(Rule::key(pair_.x, pair_.y, pair)) {}
 
     // Sample `index` of this sequence (of its pair).
     Sample operator()(std::uint32_t index) const {
@@ -132,6 +155,34 @@ inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair
 
 }  // namespace pmj02
 
+namespace sobol1 {
+
+// sobol-1: pairs 2k and 2k + 1 are domain k, one point of Sobol' dimensions 0..3 at the index of
+// padded pair 2k (sobol.glsl). A pair's key is its half of the domain's four scramble keys (one
+// Philox block) and its parity: an even pair is pmj02-1's sample, an odd one dimensions 2 and 3.
+struct Traits {
+    struct PairKey {
+        uvec2 key;
+        uint pair;
+    };
+    static constexpr Algorithm algorithm = Algorithm::sobol1;
+    static std::uint32_t words_pair(std::uint32_t pair) noexcept { return pair - pair % 2; }
+    static PairKey pair_key(uint lo, uint hi, uint pair) noexcept {
+        return {sobol1_pair_key(sobol1_keys(lo, hi), pair), pair};
+    }
+    static uvec2 sample(const PairKey& key, uint index) noexcept { return sobol1_sample(key.key, key.pair, index); }
+};
+
+// Pair `pair` (0..63) of sobol-1 of one seed; pair 0 is pmj02-1's sequence.
+using Sequence = BasicSequence<Traits>;
+
+// Sample `index` of sobol-1 with seed `seed` (pair `pair`): recomputes the keys every call.
+inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
+    return Sequence(seed, pair)(index);
+}
+
+}  // namespace sobol1
+
 // pj-1, the default algorithm: the same as pj1::sample.
 inline Sample sample(std::uint64_t seed, std::uint32_t index, std::uint32_t pair = 0) {
     return pj1::sample(seed, index, pair);
@@ -142,6 +193,8 @@ inline Sample sample(Algorithm algorithm, std::uint64_t seed, std::uint32_t inde
     switch (algorithm) {
         case Algorithm::pmj02:
             return pmj02::sample(seed, index, pair);
+        case Algorithm::sobol1:
+            return sobol1::sample(seed, index, pair);
         case Algorithm::pj1:
             break;
     }

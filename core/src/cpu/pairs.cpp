@@ -157,7 +157,7 @@ void sobol_plain(const Pmj02Kernels& p, ThreadPool& pool, const std::uint64_t* s
     auto* bytes = static_cast<unsigned char*>(out);
     const auto rows = [&](std::size_t j, std::uint64_t begin, std::uint64_t end) {
         const glm::uvec4 keys =
-            sobol::sobol1_keys(static_cast<std::uint32_t>(seeds[j]), static_cast<std::uint32_t>(seeds[j] >> 32));
+            sobol1::sobol1_keys(static_cast<std::uint32_t>(seeds[j]), static_cast<std::uint32_t>(seeds[j] >> 32));
         p.sobol_window(keys, request.offset, begin, end, request.dtype, stream, bytes + j * seed_bytes);
     };
     // Two pairs per sample: half the samples of pmj02-1's threshold.
@@ -189,10 +189,10 @@ using Pairs = std::array<Pair, kMaxDimensions>;
 void sobol_pairs_of_seed(std::uint64_t seed, std::uint32_t pairs, Pairs& out) {
     for (std::uint32_t d = 0; d < pairs; d += 2) {
         const glm::uvec4 words = padding::pair_of(seed, d);
-        const glm::uvec4 keys = sobol::sobol1_keys(words.x, words.y);
+        const glm::uvec4 keys = sobol1::sobol1_keys(words.x, words.y);
         for (std::uint32_t e = d; e < std::min(d + 2, pairs); ++e) {
             out[e].words = words;
-            out[e].key = sobol::sobol1_pair_key(keys, e);
+            out[e].key = sobol1::sobol1_pair_key(keys, e);
         }
     }
 }

@@ -29,7 +29,7 @@ inline const Sobol23Tables& sobol23_tables() {
         Sobol23Tables t{};
         for (unsigned q = 0; q < 4; ++q) {
             for (std::uint32_t c = 0; c < 256; ++c) {
-                const glm::uvec2 r = sobol::sobol1_dims23_reversed(c << (8 * q));
+                const glm::uvec2 r = sobol1::sobol1_dims23_reversed(c << (8 * q));
                 t.bytes[256 * q + c] = static_cast<std::uint64_t>(r.x) | (static_cast<std::uint64_t>(r.y) << 32);
             }
         }
@@ -52,7 +52,7 @@ inline void sobol_odd_rows_scalar(glm::uvec2 key, std::uint32_t shuffle_key, boo
     const glm::uvec4 domain(0u, 0u, shuffle_key, shuffled ? 1u : 0u);
     for (std::uint64_t r = 0; r < n; ++r) {
         const glm::uint j = padding::ppj_padding_index(domain, static_cast<glm::uint>(first + r));
-        const glm::uvec2 p = sobol::sobol1_odd_sample(key, j);
+        const glm::uvec2 p = sobol1::sobol1_odd_sample(key, j);
         out[r * stride] = p.x;
         out[r * stride + 1] = p.y;
     }
@@ -63,7 +63,7 @@ inline void sobol_odd_rows_scalar(glm::uvec2 key, std::uint32_t shuffle_key, boo
 template <DType D>
 void sobol_store_row(void* out, std::uint64_t r, glm::uvec4 keys, glm::uint index) {
     scalar::store_row<D>(out, 2 * r, pmj02::pmj02_sample(glm::uvec2(keys.x, keys.y), index));
-    scalar::store_row<D>(out, 2 * r + 1, sobol::sobol1_odd_sample(glm::uvec2(keys.z, keys.w), index));
+    scalar::store_row<D>(out, 2 * r + 1, sobol1::sobol1_odd_sample(glm::uvec2(keys.z, keys.w), index));
 }
 
 template <DType D>

@@ -25,7 +25,7 @@ struct Sobol23Lanes {
         alignas(64) std::uint32_t a[V::W];
         alignas(64) std::uint32_t b[V::W];
         for (unsigned l = 0; l < V::W; ++l) {
-            const glm::uvec2 r = sobol::sobol1_dims23_reversed(l);
+            const glm::uvec2 r = sobol1::sobol1_dims23_reversed(l);
             a[l] = r.x;
             b[l] = r.y;
         }

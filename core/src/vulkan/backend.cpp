@@ -268,9 +268,9 @@ void Vulkan::write_keys(const std::uint64_t* seeds, const Request& request, cons
                 for (std::uint32_t d = 0; d < layout.pairs; ++d) {
                     const glm::uvec4 pair = padding::pair_of(seed, sobol ? d - d % 2 : d);
                     if (sobol && d % 2 == 0) {
-                        domain_keys = sobol::sobol1_keys(pair.x, pair.y);
+                        domain_keys = sobol1::sobol1_keys(pair.x, pair.y);
                     }
-                    const glm::uvec2 key = sobol   ? sobol::sobol1_pair_key(domain_keys, d)
+                    const glm::uvec2 key = sobol   ? sobol1::sobol1_pair_key(domain_keys, d)
                                            : pmj02 ? padding::pmj02_pair_key(pair)
                                                    : pj1::pj1_key(pair.x, pair.y);
                     std::uint32_t* w = k + 4 * (std::size_t{j} * layout.pairs + d);
