@@ -1,5 +1,12 @@
 """One request and its response on an HTTP/1.1 connection: the ASGI `receive` and `send` of one app call, and the
-framing of the response (Content-Length, chunked for HTTP/1.1, close-delimited for HTTP/1.0, none for HEAD)."""
+framing of the response (Content-Length, chunked for HTTP/1.1, close-delimited for HTTP/1.0, none for HEAD, 204
+and 304).
+
+What the app sends is checked before a byte of it goes out: a status outside 200..599, a field name or value that
+heads.render_head refuses, or a Content-Length that is not a number (or two that differ) is answered 500 instead.
+A body longer than the app's Content-Length, or shorter at its end, aborts the connection: the next response on it
+could otherwise be read as part of this one.
+"""
 
 from __future__ import annotations
 
@@ -7,12 +14,11 @@ import asyncio
 import dataclasses
 import logging
 from collections.abc import Callable
-from http import HTTPStatus
 from typing import Any, Protocol
 
-logger = logging.getLogger("ppj.http")
+from .heads import CONTINUE, BadHead, content_length, render_head
 
-STATUS_LINES = {s.value: b"HTTP/1.1 %d %s\r\n" % (s.value, s.phrase.encode()) for s in HTTPStatus}
+logger = logging.getLogger("ppj.http")
 
 
 class ClientDisconnected(OSError):
@@ -32,13 +38,24 @@ class Refusal:
 class ParsedRequest:
     """A request as the connection parsed it: what the cycle that answers it starts from."""
 
-    __slots__ = ("body", "keep_alive", "refuse", "scope")
+    __slots__ = ("body", "complete", "expect", "keep_alive", "refuse", "scope")
 
-    def __init__(self, scope: dict[str, Any], body: bytes, keep_alive: bool, refuse: str | None) -> None:
+    def __init__(
+        self,
+        scope: dict[str, Any],
+        body: bytes,
+        keep_alive: bool,
+        refuse: str | None,
+        *,
+        complete: bool = True,
+        expect: bool = False,
+    ) -> None:
         self.scope = scope
         self.body = body
         self.keep_alive = keep_alive
         self.refuse = refuse
+        self.complete = complete  # False while the body of a request queued at its head is arriving
+        self.expect = expect  # the client waits for 100 Continue before it sends the body
 
 
 class Server(Protocol):
@@ -70,8 +87,8 @@ class Cycle:
     """One request and its response: the ASGI `receive` and `send` of one app call."""
 
     __slots__ = (
-        "_event", "_request_sent", "chunked", "complete", "conn", "head", "head_sent", "headers", "keep_alive",
-        "length", "request", "scope", "status",
+        "_continued", "_event", "_request_sent", "chunked", "complete", "conn", "dropped", "head", "head_sent",
+        "headers", "keep_alive", "length", "request", "scope", "sent", "status",
     )  # fmt: skip
 
     def __init__(self, conn: Connection, request: ParsedRequest) -> None:
@@ -85,13 +102,23 @@ class Cycle:
         self.head_sent = False
         self.chunked = False
         self.complete = False
-        self.length: int | None = None
+        self.dropped = False  # the connection refused the request under this cycle: nothing more is written
+        self.length: int | None = None  # the Content-Length sent, or None
+        self.sent = 0  # body bytes sent
         self._request_sent = False
+        self._continued = False
         self._event: asyncio.Event | None = None
 
     def disconnected(self) -> None:
         if self._event is not None:
             self._event.set()
+
+    body_arrived = disconnected  # wakes a `receive` waiting for the body of a request queued at its head
+
+    def abandon(self) -> None:
+        """The connection answered the request itself (408, 413): the app's sends now raise ClientDisconnected."""
+        self.dropped = True
+        self.disconnected()
 
     async def run(self, app: Any) -> None:
         conn = self.conn
@@ -100,9 +127,9 @@ class Cycle:
         except ClientDisconnected:
             pass
         except Exception as exc:
-            if conn.gone:
+            if conn.gone or self.dropped:
                 logger.debug("The client left during a response: %r", exc)
-            elif not self.status:
+            elif not self.status or not self.head_sent:
                 logger.error("Exception in the app", exc_info=exc)
                 self._fail()
             elif self.complete:
@@ -113,7 +140,7 @@ class Cycle:
                 logger.error("Exception in the app after its response began", exc_info=exc)
                 conn.transport.abort()
         else:
-            if not self.complete and not conn.gone:
+            if not self.complete and not conn.gone and not self.dropped:
                 logger.error("The app returned without completing its response")
                 if self.head_sent:
                     conn.transport.abort()
@@ -124,23 +151,40 @@ class Cycle:
 
     def _fail(self) -> None:
         refusal = self.conn.state.refusals["error"]
-        self.status, self.keep_alive = refusal.status, False
+        self.status, self.keep_alive, self.head_sent, self.length = refusal.status, False, False, None
         self.headers = [(b"content-type", refusal.content_type), (b"cache-control", b"no-store")]
         self._write(refusal.body, False)
         self.conn.state.count(refusal.status)
 
     async def receive(self) -> dict[str, Any]:
+        request = self.request
         if not self._request_sent:
-            self._request_sent = True
-            return {"type": "http.request", "body": self.request.body, "more_body": False}
-        if not (self.complete or self.conn.gone):
+            if not request.complete:
+                await self._await_body()
+            if request.complete and not self.dropped:
+                self._request_sent = True
+                return {"type": "http.request", "body": request.body, "more_body": False}
+        if not (self.complete or self.conn.gone or self.dropped):
             if self._event is None:
                 self._event = asyncio.Event()
             await self._event.wait()
         return {"type": "http.disconnect"}
 
+    async def _await_body(self) -> None:
+        """The body of a request queued at its head: 100 Continue first if the client waits for it."""
+        if self.request.expect and not self._continued and not self.head_sent and not self.conn.gone:
+            self._continued = True
+            self.conn.transport.write(CONTINUE)
+        event = self._event = asyncio.Event()
+        while not (self.request.complete or self.conn.gone or self.dropped):
+            await event.wait()
+            event.clear()
+        self._event = None
+
     async def send(self, message: dict[str, Any]) -> None:
         kind = message["type"]
+        if self.dropped:
+            raise ClientDisconnected("the connection refused this request")
         if kind == "http.response.start":
             if self.status:
                 raise RuntimeError("http.response.start sent twice")
@@ -159,70 +203,103 @@ class Cycle:
     def _write(self, body: bytes | memoryview, more: bool) -> None:
         transport = self.conn.transport
         if not self.head_sent:
+            try:
+                head = self._head(body, more)
+            except BadHead as exc:
+                logger.error("The app's response head cannot be sent: %s", exc)
+                self._fail()
+                return
             self.head_sent = True
-            head = self._head(body, more)
-            if self.head or (self.length == 0 and not body):
+            if self.head or not body or self.status in (204, 304):
                 transport.write(head)
             elif self.chunked:
-                if body:
-                    transport.write(head + b"%x\r\n" % len(body))
-                    transport.write(body)
-                    transport.write(b"\r\n")
-                else:
-                    transport.write(head)
+                transport.write(head + b"%x\r\n" % len(body))
+                transport.write(body)
+                transport.write(b"\r\n")
             elif len(body) <= 65536:
+                self._count(len(body))
                 transport.write(head + body)
             else:
+                self._count(len(body))
                 transport.write(head)
                 transport.write(body)
-        elif body and not self.head:
+        elif body and not self.head and self.status not in (204, 304):
             if self.chunked:
                 transport.write(b"%x\r\n" % len(body))
                 transport.write(body)
                 transport.write(b"\r\n")
             else:
+                self._count(len(body))
                 transport.write(body)
         if not more:
-            if self.chunked and not self.head:
-                transport.write(b"0\r\n\r\n")
-            self.complete = True
-            if self._event is not None:
-                self._event.set()
+            self._end()
+
+    def _count(self, n: int) -> None:
+        """Body bytes against the Content-Length sent: never more (the rest would be read as a next response)."""
+        self.sent += n
+        if self.length is not None and self.sent > self.length:
+            self.conn.transport.abort()
+            raise RuntimeError(f"the app sent more than its content-length {self.length}")
+
+    def _end(self) -> None:
+        transport = self.conn.transport
+        if self.chunked and not self.head:
+            transport.write(b"0\r\n\r\n")
+        elif (
+            self.length is not None
+            and self.sent != self.length
+            and not self.head
+            and self.status not in (204, 304)
+        ):
+            transport.abort()
+            raise RuntimeError(f"the app sent {self.sent} bytes of its content-length {self.length}")
+        self.complete = True
+        if self._event is not None:
+            self._event.set()
 
     def _head(self, body: bytes | memoryview, more: bool) -> bytes:
         status = self.status
+        if type(status) is not int or not 200 <= status <= 599:
+            raise BadHead(f"status {status!r} is not a final status (200..599)")
         length: int | None = None
-        parts = [STATUS_LINES.get(status, b"HTTP/1.1 %d \r\n" % status), self.conn.state.date_header()]
+        fields: list[tuple[bytes, bytes]] = []
+        date = self.conn.state.date_header()
         for name, value in self.headers:
-            if name == b"content-length":
-                length = int(value)
-                continue
-            if name == b"connection":
-                if value.lower() == b"close":
+            low = name.lower()
+            if low == b"content-length":
+                n = content_length(value)
+                if length is not None and n != length:
+                    raise BadHead(f"two content-length values, {length} and {n}")
+                length = n
+            elif low == b"connection":
+                if b"close" in value.lower():
                     self.keep_alive = False
-                continue
-            if name == b"transfer-encoding":
-                continue  # framing is this layer's choice
-            parts += (name, b": ", value, b"\r\n")
-        if length is not None:
-            parts.append(b"content-length: %d\r\n" % length)
-        elif status < 200 or status in (204, 304):
+            elif low == b"date":
+                date = b""  # the app's own Date (one only, RFC 9110 6.6.1)
+                fields.append((name, value))
+            elif low != b"transfer-encoding":  # framing is this layer's choice
+                fields.append((name, value))
+        if status == 204:
+            length = None  # RFC 9110 8.6: no Content-Length on a 204 (the app sends no 1xx)
+        elif length is not None:
+            pass
+        elif status == 304:
             pass
         elif not more:
-            if not self.head:
+            if not self.head or body:
                 length = len(body)
-                parts.append(b"content-length: %d\r\n" % length)
         elif self.head:
             pass  # RFC 9110 9.3.2: a HEAD answer may leave out the length a GET would send
         elif self.scope["http_version"] == "1.1":
             self.chunked = True
-            parts.append(b"transfer-encoding: chunked\r\n")
+            fields.append((b"transfer-encoding", b"chunked"))
         else:
             self.keep_alive = False  # HTTP/1.0 has no chunked coding: the close ends the body
+        if length is not None:
+            fields.append((b"content-length", b"%d" % length))
         self.length = length
-        if not self.keep_alive:
-            parts.append(b"connection: close\r\n")
+        if not self.keep_alive or not self.request.complete:
+            fields.append((b"connection", b"close"))
         elif self.scope["http_version"] == "1.0":
-            parts.append(b"connection: keep-alive\r\n")
-        parts.append(b"\r\n")
-        return b"".join(parts)
+            fields.append((b"connection", b"keep-alive"))
+        return render_head(status, fields, date)

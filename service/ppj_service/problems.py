@@ -68,6 +68,25 @@ PROBLEM_TYPES: dict[str, tuple[str, str]] = {
         "Request body too large",
         "The service's routes take no request body; one over 64 KiB is refused and the connection closed.",
     ),
+    "bad-host": (
+        "Missing or invalid Host",
+        "An HTTP/1.1 request must carry exactly one Host header, and any request's Host must be a host name or "
+        "address with an optional port (RFC 9112 3.2); the server closed the connection.",
+    ),
+    "bad-target": (
+        "Request target not served",
+        "The request target must be a path (`/v1/samples?...`), an absolute http or https URL, or `*` with "
+        "OPTIONS; the authority form (CONNECT) is for proxies, which this server is not (RFC 9112 3.2).",
+    ),
+    "expectation-failed": (
+        "Expectation not met",
+        "The Expect header asked for something other than `100-continue`, the one expectation the server "
+        "knows (RFC 9110 10.1.1).",
+    ),
+    "version-not-supported": (
+        "HTTP version not supported",
+        "The server speaks HTTP/1.1 and HTTP/1.0 only.",
+    ),
 }
 
 
@@ -129,6 +148,25 @@ def http_refusals(
             problem_bytes(413, f"request bodies are limited to {max_body_bytes} bytes", "body-too-large"),
         ),
         "error": Refusal(500, problem_bytes(500, "internal error")),
+        "host": Refusal(
+            400,
+            problem_bytes(400, "an HTTP/1.1 request needs exactly one valid Host header (RFC 9112 3.2)", "bad-host"),
+        ),
+        "target": Refusal(
+            400,
+            problem_bytes(
+                400,
+                "the request target must be a path, an absolute http(s) URL, or * with OPTIONS",
+                "bad-target",
+            ),
+        ),
+        "expectation": Refusal(
+            417,
+            problem_bytes(417, "the only expectation this server meets is 100-continue", "expectation-failed"),
+        ),
+        "version": Refusal(
+            505, problem_bytes(505, "the server speaks HTTP/1.1 and HTTP/1.0 only", "version-not-supported")
+        ),
     }
 
 

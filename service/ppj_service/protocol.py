@@ -30,7 +30,9 @@ from typing import Any, cast
 
 import httptools
 
-from .exchange import STATUS_LINES, ClientDisconnected, Cycle, ParsedRequest, Refusal
+from .exchange import ClientDisconnected, Cycle, ParsedRequest, Refusal
+from .heads import render_head
+from .rules import WATCHED, check_head
 
 logger = logging.getLogger("ppj.http")
 access_logger = logging.getLogger("ppj.access")
@@ -44,6 +46,10 @@ MAX_QUEUED = 8
 #: Seconds a refused connection goes on reading (and dropping) what the client still sends, so that closing it does
 #: not reset the connection before the client has read the refusal.
 LINGER = 2.0
+
+
+class _Stop(Exception):
+    """Raised in a parser callback to stop parsing: the connection reads nothing more."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,8 +73,10 @@ class ServerState:
         count: Callable[[int], None] | None = None,
         access_log: bool = False,
         server: tuple[str, int] | None = None,
+        allow: bytes = b"GET, HEAD",
     ) -> None:
         self.app = app
+        self.allow = allow  # the Allow of the answer to OPTIONS * (RFC 9110 9.3.7)
         self.limits = limits
         self.refusals = refusals
         self.count = count or (lambda status: None)
@@ -110,7 +118,9 @@ class HttpConnection(asyncio.Protocol):
         self._idle_timer: asyncio.TimerHandle | None = None
         self._close_timer: asyncio.TimerHandle | None = None
         self._pending_refusal: str | None = None
+        self._pending_scope: dict[str, Any] | None = None
         self.lingering = False
+        self._last_close = False  # the last complete request closes the connection after its answer
         self._backlog: memoryview | None = None  # bytes read but not yet parsed (see _consume)
         # The request being parsed.
         self.in_message = False
@@ -118,6 +128,8 @@ class HttpConnection(asyncio.Protocol):
         self.head_bytes = 0
         self._url: list[bytes] = []
         self._headers: list[tuple[bytes, bytes]] = []
+        self._watched: list[tuple[bytes, bytes]] = []  # the fields rules.check_head reads
+        self._early: ParsedRequest | None = None  # queued at its head, its body still arriving
         self._body: list[bytes] = []
         self._body_bytes = 0
         self._scope: dict[str, Any] | None = None
@@ -180,7 +192,7 @@ class HttpConnection(asyncio.Protocol):
     def close(self) -> None:
         """Closes after what was written; a client that reads none of it is aborted after send_timeout."""
         self.closing = True
-        if self.gone or self.transport.is_closing():
+        if self.gone or self.lingering or self.transport.is_closing():
             return
         self.transport.close()
         if self._close_timer is None:
@@ -222,7 +234,15 @@ class HttpConnection(asyncio.Protocol):
                     break
         except httptools.HttpParserUpgrade:
             return  # on_message_complete has queued the request, marked to be refused or to close after it
+        except httptools.HttpParserCallbackError as exc:
+            if isinstance(exc.__context__, _Stop) or self.closing:
+                return  # stopped after a refusal or a close (an answer has been or will be written)
+            logger.debug("A request head the checks could not read: %r", exc.__context__)
+            self._refuse_connection("malformed")
+            return
         except httptools.HttpParserError:
+            if self._last_close and not self.in_message:
+                return  # bytes after a request that closes the connection (RFC 9112 9.6): not read, not answered
             self._refuse_connection("malformed")
             return
         if self.in_message and self._request_timer is None:
@@ -248,10 +268,13 @@ class HttpConnection(asyncio.Protocol):
                 self._refuse_connection("head-too-large")
 
     def on_message_begin(self) -> None:
+        if self.closing:
+            raise _Stop  # nothing after a refusal or a close is read
         self.in_message = self.in_head = True
         self.head_bytes = 0
         self._url = []
         self._headers = []
+        self._watched = []
         self._body = []
         self._body_bytes = 0
         self._refuse = None
@@ -261,22 +284,29 @@ class HttpConnection(asyncio.Protocol):
         self._url.append(url)
 
     def on_header(self, name: bytes, value: bytes) -> None:
-        self._headers.append((name.lower(), value))
+        name = name.lower()
+        self._headers.append((name, value))
+        if name in WATCHED:
+            self._watched.append((name, value))
 
     def on_headers_complete(self) -> None:
         self.in_head = False
         parser = self.parser
         raw = b"".join(self._url)
-        if raw[:1] == b"/" or raw == b"*":
+        method = parser.get_method().decode("ascii")
+        version = parser.get_http_version()
+        verdict = check_head(version, method, raw, self._watched, MAX_BODY_BYTES)
+        if raw[:1] == b"/" or raw == b"*" or verdict.refuse is not None:
             raw_path, _, query = raw.partition(b"?")
-        else:  # absolute form
+        else:  # absolute form: its authority is the request's Host (RFC 9112 3.2.2)
             parsed = httptools.parse_url(raw)
             raw_path, query = parsed.path or b"/", parsed.query or b""
-        method = parser.get_method().decode("ascii")
+            self._headers = [(n, v) for n, v in self._headers if n != b"host"]
+            self._headers.append((b"host", verdict.authority or b""))
         self._scope = {
             "type": "http",
             "asgi": {"version": "3.0", "spec_version": "2.4"},
-            "http_version": parser.get_http_version(),
+            "http_version": version,
             "server": self.server,
             "client": self.client,
             "scheme": "http",
@@ -287,16 +317,31 @@ class HttpConnection(asyncio.Protocol):
             "query_string": query,
             "headers": self._headers,
         }
+        self._refuse = verdict.refuse or ("options" if verdict.options else None)
         if parser.should_upgrade():
             # This service speaks HTTP/1.1 only: a WebSocket handshake is refused, any other upgrade ignored
             # (RFC 9110 7.8), and the connection closed after the answer since what follows is not HTTP.
             self._upgrade = True
-            if any(n == b"upgrade" and b"websocket" in v.lower() for n, v in self._headers):
+            if self._refuse is None and any(n == b"upgrade" and b"websocket" in v.lower() for n, v in self._headers):
                 self._refuse = "websocket"
+        if verdict.refuse is not None or verdict.expect:
+            # Answered from the head: a refusal at once (the body is not waited for), and a request that expects
+            # 100-continue before its body is sent (RFC 9110 10.1.1) goes to the app now, which may answer it
+            # without the body or ask for the body, and then gets 100 Continue.
+            keep_alive = parser.should_keep_alive() and not self._upgrade
+            request = ParsedRequest(self._scope, b"", keep_alive, self._refuse, complete=False, expect=verdict.expect)
+            self._early = request
+            self.queue.append(request)
+            if self.cycle is None:
+                self._next()
 
     def on_body(self, body: bytes) -> None:
+        if self.closing:
+            raise _Stop
         self._body_bytes += len(body)
         if self._body_bytes > MAX_BODY_BYTES:
+            if self._early is not None:
+                self._refuse_early("body-too-large")
             self._refuse = "body-too-large"
         elif self._refuse is None:
             self._body.append(body)
@@ -309,6 +354,15 @@ class HttpConnection(asyncio.Protocol):
         scope, self._scope = self._scope, None
         assert scope is not None
         keep_alive = self.parser.should_keep_alive() and not self._upgrade
+        self._last_close = not keep_alive
+        early, self._early = self._early, None
+        if early is not None:
+            early.body, early.keep_alive, early.complete = b"".join(self._body), keep_alive, True
+            if self.cycle is not None and self.cycle.request is early:
+                self.cycle.body_arrived()
+            return
+        if self.closing:
+            raise _Stop
         request = ParsedRequest(scope, b"".join(self._body), keep_alive, self._refuse)
         self.queue.append(request)
         if self.cycle is None:
@@ -332,7 +386,9 @@ class HttpConnection(asyncio.Protocol):
             self.transport.resume_reading()
         if not self.queue:
             if self._pending_refusal:
-                self._write_refusal(self._pending_refusal)
+                self._write_refusal(self._pending_refusal, self._pending_scope)
+            elif self.in_message and self.closing:
+                self._linger()  # a request is still arriving: read and drop it a while before the close
             elif self.closing or self.eof:
                 self.close()
             elif not self.in_message:
@@ -342,7 +398,12 @@ class HttpConnection(asyncio.Protocol):
                 self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
             return
         request = self.queue.popleft()
-        refuse = request.refuse or ("overloaded" if self.over_bound else None)
+        refuse = request.refuse
+        if self.over_bound and refuse in (None, "options"):
+            refuse = "overloaded"
+        if refuse == "options":
+            self._answer_options(request)
+            return
         if refuse is not None:
             self.queue.clear()
             self._write_refusal(refuse, request.scope)
@@ -365,7 +426,23 @@ class HttpConnection(asyncio.Protocol):
                 '%s - "%s %s%s HTTP/%s" %d', client, scope["method"], scope["path"], query,
                 scope["http_version"], cycle.status,
             )  # fmt: skip
-        if not cycle.keep_alive or not cycle.complete:
+        if not cycle.keep_alive or not cycle.complete or not cycle.request.complete:
+            # A request answered before its body arrived whole is not read on (RFC 9112 9.3): the close.
+            self.closing = True
+            self.queue.clear()
+        self._next()
+
+    def _answer_options(self, request: ParsedRequest) -> None:
+        """`OPTIONS *` (RFC 9110 9.3.7): 200, the methods the server serves, and `Content-Length: 0`."""
+        keep = request.keep_alive and request.complete and not self.state.stopping
+        fields = [(b"allow", self.state.allow), (b"content-length", b"0")]
+        if not keep:
+            fields.append((b"connection", b"close"))
+        elif request.scope["http_version"] == "1.0":
+            fields.append((b"connection", b"keep-alive"))
+        self.transport.write(render_head(200, fields, self.state.date_header()))
+        self.state.count(200)
+        if not keep:
             self.closing = True
             self.queue.clear()
         self._next()
@@ -380,26 +457,35 @@ class HttpConnection(asyncio.Protocol):
         if self._request_timer is not None:
             self._request_timer.cancel()
             self._request_timer = None
+        # The request's method, once its head has been read, so that a HEAD is refused without a body.
+        self._pending_scope = self._scope if self.in_message and not self.in_head else None
         if self.cycle is None and not self.queue:
-            self._write_refusal(reason)
+            self._write_refusal(reason, self._pending_scope)
         else:
             self._pending_refusal = reason
 
     def _write_refusal(self, reason: str, scope: dict[str, Any] | None = None) -> None:
         refusal = self.state.refusals[reason]
-        status_line = STATUS_LINES.get(refusal.status, b"HTTP/1.1 %d \r\n" % refusal.status)
-        head = [status_line, self.state.date_header()]
-        head += [name + b": " + value + b"\r\n" for name, value in refusal.headers]
-        head += [
-            b"content-type: " + refusal.content_type + b"\r\n",
-            b"content-length: %d\r\n" % len(refusal.body),
-            b"cache-control: no-store\r\nconnection: close\r\n\r\n",
+        fields = [
+            *refusal.headers,
+            (b"content-type", refusal.content_type),
+            (b"content-length", b"%d" % len(refusal.body)),
+            (b"cache-control", b"no-store"),
+            (b"connection", b"close"),
         ]
+        head = render_head(refusal.status, fields, self.state.date_header())
         method = scope["method"] if scope else ""
-        self.transport.write(b"".join(head) + (b"" if method == "HEAD" else refusal.body))
+        self.transport.write(head + (b"" if method == "HEAD" else refusal.body))
         self.state.count(refusal.status)
         logger.info("Refused a request: %s (%d).", reason, refusal.status)
+        self._linger()
+
+    def _linger(self) -> None:
+        """Closes the sending side and goes on reading (and dropping) for LINGER s, so that the close does not
+        reset the connection before the client has read the answer (RFC 9112 9.6)."""
         self.closing = True
+        if self.gone or self.lingering:
+            return
         if self.transport.can_write_eof():
             self.transport.write_eof()
             self.lingering = True
@@ -410,11 +496,31 @@ class HttpConnection(asyncio.Protocol):
         else:
             self.close()
 
+    def _refuse_early(self, reason: str) -> None:
+        """The request queued at its head cannot complete (its body is too large or late): refused now if its
+        cycle has not answered yet, else closed after the answer under way."""
+        early, cycle = self._early, self.cycle
+        if cycle is not None and early is not None and cycle.request is early:
+            if cycle.head_sent:
+                cycle.keep_alive = False
+                return
+            cycle.abandon()
+            self.cycle = None
+            self.queue.clear()
+            self._write_refusal(reason, early.scope)
+        elif early is not None and early.refuse is None:
+            early.refuse = reason
+
     def _request_timed_out(self) -> None:
         self._request_timer = None
         if self.gone or self.closing:
             return
-        if self.cycle is not None:
+        cycle = self.cycle
+        if cycle is not None and self._early is not None and cycle.request is self._early and not cycle.head_sent:
+            logger.info("Closed a connection whose request body was not complete within %g s.", self.limits.request_timeout)
+            self._refuse_early("timeout")
+            return
+        if cycle is not None:
             # A pipelined request incomplete while a response is being sent: the response is not cut.
             self._request_timer = self.loop.call_later(self.limits.request_timeout, self._request_timed_out)
             return

@@ -8,6 +8,7 @@ import hashlib
 import html
 import http.client
 import re
+import socket
 
 import pytest
 
@@ -118,11 +119,13 @@ def test_the_example_response_is_what_the_server_sends(server: LiveServer):
 
 
 def test_without_a_host_header_the_examples_name_the_listening_address(server: LiveServer):
-    conn = http.client.HTTPConnection("127.0.0.1", server.port, timeout=30)
-    try:
-        conn.putrequest("GET", "/docs", skip_host=True)
-        conn.endheaders()
-        page = conn.getresponse().read().decode()
-    finally:
-        conn.close()
+    # HTTP/1.0 may leave Host out (an HTTP/1.1 request without one is refused, RFC 9112 3.2).
+    with socket.create_connection(("127.0.0.1", server.port), timeout=30) as s:
+        s.sendall(b"GET /docs HTTP/1.0\r\n\r\n")
+        data = b""
+        while chunk := s.recv(65536):
+            data += chunk
+    head, _, body = data.partition(b"\r\n\r\n")
+    assert head.startswith(b"HTTP/1.1 200 "), head
+    page = body.decode()
     assert f'href="{server.base}/v1/samples?count=16&amp;seed=7"' in page
