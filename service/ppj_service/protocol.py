@@ -361,8 +361,6 @@ class HttpConnection(asyncio.Protocol):
             if self.cycle is not None and self.cycle.request is early:
                 self.cycle.body_arrived()
             return
-        if self.closing:
-            raise _Stop
         request = ParsedRequest(scope, b"".join(self._body), keep_alive, self._refuse)
         self.queue.append(request)
         if self.cycle is None:
@@ -531,6 +529,5 @@ class HttpConnection(asyncio.Protocol):
             self.close()
 
     def _idle_timed_out(self) -> None:
-        self._idle_timer = None
-        if self.cycle is None and not self.queue and not self.in_message:
-            self.close()
+        self._idle_timer = None  # started with nothing under way, and cancelled by the next byte read
+        self.close()

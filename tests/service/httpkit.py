@@ -126,6 +126,15 @@ class App:
             await self.release.wait()
         await send({"type": "http.response.body", "body": b""})
 
+    async def do_empty(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        await self.start(send)
+        await send({"type": "http.response.body", "body": b""})
+
+    async def do_raise_on_disconnect(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        await receive()
+        await receive()
+        raise ValueError("the client left")
+
     # ---- an app that breaks the rules --------------------------------------------------------------------------
 
     async def bad_head(self, send: Any, status: Any, headers: Any) -> None:

@@ -136,3 +136,18 @@ def test_the_head_writer_refuses_what_it_cannot_send():
     for value in (b"", b"-1", b"1 ", "\u0661".encode(), b"0x1"):
         with pytest.raises(BadHead):
             content_length(value)
+
+
+def test_an_app_that_raises_after_the_client_left_is_not_answered():
+    app = App()
+    c = client(app)
+    c.send(b"GET /raise-on-disconnect HTTP/1.1\r\nhost: x\r\n\r\n")
+    c.reset()
+    assert isinstance(app.raised[-1], ValueError) and c.output() == b"" and c.loop.errors == []
+
+
+def test_head_of_an_empty_body_without_a_length_says_no_length():
+    _, c, [(status, headers, body)] = answer("/empty", "HEAD")
+    assert status == 200 and "content-length" not in headers and not c.transport.closed
+    _, c, [(status, headers, body)] = answer("/empty")
+    assert headers["content-length"] == "0"

@@ -14,6 +14,11 @@ from .httpkit import REFUSALS, App, _shut_loops, client, parse  # noqa: F401
 GET = b"GET / HTTP/1.1\r\nhost: x\r\n\r\n"
 
 
+def undated(data: bytes) -> list[tuple[int, dict[str, str], bytes]]:
+    """The answers in `data` without their Date (which moves on with the real clock)."""
+    return [(s, {k: v for k, v in h.items() if k != "date"}, b) for s, h, b in parse(data, closed=False)]
+
+
 def statuses(c: Client, methods: list[str] | None = None) -> list[int]:
     return [status for status, _, _ in parse(c.output(), methods, closed=c.transport.closed)]
 
@@ -32,15 +37,15 @@ def test_a_request_is_answered_and_the_connection_kept():
 def test_a_head_split_at_every_offset_gives_the_same_answer(request_bytes):
     whole = client()
     whole.send(request_bytes)
-    expected = parse(whole.output(), closed=False)
+    expected = undated(whole.output())
     assert expected[0][0] == 200
     for cut in range(1, len(request_bytes)):
         c = client()
         c.send_pieces(request_bytes, [cut])
-        assert parse(c.output(), closed=False) == expected, cut
+        assert undated(c.output()) == expected, cut
     c = client()
     c.send_pieces(request_bytes, range(1, len(request_bytes)))  # one byte a read
-    assert parse(c.output(), closed=False) == expected
+    assert undated(c.output()) == expected
 
 
 def test_pipelined_requests_are_answered_in_order():
@@ -387,3 +392,100 @@ def test_a_transport_without_addresses_gives_none():
     conn.data_received(GET)
     c.settle()
     assert b"200 OK" in b"".join(transport.chunks)
+
+
+def test_a_reset_while_the_app_waits_to_write_wakes_it():
+    app = App()
+    c = client(app)
+    c.send(b"GET /slow-stream HTTP/1.1\r\nhost: x\r\n\r\n")
+    c.conn.pause_writing()
+    app.release.set()
+    c.settle()
+    assert c.conn.drained is not None and not c.conn.drained.done()
+    c.reset()
+    assert isinstance(app.raised[-1], OSError) and c.loop.errors == []
+
+
+def test_resume_writing_without_a_waiter_and_a_second_close_are_harmless():
+    c = client()
+    c.conn.resume_writing()
+    c.transport.stuck = True
+    c.conn.close()
+    c.conn.close()
+    assert c.transport.calls.count("close") == 1 and not c.conn.gone
+    c.advance(31.0)
+    assert c.transport.aborted and c.conn.gone
+
+
+def test_a_target_the_url_parser_refuses_is_malformed():
+    c = client()
+    c.send(b"GET http://a:99999999/ HTTP/1.1\r\nhost: a\r\n\r\n")
+    assert statuses(c) == [400] and b"malformed-request" in c.output()
+
+
+def test_nothing_after_a_refusal_in_the_same_read_is_parsed():
+    app = App()
+    c = client(app)
+    c.send(b"POST / HTTP/1.1\r\ncontent-length: 5\r\n\r\nhello" + GET)  # no Host: refused from its head
+    assert statuses(c) == [400] and app.scopes == []
+    c = client(app)
+    c.send(b"GET / HTTP/1.1\r\nhost: x\r\nupgrade: websocket\r\nconnection: upgrade\r\n\r\n" + GET)
+    assert statuses(c) == [400] and app.scopes == []
+
+
+def test_the_body_of_a_request_answered_by_the_layer_is_not_kept():
+    c = client()
+    c.send(b"OPTIONS * HTTP/1.1\r\nhost: x\r\ncontent-length: 4\r\n\r\nbody" + GET)
+    assert statuses(c) == [200, 200] and c.conn.queue == type(c.conn.queue)()
+
+
+def test_a_short_backlog_is_read_and_reading_resumed_once_the_queue_is_free():
+    app = App()
+    c = client(app)
+    padded = b"GET / HTTP/1.1\r\nhost: x\r\nx-pad: " + b"p" * 1000 + b"\r\n\r\n"
+    c.send(b"GET /hold HTTP/1.1\r\nhost: x\r\n\r\n" + padded * (MAX_QUEUED + 1))
+    assert not c.transport.reading
+    app.release.set()
+    c.settle(400)
+    assert statuses(c) == [200] * (MAX_QUEUED + 2) and c.transport.reading
+
+
+def test_a_refusal_while_reading_is_paused_leaves_it_to_the_linger():
+    app = App()
+    c = client(app, max_head_bytes=9000)
+    padded = b"GET / HTTP/1.1\r\nhost: x\r\nx-pad: " + b"p" * 1000 + b"\r\n\r\n"
+    c.send(b"GET /hold HTTP/1.1\r\nhost: x\r\n\r\n" + padded * (MAX_QUEUED + 1) + b"GET / HTTP/1.1\r\nx: " + b"y" * 9000)
+    app.release.set()
+    c.settle(400)
+    assert statuses(c) == [200] * (MAX_QUEUED + 2) + [431] and c.transport.reading and c.transport.eof_written
+
+
+def test_timers_of_a_closing_connection_do_nothing():
+    c = client(request_timeout=2.0)
+    c.transport.stuck = True
+    c.send(b"GET / HT")
+    c.conn.shutdown()
+    c.advance(3.0)
+    assert c.output() == b"" and not c.transport.aborted
+
+
+def test_an_early_request_behind_a_response_whose_body_is_too_large_is_refused_in_its_turn():
+    app = App()
+    c = client(app)
+    c.send(b"GET /hold HTTP/1.1\r\nhost: x\r\n\r\n")
+    c.send(b"POST /echo HTTP/1.1\r\nhost: x\r\nexpect: 100-continue\r\ntransfer-encoding: chunked\r\n\r\n")
+    c.send(b"%x\r\n" % 70_000 + b"z" * 70_000 + b"\r\n")
+    app.release.set()
+    c.settle()
+    assert statuses(c) == [200, 413]
+
+
+def test_an_early_request_answered_before_its_body_closes_when_the_body_is_too_large():
+    app = App()
+    c = client(app)
+    c.send(b"POST /slow-stream HTTP/1.1\r\nhost: x\r\nexpect: 100-continue\r\ntransfer-encoding: chunked\r\n\r\n")
+    c.send(b"%x\r\n" % 70_000 + b"z" * 70_000 + b"\r\n")
+    app.release.set()
+    c.settle()
+    [(status, headers, body)] = parse(c.output())
+    assert (status, headers["connection"], body) == (200, "close", b"x" * 40) and c.transport.eof_written
