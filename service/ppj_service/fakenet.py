@@ -38,6 +38,12 @@ class FakeClockLoop(asyncio.SelectorEventLoop):
     def time(self) -> float:
         return self.now
 
+    def quiet(self) -> bool:
+        """Nothing is ready to run (other than the caller) and no timer is due."""
+        ready = self._ready  # type: ignore[attr-defined]  # asyncio.BaseEventLoop's queue of ready callbacks
+        scheduled = self._scheduled  # type: ignore[attr-defined]
+        return not ready and not (scheduled and scheduled[0].when() <= self.now)
+
     def shut(self) -> None:
         """Cancels what is still pending (an app held forever), lets it finish, and closes the loop."""
         if self.is_closed():
@@ -171,6 +177,12 @@ class Client:
                 self.send(data[start:cut])
                 start = cut
 
+    def quiet(self) -> bool:
+        """Nothing is ready to run (other than the caller) and no timer is due."""
+        ready = self._ready  # type: ignore[attr-defined]  # asyncio.BaseEventLoop's queue of ready callbacks
+        scheduled = self._scheduled  # type: ignore[attr-defined]
+        return not ready and not (scheduled and scheduled[0].when() <= self.now)
+
     def shut(self) -> None:
         """The client shuts down its sending side (a half-close); the transport closes if the layer says so."""
         if not self.transport.closed and self.transport.protocol is not None and not self.conn.eof_received():
@@ -187,9 +199,15 @@ class Client:
     def settle(self, rounds: int = 50) -> None:
         """Runs every callback and task that is ready, without moving the clock."""
 
+        loop = self.loop
+
         async def spin() -> None:
+            idle = 0
             for _ in range(rounds):
                 await asyncio.sleep(0)
+                idle = idle + 1 if loop.quiet() else 0
+                if idle > 2:
+                    return  # nothing ready and no timer due: the rest of the rounds would do nothing
 
         self.loop.run_until_complete(spin())
 

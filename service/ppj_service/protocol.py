@@ -163,9 +163,9 @@ class HttpConnection(asyncio.Protocol):
 
     def eof_received(self) -> bool:
         self.eof = True
-        # Closed when refusing, on a request that can never complete, or with nothing to answer; otherwise the
-        # sending side stays open for the answers.
-        return not (self.lingering or self.in_message or (self.cycle is None and not self.queue))
+        # Closed when refusing or with nothing to answer; otherwise the sending side stays open for the answers to
+        # the requests that arrived whole (a request still incomplete never will be: the close follows them).
+        return not (self.lingering or (self.cycle is None and not self.queue))
 
     def pause_writing(self) -> None:
         self.write_paused = True
@@ -383,10 +383,12 @@ class HttpConnection(asyncio.Protocol):
             self.paused_reading = False
             self.transport.resume_reading()
         if not self.queue:
-            if self._pending_refusal:
+            if self._pending_refusal and not self.closing:
                 self._write_refusal(self._pending_refusal, self._pending_scope)
-            elif self.in_message and self.closing:
-                self._linger()  # a request is still arriving: read and drop it a while before the close
+            elif (self.in_message or self._pending_refusal) and self.closing:
+                # The last answer closes the connection: a refusal owed after it is not written (nothing follows
+                # a close), and the request still arriving is read and dropped a while.
+                self._linger()
             elif self.closing or self.eof:
                 self.close()
             elif not self.in_message:
@@ -449,6 +451,8 @@ class HttpConnection(asyncio.Protocol):
 
     def _refuse_connection(self, reason: str) -> None:
         """Refuses what is being read: now if no response is under way, else once the queued ones are sent."""
+        if self.closing:
+            return  # refused or closing already: one answer at most, and nothing after a close
         if self.paused_reading is False:
             self.transport.pause_reading()
             self.paused_reading = True

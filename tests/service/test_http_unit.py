@@ -489,3 +489,33 @@ def test_an_early_request_answered_before_its_body_closes_when_the_body_is_too_l
     c.settle()
     [(status, headers, body)] = parse(c.output())
     assert (status, headers["connection"], body) == (200, "close", b"x" * 40) and c.transport.eof_written
+
+
+def test_a_half_close_with_a_request_incomplete_behind_a_response_under_way_gets_that_response():
+    """Found by the fuzzer: the half-close closed the connection at once, cutting the response under way."""
+    app = App()
+    c = client(app)
+    c.send(b"GET /hold HTTP/1.1\r\nhost: x\r\n\r\nGET /never HTTP/1.1\r\nho")
+    c.shut()
+    assert not c.transport.closed
+    app.release.set()
+    c.settle()
+    assert statuses(c) == [200] and c.transport.closed and len(app.scopes) == 1
+
+
+def test_a_refusal_owed_after_an_answer_that_closes_is_not_written():
+    """Found by the fuzzer: a 500 (which closes) was followed by the 400 of a malformed request behind it."""
+    for first in (b"GET /raise HTTP/1.1\r\nhost: x\r\n\r\n", b"GET /close HTTP/1.1\r\nhost: x\r\n\r\n"):
+        c = client()
+        c.send(first + b"GET /bad HTTP/1.1\r\r\n\r\n")
+        [(status, headers, _)] = parse(c.output())
+        assert headers["connection"] == "close" and status in (200, 500)
+        assert c.transport.eof_written and c.transport.after_close == []
+
+
+def test_a_head_refused_by_the_checks_and_then_by_the_parser_is_refused_once():
+    """Found by the fuzzer: two Host lines (refused at the head's end) and a Transfer-Encoding the parser refuses
+    right after it gave two 400s, the second after the close."""
+    c = client()
+    c.send(b"POST / HTTP/1.1\r\nhost: a\r\ntransfer-encoding: chu1.1\r\nhost: a\r\n\r\n" + GET)
+    assert statuses(c) == [400] and c.transport.after_close == []
