@@ -16,7 +16,7 @@ CORE_SOURCES := $(shell find core bindings cmake -type f -not -name '*.pyc' 2>/d
 CPP_SOURCES := $(shell find core bindings tests bench examples -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) 2>/dev/null | sort)
 PY_SOURCES := $(shell find bindings service -name '*.py' -o -name '*.pyi' -o -name 'py.typed' 2>/dev/null) pyproject.toml
 
-.PHONY: all deps deps-deploy build venv test test-cpp test-python test-container test-deploy serve bench lint format clean
+.PHONY: all deps deps-deploy build venv test test-cpp test-python test-http-coverage test-container test-deploy serve bench lint format clean
 
 all: build venv
 
@@ -48,8 +48,18 @@ test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j 1
 
 # PPJ_REQUIRE_BROWSER: the explorer page's test fails, rather than skips, without chromium (the test group has it).
-test-python: venv deps-deploy
+test-python: venv deps-deploy test-http-coverage
 	PPJ_REQUIRE_BROWSER=1 $(VPY) -m pytest
+
+# The HTTP layer's in-process tests (fake transport and clock, and the short fuzz run) under coverage.py: the branch
+# coverage of protocol.py and exchange.py by these alone must be at least 95% (serving.py is the live tests').
+HTTP_UNIT_TESTS = tests/service/test_http_unit.py tests/service/test_http_exchange.py \
+	tests/service/test_http_musts.py tests/service/test_http_fuzz.py
+test-http-coverage: venv
+	mkdir -p $(BUILD)
+	$(VPY) -m coverage run --branch --data-file=$(BUILD)/.coverage-http \
+		--include='*/ppj_service/protocol.py,*/ppj_service/exchange.py' -m pytest -q -p no:cacheprovider $(HTTP_UNIT_TESTS)
+	$(VPY) -m coverage report --data-file=$(BUILD)/.coverage-http --show-missing --fail-under=95
 
 # install-deps.sh in a fresh Debian 12 container (under a minute once the base image exists), then the Dockerfile
 # built with buildah and run with podman and runc (minutes: it compiles the core in the image).

@@ -58,6 +58,11 @@ def parser() -> argparse.ArgumentParser:
         action="store_true",
         help="run the HTTP load benchmark (bench/http/run.py) instead; the other arguments go to it",
     )
+    p.add_argument(
+        "--fuzz-http",
+        action="store_true",
+        help="fuzz the service's HTTP layer (bench/http/fuzz.py) instead; the other arguments go to it",
+    )
     return p
 
 
@@ -73,7 +78,7 @@ def missing_modules(args: argparse.Namespace) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if "--http" in argv:  # the rest of the arguments belong to the HTTP benchmark
+    if "--http" in argv or "--fuzz-http" in argv:  # the rest of the arguments belong to the HTTP benchmark
         from ppj_bench import http
 
         return http.run(argv)

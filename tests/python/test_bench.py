@@ -71,6 +71,14 @@ def test_http_hands_over_to_the_load_benchmark(clean_env) -> None:
     assert result.stdout.startswith("usage: bench/http/run.py")  # its own arguments, not ppj bench's
 
 
+def test_fuzz_http_hands_over_to_the_fuzz_run(clean_env) -> None:
+    result = subprocess.run(
+        [*PPJ, "bench", "--fuzz-http", "--help"], env=clean_env, capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.startswith("usage: bench/http/fuzz.py")
+
+
 def test_every_method_has_its_plot_style() -> None:
     from ppj_bench import accuracy, plots, report
 
