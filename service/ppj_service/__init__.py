@@ -1,4 +1,5 @@
-"""ppj_service: the HTTP service of ppj (`ppj serve`).
+"""ppj_service: the HTTP service of ppj (`ppj serve`), serving every algorithm of ppj.ALGORITHMS (pj-1, the
+progressive jittered sequence, and pmj02-1, the progressive (0,2)-sequence) on its own HTTP/1.1 layer.
 
 `main(argv)` runs the server; `create_app(settings)` builds the ASGI app; `Settings` is its configuration.
 """

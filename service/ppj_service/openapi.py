@@ -17,7 +17,7 @@ import yaml
 
 import ppj
 
-from . import encoders, explorer
+from . import encoders, explorer, names
 from .problems import PROBLEM_JSON
 from .state import Service
 
@@ -56,6 +56,8 @@ def document(service: Service) -> dict[str, Any]:
         "dtypes": list(ppj.DTYPES),
         "formats": list(encoders.FORMATS),
         "algorithms": list(ppj.ALGORITHMS),
+        "algorithm_list": names.listed(),
+        "algorithm_descriptions": names.described(),
         "max_dimensions": ppj.MAX_DIMENSIONS,
     }
     spec: dict[str, Any] = _fill(_template(), values)

@@ -1,6 +1,7 @@
 # The service's OpenAPI 3.1 document. openapi.py reads it once and fills in, per server:
 #   ${version} ${algorithm}        the core's (ppj.__version__, ppj.ALGORITHM, the default algorithm)
 #   ${algorithms} ${max_dimensions}  ppj.ALGORITHMS, ppj.MAX_DIMENSIONS
+#   ${algorithm_list} ${algorithm_descriptions}  every name of ppj.ALGORITHMS as text, alone or described (names.py)
 #   ${max_count}                   this server's limit (PPJ_MAX_COUNT)
 #   ${index_space} ${max_seed}     ppj.INDEX_SPACE, ppj.MAX_SEED
 #   ${dtypes} ${formats}           ppj.DTYPES, the service's formats (encoders.FORMATS)
@@ -11,7 +12,7 @@ openapi: 3.1.0
 info:
   title: ppj
   version: ${version}
-  summary: Progressive 2D sample sequences (${algorithm} by default) by count and seed.
+  summary: Progressive 2D sample sequences (${algorithm_list}; ${algorithm} by default) by count and seed.
   description: >-
     Every sequence is a pure function of (algorithm, seed, index), so responses never change: they carry a strong
     ETag and are cacheable for a year. Errors are RFC 9457 problem details.
@@ -22,7 +23,7 @@ paths:
   /v1/samples:
     get:
       operationId: getSamples
-      summary: A window of a sample sequence (pj-1 or pmj02-1)
+      summary: A window of a sample sequence (${algorithm_list})
       description: >-
         Rows [offset, offset + count) of the sequence of `seed` of `algorithm`, shape (count, 2), as (x, y) in
         [0, 1)^2 (or raw uint32); with `dimensions` D, shape (count, D, 2): D decorrelated pairs per sample, pair 0
@@ -58,8 +59,7 @@ paths:
           in: query
           required: false
           description: >-
-            The sequence. pj-1: progressive jittered (every prefix 4^k stratified on the 2^k grid); pmj02-1: a
-            progressive (0,2)-sequence (Owen-scrambled Sobol', every prefix 2^m a (0,m,2)-net).
+            The sequence. ${algorithm_descriptions}.
           schema: {type: string, enum: "${algorithms}", default: "${algorithm}"}
         - name: dimensions
           in: query

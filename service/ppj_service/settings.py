@@ -20,6 +20,8 @@ from typing import Any
 import ppj
 from ppj.integers import IntegerError, parse_decimal
 
+from .names import described
+
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8000
 DEFAULT_BACKEND = "auto"
@@ -257,7 +259,8 @@ class Settings:
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="ppj serve",
-        description="Serve pj-1 sample sequences over HTTP (flags override the PPJ_* environment variables).",
+        description=f"Serve sample sequences over HTTP: {described()} (default {ppj.ALGORITHM}). Flags override the"
+        " PPJ_* environment variables.",
     )
     for option in OPTIONS:
         text = f"{option.help} (env {option.variable}, default {option.default_shown})"
