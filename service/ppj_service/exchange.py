@@ -16,7 +16,7 @@ import logging
 from collections.abc import Callable
 from typing import Any, Protocol
 
-from .heads import CONTINUE, BadHead, content_length, render_head
+from .heads import CONTINUE, BadHead, content_length, render_parts
 
 logger = logging.getLogger("ppj.http")
 
@@ -262,7 +262,7 @@ class Cycle:
         if type(status) is not int or not 200 <= status <= 599:
             raise BadHead(f"status {status!r} is not a final status (200..599)")
         length: int | None = None
-        fields: list[tuple[bytes, bytes]] = []
+        parts: list[bytes] = []  # name, b": ", value, b"\r\n" for each field sent
         date = self.conn.state.date_header()
         for name, value in self.headers:
             low = name.lower()
@@ -276,9 +276,9 @@ class Cycle:
                     self.keep_alive = False
             elif low == b"date":
                 date = b""  # the app's own Date (one only, RFC 9110 6.6.1)
-                fields.append((name, value))
+                parts += (name, b": ", value, b"\r\n")
             elif low != b"transfer-encoding":  # framing is this layer's choice
-                fields.append((name, value))
+                parts += (name, b": ", value, b"\r\n")
         if status == 204:
             length = None  # RFC 9110 8.6: no Content-Length on a 204 (the app sends no 1xx)
         elif length is not None:
@@ -292,14 +292,14 @@ class Cycle:
             pass  # RFC 9110 9.3.2: a HEAD answer may leave out the length a GET would send
         elif self.scope["http_version"] == "1.1":
             self.chunked = True
-            fields.append((b"transfer-encoding", b"chunked"))
+            parts += (b"transfer-encoding", b": ", b"chunked", b"\r\n")
         else:
             self.keep_alive = False  # HTTP/1.0 has no chunked coding: the close ends the body
         if length is not None:
-            fields.append((b"content-length", b"%d" % length))
+            parts += (b"content-length", b": ", b"%d" % length, b"\r\n")
         self.length = length
         if not self.keep_alive or not self.request.complete:
-            fields.append((b"connection", b"close"))
+            parts += (b"connection", b": ", b"close", b"\r\n")
         elif self.scope["http_version"] == "1.0":
-            fields.append((b"connection", b"keep-alive"))
-        return render_head(status, fields, date)
+            parts += (b"connection", b": ", b"keep-alive", b"\r\n")
+        return render_parts(status, parts, date)

@@ -17,10 +17,12 @@ STATUS_LINES = {s.value: b"HTTP/1.1 %d %s\r\n" % (s.value, s.phrase.encode()) fo
 #: The interim answer to `Expect: 100-continue` (RFC 9110 10.1.1), never sent to an HTTP/1.0 client (15.2).
 CONTINUE = b"HTTP/1.1 100 Continue\r\n\r\n"
 
-# A block of `name: value CRLF` lines whose names are tokens (RFC 9110 5.6.2) and whose values hold no control byte
-# but HTAB. The block is checked whole (one regex call a head); a value that smuggles in a CRLF can still match the
-# pattern as two lines, so the number of line ends is compared with the number of fields as well.
-_FIELDS = re.compile(rb"(?:[!#$%&'*+\-.^_`|~0-9A-Za-z]+: [^\x00-\x08\x0a-\x1f\x7f]*\r\n)*")
+_TOKEN = re.compile(rb"[!#$%&'*+\-.^_`|~0-9A-Za-z]+")
+# The bytes a field line may hold: any but the control bytes (HTAB aside); CR and LF are counted apart, since each
+# line ends in one CRLF of this module's own.
+_LINE_BYTES = bytes(c for c in range(256) if c in (9, 10, 13) or 32 <= c < 127 or c > 127)
+#: Field names already found to be tokens (the few an app sends, checked once each); bounded.
+_TOKENS: set[bytes] = set()
 
 
 class BadHead(ValueError):
@@ -29,23 +31,39 @@ class BadHead(ValueError):
 
 def render_head(status: int, fields: Sequence[tuple[bytes, bytes]], date: bytes) -> bytes:
     """The head `HTTP/1.1 <status> <reason>`, `date` (a whole field line, or b""), the fields and the blank line."""
+    parts: list[bytes] = []
+    for name, value in fields:
+        parts += (name, b": ", value, b"\r\n")
+    return render_parts(status, parts, date)
+
+
+def render_parts(status: int, parts: list[bytes], date: bytes) -> bytes:
+    """`render_head` of fields given as the flat list [name, b": ", value, b"\r\n", ...] (what a caller that walks
+    its fields anyway builds at no cost)."""
     if type(status) is not int or not 100 <= status <= 599:
         raise BadHead(f"status {status!r} is not an integer in 100..599")
     try:
-        block = b"".join([name + b": " + value + b"\r\n" for name, value in fields])
+        block = b"".join(parts)
     except TypeError:
         raise BadHead("a field name or value is not bytes") from None
-    if _FIELDS.fullmatch(block) is None or block.count(b"\n") != len(fields):
-        raise BadHead(f"a field name that is not a token or a value with a control byte in {bad_field(fields)!r}")
+    lines = len(parts) // 4
+    if block.translate(None, _LINE_BYTES) or block.count(b"\n") != lines or block.count(b"\r") != lines:
+        raise BadHead(f"a control byte, CR or LF in the field {bad_field(parts)!r}")
+    for name in parts[::4]:
+        if name not in _TOKENS:
+            if _TOKEN.fullmatch(name) is None:
+                raise BadHead(f"the field name {name!r} is not a token")
+            if len(_TOKENS) < 256:
+                _TOKENS.add(name)
     return STATUS_LINES.get(status, b"HTTP/1.1 %d \r\n" % status) + date + block + b"\r\n"
 
 
-def bad_field(fields: Sequence[tuple[bytes, bytes]]) -> tuple[bytes, bytes] | None:
-    """The first field `render_head` refuses (for its message), or None."""
-    for name, value in fields:
-        line = name + b": " + value + b"\r\n"
-        if _FIELDS.fullmatch(line) is None or line.count(b"\n") != 1:
-            return name, value
+def bad_field(parts: list[bytes]) -> tuple[bytes, bytes] | None:
+    """The first field whose line `render_parts` refuses (for its message), or None."""
+    for i in range(0, len(parts) - 3, 4):
+        line = parts[i] + b": " + parts[i + 2]
+        if line.translate(None, _LINE_BYTES) or b"\r" in line or b"\n" in line:
+            return parts[i], parts[i + 2]
     return None
 
 

@@ -296,7 +296,7 @@ class HttpConnection(asyncio.Protocol):
         method = parser.get_method().decode("ascii")
         version = parser.get_http_version()
         verdict = check_head(version, method, raw, self._watched, MAX_BODY_BYTES)
-        if raw[:1] == b"/" or raw == b"*" or verdict.refuse is not None:
+        if verdict is None or raw[:1] == b"/" or raw == b"*" or verdict.refuse is not None:
             raw_path, _, query = raw.partition(b"?")
         else:  # absolute form: its authority is the request's Host (RFC 9112 3.2.2)
             parsed = httptools.parse_url(raw)
@@ -317,14 +317,15 @@ class HttpConnection(asyncio.Protocol):
             "query_string": query,
             "headers": self._headers,
         }
-        self._refuse = verdict.refuse or ("options" if verdict.options else None)
+        if verdict is not None:
+            self._refuse = verdict.refuse or ("options" if verdict.options else None)
         if parser.should_upgrade():
             # This service speaks HTTP/1.1 only: a WebSocket handshake is refused, any other upgrade ignored
             # (RFC 9110 7.8), and the connection closed after the answer since what follows is not HTTP.
             self._upgrade = True
             if self._refuse is None and any(n == b"upgrade" and b"websocket" in v.lower() for n, v in self._headers):
                 self._refuse = "websocket"
-        if verdict.refuse is not None or verdict.expect:
+        if verdict is not None and (verdict.refuse is not None or verdict.expect):
             # Answered from the head: a refusal at once (the body is not waited for), and a request that expects
             # 100-continue before its body is sent (RFC 9110 10.1.1) goes to the app now, which may answer it
             # without the body or ask for the body, and then gets 100 Continue.

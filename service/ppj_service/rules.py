@@ -44,9 +44,18 @@ class Verdict:
         self.authority: bytes | None = None
 
 
+#: Host values already found valid (the few a server is reached by, checked once each); bounded.
+_HOSTS: set[bytes] = set()
+
+
 def check_head(
     version: str, method: str, target: bytes, watched: list[tuple[bytes, bytes]], max_body: int
-) -> Verdict:
+) -> Verdict | None:
+    """The verdict on a head, or None for the common head that needs nothing: an HTTP/1.1 request for a path with
+    one Host already seen valid and no body, Expect or Transfer-Encoding."""
+    if len(watched) == 1 and version == "1.1" and target[:1] == b"/" and watched[0][1] in _HOSTS:
+        if watched[0][0] == b"host":
+            return None
     verdict = Verdict()
     verdict.refuse = _check(verdict, version, method, target, watched, max_body)
     return verdict
@@ -61,8 +70,13 @@ def _check(
     if refuse is not None:
         return refuse
     hosts = [value for name, value in watched if name == b"host"]
-    if len(hosts) > 1 or (not hosts and version == "1.1") or (hosts and _HOST.fullmatch(hosts[0]) is None):
+    if len(hosts) > 1 or (not hosts and version == "1.1"):
         return "host"
+    if hosts and hosts[0] not in _HOSTS:
+        if _HOST.fullmatch(hosts[0]) is None:
+            return "host"
+        if len(_HOSTS) < 256:
+            _HOSTS.add(hosts[0])
     body = False
     expectations: list[bytes] = []
     for name, value in watched:

@@ -131,7 +131,11 @@ def test_the_head_writer_refuses_what_it_cannot_send():
     for status, fields in [(99, []), (600, []), (True, []), (200, [(b"a", "s")]), (200, [(b"a:", b"b")])]:
         with pytest.raises(BadHead):
             render_head(status, fields, b"")
-    assert bad_field([(b"ok", b"1"), (b"x", b"\x7f")]) == (b"x", b"\x7f") and bad_field([(b"ok", b"1")]) is None
+    for status, fields in [(200, [(b"a b", b"1")]), (200, [(b"a", b"1\r")]), (200, [(b"a", b"\n")])]:
+        with pytest.raises(BadHead):
+            render_head(status, fields, b"")
+    parts = [b"ok", b": ", b"1", b"\r\n", b"x", b": ", b"\x7f", b"\r\n"]
+    assert bad_field(parts) == (b"x", b"\x7f") and bad_field(parts[:4]) is None
     assert content_length(b"12") == 12
     for value in (b"", b"-1", b"1 ", "\u0661".encode(), b"0x1"):
         with pytest.raises(BadHead):
