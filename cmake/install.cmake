@@ -1,7 +1,8 @@
 # install.cmake - what `cmake --install build --prefix P` puts under P (included from core/):
 #   include/ppj/    ppj.hpp (the library), sample.hpp + glsl.hpp (header-only, per sample),
 #                   pj1.glsl owen.glsl pmj02.glsl padding.glsl float.glsl (for shaders and C++)
-#   lib/libppj.a    the library: backends cpu-reference, cpu, and vulkan when PPJ_VULKAN
+#   lib/libppj.a    the library: backends cpu-reference, cpu, and vulkan when PPJ_VULKAN (the loader
+#                   opened at run time)
 #   lib/cmake/ppj/  ppjConfig.cmake, ppjConfigVersion.cmake, ppjTargets*.cmake (ppj::ppj)
 #   lib/pkgconfig/ppj.pc
 # A wheel (SKBUILD) carries only the shader definitions, as ppj/include/ppj/*.glsl, where
@@ -30,11 +31,13 @@ else()
 
   # pkg-config: relocatable (the prefix is the .pc file's own place), so `--prefix P` at install
   # time works. The library is static, so its dependencies are in Requires/Libs, not .private.
+  # The Vulkan backend opens the loader at run time (dlopen): no vulkan in Requires, -ldl in Libs.
   file(RELATIVE_PATH PPJ_PC_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
   string(REGEX REPLACE "/$" "" PPJ_PC_PREFIX "${PPJ_PC_PREFIX}")
   set(PPJ_PC_REQUIRES "glm")
-  if(PPJ_VULKAN)
-    string(APPEND PPJ_PC_REQUIRES " vulkan")
+  set(PPJ_PC_LIBS "")
+  if(PPJ_VULKAN AND CMAKE_DL_LIBS)
+    set(PPJ_PC_LIBS " -l${CMAKE_DL_LIBS}")
   endif()
   configure_file(${PROJECT_SOURCE_DIR}/cmake/ppj.pc.in ${PROJECT_BINARY_DIR}/ppj.pc @ONLY)
   install(FILES ${PROJECT_BINARY_DIR}/ppj.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -58,17 +58,31 @@ gtest_discover_tests(ppj_sample_tests TEST_PREFIX "sample." DISCOVERY_TIMEOUT 60
 if(PPJ_VULKAN)
   # test_vulkan_plan.cpp: the plan arithmetic, no driver needed.
   target_sources(ppj_core_tests PRIVATE cpp/test_vulkan.cpp cpp/test_vulkan_plan.cpp)
+  # test_vulkan.cpp also calls the Vulkan API itself (the device list it compares with): it links
+  # the loader, which the core does not (the core opens it at run time, core/src/vulkan/loader.hpp).
+  find_package(Vulkan REQUIRED)
+  target_link_libraries(ppj_core_tests PRIVATE Vulkan::Vulkan)
   # The Vulkan backend in broken environments: its own executable (test_vulkan.cpp built with
   # PPJ_TEST_ENVIRONMENTS), one ctest entry per environment: no driver, no validation layer.
   add_executable(ppj_vulkan_environment_tests cpp/test_vulkan.cpp)
   target_compile_definitions(ppj_vulkan_environment_tests PRIVATE PPJ_TEST_ENVIRONMENTS=1
                              PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(ppj_vulkan_environment_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
+  target_link_libraries(ppj_vulkan_environment_tests PRIVATE ppj_core_internal Vulkan::Vulkan GTest::gtest
+                        GTest::gtest_main)
   target_compile_options(ppj_vulkan_environment_tests PRIVATE -Wall -Wextra -Wpedantic)
   add_test(NAME VulkanNoDriver.IsUnavailableWithAClearMessage
            COMMAND ppj_vulkan_environment_tests --gtest_filter=VulkanNoDriver.*)
   set_tests_properties(VulkanNoDriver.IsUnavailableWithAClearMessage PROPERTIES
     ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent;PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 120)
+  # No loader (the library named is not there), and a library that is no loader.
+  add_test(NAME VulkanNoLoader.IsUnavailableAndNamesTheLibrary
+           COMMAND ppj_vulkan_environment_tests --gtest_filter=VulkanNoLoader.*)
+  set_tests_properties(VulkanNoLoader.IsUnavailableAndNamesTheLibrary PROPERTIES
+    ENVIRONMENT "PPJ_VULKAN_LOADER=libppj-absent-loader.so.1;XDG_RUNTIME_DIR=/tmp" TIMEOUT 120)
+  add_test(NAME VulkanNotALoader.IsUnavailableWithAClearMessage
+           COMMAND ppj_vulkan_environment_tests --gtest_filter=VulkanNotALoader.*)
+  set_tests_properties(VulkanNotALoader.IsUnavailableWithAClearMessage PROPERTIES
+    ENVIRONMENT "PPJ_VULKAN_LOADER=libm.so.6;XDG_RUNTIME_DIR=/tmp" TIMEOUT 120)
   add_test(NAME VulkanMissingLayer.ValidationAskedForButMissingIsUnavailable
            COMMAND ppj_vulkan_environment_tests --gtest_filter=VulkanMissingLayer.*)
   set_tests_properties(VulkanMissingLayer.ValidationAskedForButMissingIsUnavailable PROPERTIES

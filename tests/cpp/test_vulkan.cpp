@@ -90,6 +90,41 @@ TEST(VulkanNoDriver, IsUnavailableWithAClearMessage) {
     EXPECT_EQ(generate_u32("auto", 5, 1 << 20), generate_u32("cpu", 5, 1 << 20));
 }
 
+// PPJ_VULKAN_LOADER names a library that is not there (as libvulkan.so.1 is missing where no
+// loader is installed): the core does not link the loader, so the process starts, the backend
+// is unavailable and says which library it could not open, and the CPU serves.
+TEST(VulkanNoLoader, IsUnavailableAndNamesTheLibrary) {
+    const char* loader = std::getenv("PPJ_VULKAN_LOADER");
+    ASSERT_TRUE(loader != nullptr && std::strcmp(loader, "libppj-absent-loader.so.1") == 0)
+        << "run this test with PPJ_VULKAN_LOADER=libppj-absent-loader.so.1 (tests/CMakeLists.txt does)";
+    const std::string message = error_of([] { (void)make_vulkan_backend(); });
+    EXPECT_NE(message.find("libppj-absent-loader.so.1 not found"), std::string::npos) << message;
+    EXPECT_NE(message.find("libvulkan1"), std::string::npos) << message;
+    // The same reason on the second try (the loader is looked for once per process).
+    EXPECT_EQ(error_of([] { (void)make_vulkan_backend(); }), message);
+    EXPECT_THROW(backend("vulkan"), BackendUnavailable);
+    bool listed = false;
+    for (const BackendInfo& info : backends()) {
+        if (info.name == "vulkan") {
+            listed = true;
+            EXPECT_FALSE(info.available);
+            EXPECT_NE(info.reason.find(message), std::string::npos) << info.reason;
+        }
+    }
+    EXPECT_TRUE(listed);
+    EXPECT_EQ(generate_u32("auto", 5, 1 << 20), generate_u32("cpu", 5, 1 << 20));
+}
+
+// PPJ_VULKAN_LOADER names a library that opens but is no Vulkan loader (libm).
+TEST(VulkanNotALoader, IsUnavailableWithAClearMessage) {
+    const char* loader = std::getenv("PPJ_VULKAN_LOADER");
+    ASSERT_TRUE(loader != nullptr && std::strcmp(loader, "libm.so.6") == 0)
+        << "run this test with PPJ_VULKAN_LOADER=libm.so.6 (tests/CMakeLists.txt does)";
+    const std::string message = error_of([] { (void)make_vulkan_backend(); });
+    EXPECT_NE(message.find("libm.so.6 has no vkGetInstanceProcAddr"), std::string::npos) << message;
+    EXPECT_THROW(generate_u32("vulkan", 0, 16), BackendUnavailable);
+}
+
 // VK_LAYER_PATH=/nonexistent with PPJ_VULKAN_VALIDATION=1: validation is asked for but the layer
 // cannot be found, so the backend refuses to run rather than run unchecked.
 TEST(VulkanMissingLayer, ValidationAskedForButMissingIsUnavailable) {

@@ -50,6 +50,8 @@ namespace {
 
 using vk::HostBuffer;
 using vk::Pass;
+// The Vulkan commands: the table of loader.hpp.
+using namespace vk;  // NOLINT(google-build-using-namespace)
 
 // The host buffers one request binds: the keys buffer first, then one per chunk (the caller's
 // imported rows when `direct`); back to the pool when the request ends, thrown or not.

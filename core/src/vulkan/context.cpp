@@ -234,6 +234,7 @@ Context::~Context() = default;
 
 void Context::open_instance() {
     const bool validation = env_flag("PPJ_VULKAN_VALIDATION");
+    load_loader();
     std::uint32_t version = 0;
     check(vkEnumerateInstanceVersion(&version), "vkEnumerateInstanceVersion");
     if (version < VK_API_VERSION_1_1) {
@@ -275,6 +276,14 @@ void Context::open_instance() {
     }
     if (result != VK_SUCCESS) {
         throw BackendUnavailable(std::string("vulkan: vkCreateInstance: ") + result_name(result));
+    }
+    try {
+        load_instance_functions(instance);
+    } catch (const BackendUnavailable&) {
+        if (vkDestroyInstance != nullptr) {
+            vkDestroyInstance(instance, nullptr);
+        }
+        throw;
     }
     instance_ = Instance(instance);
     if (validation) {

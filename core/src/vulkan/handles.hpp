@@ -8,8 +8,7 @@
 #include <string>
 #include <utility>
 
-#include <vulkan/vulkan.h>
-
+#include "loader.hpp"
 #include "ppj/ppj.hpp"
 
 namespace ppj::vk {
@@ -25,7 +24,8 @@ inline void check(VkResult result, const char* call) {
 
 // Owns one handle of type H whose destroy function takes (parent, handle, allocator); a null
 // parent type (void) stands for handles destroyed without a parent (VkInstance, VkDevice).
-template <typename Parent, typename H, void (*Destroy)(Parent, H, const VkAllocationCallbacks*)>
+// Destroy is the address of the table's entry (loader.hpp), read when the handle is destroyed.
+template <typename Parent, typename H, void (**Destroy)(Parent, H, const VkAllocationCallbacks*)>
 class Owned {
   public:
     Owned() = default;
@@ -48,7 +48,7 @@ class Owned {
     explicit operator bool() const noexcept { return handle_ != static_cast<H>(VK_NULL_HANDLE); }
     void reset() noexcept {
         if (handle_ != static_cast<H>(VK_NULL_HANDLE)) {
-            Destroy(parent_, handle_, nullptr);
+            (*Destroy)(parent_, handle_, nullptr);
             handle_ = static_cast<H>(VK_NULL_HANDLE);
         }
     }
@@ -59,7 +59,7 @@ class Owned {
 };
 
 // Handles without a parent.
-template <typename H, void (*Destroy)(H, const VkAllocationCallbacks*)>
+template <typename H, void (**Destroy)(H, const VkAllocationCallbacks*)>
 class Root {
   public:
     Root() = default;
@@ -79,7 +79,7 @@ class Root {
     H get() const noexcept { return handle_; }
     void reset() noexcept {
         if (handle_ != static_cast<H>(VK_NULL_HANDLE)) {
-            Destroy(handle_, nullptr);
+            (*Destroy)(handle_, nullptr);
             handle_ = static_cast<H>(VK_NULL_HANDLE);
         }
     }
@@ -88,17 +88,17 @@ class Root {
     H handle_ = static_cast<H>(VK_NULL_HANDLE);
 };
 
-using Instance = Root<VkInstance, vkDestroyInstance>;
-using Device = Root<VkDevice, vkDestroyDevice>;
-using Buffer = Owned<VkDevice, VkBuffer, vkDestroyBuffer>;
-using Memory = Owned<VkDevice, VkDeviceMemory, vkFreeMemory>;
-using ShaderModule = Owned<VkDevice, VkShaderModule, vkDestroyShaderModule>;
-using DescriptorSetLayout = Owned<VkDevice, VkDescriptorSetLayout, vkDestroyDescriptorSetLayout>;
-using PipelineLayout = Owned<VkDevice, VkPipelineLayout, vkDestroyPipelineLayout>;
-using Pipeline = Owned<VkDevice, VkPipeline, vkDestroyPipeline>;
-using PipelineCache = Owned<VkDevice, VkPipelineCache, vkDestroyPipelineCache>;
-using DescriptorPool = Owned<VkDevice, VkDescriptorPool, vkDestroyDescriptorPool>;
-using CommandPool = Owned<VkDevice, VkCommandPool, vkDestroyCommandPool>;
-using Fence = Owned<VkDevice, VkFence, vkDestroyFence>;
+using Instance = Root<VkInstance, &vkDestroyInstance>;
+using Device = Root<VkDevice, &vkDestroyDevice>;
+using Buffer = Owned<VkDevice, VkBuffer, &vkDestroyBuffer>;
+using Memory = Owned<VkDevice, VkDeviceMemory, &vkFreeMemory>;
+using ShaderModule = Owned<VkDevice, VkShaderModule, &vkDestroyShaderModule>;
+using DescriptorSetLayout = Owned<VkDevice, VkDescriptorSetLayout, &vkDestroyDescriptorSetLayout>;
+using PipelineLayout = Owned<VkDevice, VkPipelineLayout, &vkDestroyPipelineLayout>;
+using Pipeline = Owned<VkDevice, VkPipeline, &vkDestroyPipeline>;
+using PipelineCache = Owned<VkDevice, VkPipelineCache, &vkDestroyPipelineCache>;
+using DescriptorPool = Owned<VkDevice, VkDescriptorPool, &vkDestroyDescriptorPool>;
+using CommandPool = Owned<VkDevice, VkCommandPool, &vkDestroyCommandPool>;
+using Fence = Owned<VkDevice, VkFence, &vkDestroyFence>;
 
 }  // namespace ppj::vk
