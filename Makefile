@@ -16,7 +16,11 @@ CORE_SOURCES := $(shell find core bindings cmake -type f -not -name '*.pyc' 2>/d
 CPP_SOURCES := $(shell find core bindings tests bench examples -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) 2>/dev/null | sort)
 PY_SOURCES := $(shell find bindings service -name '*.py' -o -name '*.pyi' -o -name 'py.typed' 2>/dev/null) pyproject.toml
 
-.PHONY: all deps deps-deploy build venv test test-cpp test-python test-container test-deploy serve bench lint format clean
+WHEEL_DIR := build-wheel
+# Debian 12's glibc (2.36): the oldest system the wheel is built for is the one it is built on.
+WHEEL_PLAT := manylinux_2_36_x86_64
+
+.PHONY: all deps deps-deploy build venv wheel test test-cpp test-python test-container test-deploy serve bench lint format clean
 
 all: build venv
 
@@ -41,6 +45,19 @@ $(VENV)/.ppj-installed: $(CORE_SOURCES) $(PY_SOURCES) | deps
 	touch $@
 
 venv: $(VENV)/.ppj-installed
+
+# A binary wheel of this tree for the venv's CPython (3.11 on Debian 12): built by pip through scikit-build-core in its
+# own build tree, then repaired and checked by auditwheel (patchelf) as $(WHEEL_PLAT):
+# $(WHEEL_DIR)/wheelhouse/ppj-<version>-cp311-cp311-$(WHEEL_PLAT).whl. The core opens the Vulkan loader at run time,
+# so nothing of Vulkan is linked; CMAKE_DISABLE_FIND_PACKAGE_Vulkan keeps the benchmark program from linking the
+# loader for its raw instance timings (it builds without them), so the wheel needs no library beyond the manylinux set.
+wheel: venv
+	rm -rf $(WHEEL_DIR)/dist $(WHEEL_DIR)/wheelhouse
+	$(VPY) -m pip wheel --no-deps -w $(WHEEL_DIR)/dist -C build-dir=$(WHEEL_DIR)/build \
+		-C cmake.define.CMAKE_DISABLE_FIND_PACKAGE_Vulkan=ON .
+	$(VENV)/bin/auditwheel repair --plat $(WHEEL_PLAT) --only-plat -w $(WHEEL_DIR)/wheelhouse $(WHEEL_DIR)/dist/ppj-*.whl
+	$(VENV)/bin/auditwheel show $(WHEEL_DIR)/wheelhouse/ppj-*.whl
+	@ls -l $(WHEEL_DIR)/wheelhouse/
 
 test: lint test-cpp test-python test-container
 
@@ -80,4 +97,4 @@ bench: build venv
 	$(VENV)/bin/ppj bench
 
 clean:
-	rm -rf $(BUILD) $(VENV)
+	rm -rf $(BUILD) $(VENV) $(WHEEL_DIR)

@@ -82,12 +82,13 @@ check_build() {
     need_cmd glslangValidator "compiles the compute shaders at build time" --version
     need_cmd python3 "the .venv and the Python extension" --version
     need_file /usr/include/vulkan/vulkan.h "the Vulkan headers (libvulkan-dev)"
-    need_run "the Vulkan loader for linking (libvulkan-dev)" pkg-config --exists vulkan
+    need_run "the Vulkan loader for linking the C++ tests (libvulkan-dev)" pkg-config --exists vulkan
     need_file "/usr/share/cmake/glm/glmConfig.cmake" "GLM for the core (libglm-dev)"
     need_file "/usr/lib/cmake/pybind11/pybind11Config.cmake" "pybind11 for the extension (pybind11-dev)"
     need_run "Python.h for the extension (python3-dev)" python_headers
     need_run "pip for python3 (python3-pip)" python3 -m pip --version
     need_run "python3 -m venv with pip (python3-venv): the Makefile's .venv" venv_probe
+    need_cmd patchelf "auditwheel repair in make wheel (patchelf)" --version
 }
 
 check_runtime() {

@@ -3,7 +3,8 @@
 #
 #   scripts/install-deps.sh [GROUP ...]     groups: build runtime test deploy bench all (default: build test)
 #
-# build:   compilers, CMake, Vulkan headers and loader, glslang, GLM, pybind11, Python headers
+# build:   compilers, CMake, Vulkan headers and loader, glslang, GLM, pybind11, Python headers, patchelf (make wheel:
+#          auditwheel repairs the wheel with it)
 # runtime: what a running service needs (Vulkan loader, Mesa lavapipe, Python)
 # test:    build + runtime + GoogleTest, the Khronos validation layer, vulkaninfo, clang-format (make lint), chromium (the explorer page's
 #          headless-browser test)
@@ -19,7 +20,7 @@ groups=("$@")
 [ ${#groups[@]} -gt 0 ] || groups=(build test)
 
 build=(g++ make cmake ninja-build pkg-config git libvulkan-dev glslang-tools libglm-dev pybind11-dev
-       python3 python3-dev python3-venv python3-pip)
+       python3 python3-dev python3-venv python3-pip patchelf)
 runtime=(libvulkan1 mesa-vulkan-drivers python3 python3-venv ca-certificates)
 test=("${build[@]}" "${runtime[@]}" googletest libgtest-dev vulkan-validationlayers vulkan-tools curl clang-format
       chromium)
