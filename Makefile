@@ -69,10 +69,12 @@ test-python: venv deps-deploy
 	PPJ_REQUIRE_BROWSER=1 $(VPY) -m pytest
 
 # install-deps.sh in a fresh Debian 12 container (under a minute once the base image exists), then the Dockerfile
-# built with buildah and run with podman and runc (minutes: it compiles the core in the image).
-test-container: venv deps-deploy
-	PPJ_TEST_CONTAINER=1 $(VPY) -m pytest tests/deploy/test_fresh_install.py tests/deploy/test_container.py
-	@cat build-deploy/container-build.json
+# built with buildah and run with podman and runc (minutes: it compiles the core in the image), then the binary wheel
+# in a fresh Debian 12 with python3 alone, without and with Vulkan (tests/deploy/test_wheel_install.py).
+test-container: venv deps-deploy wheel
+	PPJ_TEST_CONTAINER=1 $(VPY) -m pytest tests/deploy/test_fresh_install.py tests/deploy/test_container.py \
+		tests/deploy/test_wheel_install.py
+	@cat build-deploy/container-build.json build-deploy/wheel-install.json
 
 # Only the deployment and reliability tests (nginx cache tier, load, bad input, faults, security).
 test-deploy: venv deps-deploy
