@@ -296,3 +296,15 @@ def test_bad_counts_are_named(engine_class: type[engines.Engine]) -> None:
     assert engine.num_generated == 0
     assert engine.random(np.int64(3)).shape == (3, 2)
     assert "seed=1" in repr(engine) and "at sample 3" in repr(engine)
+
+
+def test_the_readme_example_runs() -> None:
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("\n### As scipy.stats.qmc engines\n") :]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    code = code.replace("qmc.discrepancy(sample)", "print(qmc.discrepancy(sample))", 1)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert float(out.stdout.split()[0]) == pytest.approx(7.6e-07, rel=0.01)

@@ -20,9 +20,9 @@
 namespace ppj::vk {
 
 // Resolved with vkGetInstanceProcAddr(NULL, ...), before any instance exists.
-#define PPJ_VK_GLOBAL_FUNCTIONS(X)         \
-    X(vkEnumerateInstanceVersion)          \
-    X(vkEnumerateInstanceLayerProperties)  \
+#define PPJ_VK_GLOBAL_FUNCTIONS(X)        \
+    X(vkEnumerateInstanceVersion)         \
+    X(vkEnumerateInstanceLayerProperties) \
     X(vkCreateInstance)
 
 // Resolved with vkGetInstanceProcAddr(instance, ...): instance and device commands alike.
