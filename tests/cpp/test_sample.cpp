@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "doc_tables.hpp"
@@ -56,6 +57,29 @@ TEST(Sample, Pmj02TestVectorsOfAlgorithmDoc) {
                                    static_cast<std::uint32_t>(ppj::test::number(row[3]))};
         EXPECT_EQ(ppj::pmj02::sample(seed, index), expected) << "seed " << row[0] << " index " << row[1];
         EXPECT_EQ(ppj::pmj02::Sequence(seed)(index), expected) << "seed " << row[0] << " index " << row[1];
+    }
+}
+
+TEST(Sample, Sobol1TestVectorsOfAlgorithmDoc) {
+    const auto rows = ppj::test::load_doc_table("sobol-vectors", 5);
+    ASSERT_GE(rows.size(), 60u);
+    for (const auto& row : rows) {
+        const std::uint64_t seed = ppj::test::number(row[0]);
+        const auto index = static_cast<std::uint32_t>(ppj::test::number(row[1]));
+        const auto pair = static_cast<std::uint32_t>(ppj::test::number(row[2]));
+        const ppj::Sample expected{static_cast<std::uint32_t>(ppj::test::number(row[3])),
+                                   static_cast<std::uint32_t>(ppj::test::number(row[4]))};
+        EXPECT_EQ(ppj::sobol1::sample(seed, index, pair), expected)
+            << row[0] << " index " << row[1] << " pair " << pair;
+        EXPECT_EQ(ppj::sobol1::Sequence(seed, pair)(index), expected) << row[0] << " index " << row[1];
+        EXPECT_EQ(ppj::sample(ppj::Algorithm::sobol1, seed, index, pair), expected) << row[0] << " index " << row[1];
+    }
+    // Pair 0 and the even pairs are pmj02-1's; both pairs of a domain read one index.
+    for (const std::uint64_t seed : kSeeds) {
+        for (const std::uint32_t pair : {0u, 2u, 62u}) {
+            EXPECT_EQ(ppj::sobol1::Sequence(seed, pair)(77), ppj::pmj02::Sequence(seed, pair)(77));
+        }
+        EXPECT_NE(ppj::sobol1::Sequence(seed, 1)(77), ppj::pmj02::Sequence(seed, 1)(77));
     }
 }
 
@@ -140,9 +164,12 @@ TEST(Sample, LastPairEqualsTheBackends) {
         const std::vector<std::uint32_t> all = ppj::generate_u32("cpu", 42, request);
         const ppj::pj1::Sequence pj1(42, last);
         const ppj::pmj02::Sequence pmj02(42, last);
+        const ppj::sobol1::Sequence sobol1(42, last);
         for (std::uint64_t i = 0; i < request.count; ++i) {
             const auto index = static_cast<std::uint32_t>(request.offset + i);
-            const ppj::Sample s = algorithm == ppj::Algorithm::pmj02 ? pmj02(index) : pj1(index);
+            const ppj::Sample s = algorithm == ppj::Algorithm::pmj02    ? pmj02(index)
+                                  : algorithm == ppj::Algorithm::sobol1 ? sobol1(index)
+                                                                        : pj1(index);
             const std::uint64_t at = 2 * (i * ppj::kMaxDimensions + last);
             ASSERT_EQ(s, (ppj::Sample{all[at], all[at + 1]})) << ppj::algorithm_name(algorithm) << " index " << index;
         }
@@ -216,6 +243,57 @@ TEST(Sample, SequenceIsAPureFunctionOfTheIndex) {
     }
 }
 
+// The Sequence is written once over the algorithm: each algorithm's Sequence is
+// BasicSequence over its traits and names its Algorithm, ppj::sample(Algorithm, ...) reaches
+// the same samples, and a further algorithm is one traits struct (here one whose key is not a
+// uvec2, as a new algorithm's may not be) with the padding applied by the template.
+template <class Sequence>
+void expect_same_as_sample_of_its_algorithm(std::uint64_t seed, std::uint32_t pair) {
+    const Sequence sequence(seed, pair);
+    for (const std::uint32_t i : {0u, 1u, 3u, 4u, 15u, 16u, 1000u, 0xFFFFFFFEu, 0xFFFFFFFFu}) {
+        ASSERT_EQ(sequence(i), ppj::sample(Sequence::algorithm, seed, i, pair))
+            << ppj::algorithm_name(Sequence::algorithm) << " seed " << seed << " pair " << pair << " index " << i;
+    }
+}
+
+struct ScalarKeyTraits {
+    static constexpr ppj::Algorithm algorithm = ppj::Algorithm::pj1;
+    static std::uint32_t key(std::uint32_t lo, std::uint32_t hi) noexcept { return lo ^ hi; }
+    static glm::uvec2 sample(std::uint32_t key, std::uint32_t index) noexcept {
+        return glm::uvec2(index ^ key, ~index);
+    }
+};
+
+TEST(Sample, SequenceIsOneTemplateOverTheAlgorithm) {
+    static_assert(std::is_same_v<ppj::pj1::Sequence, ppj::BasicSequence<ppj::pj1::Traits>>);
+    static_assert(std::is_same_v<ppj::pmj02::Sequence, ppj::BasicSequence<ppj::pmj02::Traits>>);
+    static_assert(ppj::pj1::Sequence::algorithm == ppj::Algorithm::pj1);
+    static_assert(ppj::pmj02::Sequence::algorithm == ppj::Algorithm::pmj02);
+    static_assert(std::is_same_v<ppj::sobol1::Sequence, ppj::BasicSequence<ppj::sobol1::Traits>>);
+    static_assert(ppj::sobol1::Sequence::algorithm == ppj::Algorithm::sobol1);
+    for (const std::uint64_t seed : kSeeds) {
+        for (const std::uint32_t pair : {0u, 1u, ppj::padding::kMaxPairs - 1}) {
+            expect_same_as_sample_of_its_algorithm<ppj::pj1::Sequence>(seed, pair);
+            expect_same_as_sample_of_its_algorithm<ppj::pmj02::Sequence>(seed, pair);
+            expect_same_as_sample_of_its_algorithm<ppj::sobol1::Sequence>(seed, pair);
+        }
+    }
+    // A third traits struct: pair 0 is its plain sample, a padded pair scrambles the index first
+    // (the same padded index the library's pairs use), and the pair check comes from the template.
+    const ppj::BasicSequence<ScalarKeyTraits> plain(0x0000000500000003ULL);  // seed words 3, 5
+    EXPECT_EQ(plain(9), (ppj::Sample{9u ^ 6u, ~9u}));
+    const std::uint64_t seed = 0x0000000500000003ULL;
+    const ppj::BasicSequence<ScalarKeyTraits> padded(seed, 2);
+    const glm::uvec4 words = ppj::padding::ppj_padding_pair(3u, 5u, 2u);
+    ASSERT_NE(words.w, 0u) << "pair 2 is a padded pair";
+    for (const std::uint32_t i : {0u, 9u, 1u << 20, 0xFFFFFFFFu}) {
+        const std::uint32_t scrambled = ppj::padding::ppj_padding_index(words, i);
+        EXPECT_EQ(padded(i), (ppj::Sample{scrambled ^ (words.x ^ words.y), ~scrambled})) << "index " << i;
+    }
+    EXPECT_NE(padded(9), plain(9));
+    EXPECT_THROW(ppj::BasicSequence<ScalarKeyTraits>(1, ppj::padding::kMaxPairs), ppj::InvalidArgument);
+}
+
 TEST(Sample, PairOutOfRangeIsRejected) {
     for (const std::uint32_t pair : {64u, 1000u, 0xFFFFFFFFu}) {
         try {
@@ -227,6 +305,12 @@ TEST(Sample, PairOutOfRangeIsRejected) {
             EXPECT_NE(message.find("got " + std::to_string(pair)), std::string::npos) << message;
         }
         EXPECT_THROW(ppj::pmj02::sample(1, 0, pair), ppj::InvalidArgument);
+        try {
+            ppj::sobol1::Sequence sequence(1, pair);  // its words are those of pair - pair % 2
+            ADD_FAILURE() << "sobol-1 pair " << pair << " was accepted";
+        } catch (const ppj::InvalidArgument& e) {
+            EXPECT_NE(std::string(e.what()).find("got " + std::to_string(pair)), std::string::npos) << e.what();
+        }
         EXPECT_THROW(ppj::sample(1, 0, pair), ppj::InvalidArgument);
     }
     EXPECT_NO_THROW(ppj::pmj02::Sequence(1, ppj::padding::kMaxPairs - 1));

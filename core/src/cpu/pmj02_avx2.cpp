@@ -17,6 +17,7 @@
 #include "output.hpp"
 #include "pmj02_kernels.hpp"
 #include "scalar_tails.hpp"
+#include "sobol_kernels.hpp"
 
 #define PPJ_VEC_FN inline __attribute__((always_inline))
 
@@ -112,6 +113,7 @@ struct V {
 #include "pmj02_vector.hpp"
 // After the kernels it builds on.
 #include "pmj02_batch.hpp"
+#include "sobol_vector.hpp"
 
 }  // namespace
 }  // namespace pmj02_avx2
@@ -125,6 +127,8 @@ extern const Pmj02Kernels kPmj02Avx2 = {Isa::avx2,
                                         pmj02_avx2::philox_entry,
                                         pmj02_avx2::seeds_entry,
                                         pmj02_avx2::padded_seeds_entry,
-                                        pmj02_avx2::convert_entry};
+                                        pmj02_avx2::convert_entry,
+                                        pmj02_avx2::sobol_odd_rows_entry,
+                                        pmj02_avx2::sobol_window_entry};
 
 }  // namespace ppj::cpu

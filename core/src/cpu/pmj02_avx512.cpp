@@ -17,6 +17,7 @@
 #include "output.hpp"
 #include "pmj02_kernels.hpp"
 #include "scalar_tails.hpp"
+#include "sobol_kernels.hpp"
 
 #define PPJ_VEC_FN inline __attribute__((always_inline))
 
@@ -45,6 +46,7 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 #include "pmj02_vector.hpp"
 // After the kernels it builds on.
 #include "pmj02_batch.hpp"
+#include "sobol_vector.hpp"
 
 }  // namespace
 }  // namespace pmj02_avx512
@@ -58,6 +60,8 @@ extern const Pmj02Kernels kPmj02Avx512 = {Isa::avx512,
                                           pmj02_avx512::philox_entry,
                                           pmj02_avx512::seeds_entry,
                                           pmj02_avx512::padded_seeds_entry,
-                                          pmj02_avx512::convert_entry};
+                                          pmj02_avx512::convert_entry,
+                                          pmj02_avx512::sobol_odd_rows_entry,
+                                          pmj02_avx512::sobol_window_entry};
 
 }  // namespace ppj::cpu

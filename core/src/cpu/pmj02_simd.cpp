@@ -20,6 +20,7 @@
 #include "pmj02.hpp"
 #include "pmj02_kernels.hpp"
 #include "scalar_tails.hpp"
+#include "sobol_kernels.hpp"
 
 namespace ppj::cpu {
 namespace {
@@ -142,12 +143,32 @@ std::uint32_t owen_scramble(std::uint64_t index, std::uint32_t key) noexcept {
     return owen::ppj_owen_scramble(static_cast<glm::uint>(index), key);
 }
 
+void sobol_odd_rows(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, std::uint64_t first, std::uint64_t n,
+                    std::uint32_t* out, std::size_t stride) noexcept {
+    sobol_odd_rows_scalar(key, shuffle_key, shuffled, first, n, out, stride);
+}
+
+void sobol_window(glm::uvec4 keys, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
+                  void* out) noexcept {
+    sobol_window_scalar(keys, offset, begin, end, dtype, false, out);
+}
+
+glm::uvec2 sobol_dims23_reversed(std::uint32_t index) noexcept {
+    return sobol1::sobol1_dims23_reversed(index);
+}
+
+const Sobol23Tables& sobol23_tables() noexcept {
+    return cpu::sobol23_tables();
+}
+
 }  // namespace tail
 
 namespace {
 
-const Pmj02Kernels kScalar = {Isa::scalar,   "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
-                              philox_scalar, seeds_scalar, padded_seeds_scalar, convert_scalar};
+const Pmj02Kernels kScalar = {
+    Isa::scalar,        "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
+    philox_scalar,      seeds_scalar, padded_seeds_scalar, convert_scalar,   sobol_odd_rows_scalar,
+    sobol_window_scalar};
 #if PPJ_X86_KERNELS
 bool has_avx512bw() {
     return supported(Isa::avx512) && __builtin_cpu_supports("avx512bw");

@@ -7,11 +7,16 @@
 // code would then run AVX-512 instructions (the test cpu.WideObjectsExportOnlyTheirTables).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include <glm/glm.hpp>
 
 #include "ppj/ppj.hpp"
+
+namespace ppj::cpu {
+struct Sobol23Tables;
+}
 
 namespace ppj::cpu::tail {
 
@@ -31,5 +36,14 @@ void pmj02_row(DType dtype, glm::uvec2 key, std::uint64_t index, std::uint64_t r
 glm::uvec2 pmj02_pair(glm::uvec2 key, glm::uvec4 pair, std::uint64_t index) noexcept;
 // owen::ppj_owen_scramble(index, key).
 std::uint32_t owen_scramble(std::uint64_t index, std::uint32_t key) noexcept;
+
+// sobol-1 (sobol_kernels.hpp): sobol_odd_rows_scalar, sobol_window_scalar (plain stores), the
+// reversed Sobol' dimensions 2 and 3 of an index, and the byte tables of the shared high part.
+void sobol_odd_rows(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, std::uint64_t first, std::uint64_t n,
+                    std::uint32_t* out, std::size_t stride) noexcept;
+void sobol_window(glm::uvec4 keys, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
+                  void* out) noexcept;
+glm::uvec2 sobol_dims23_reversed(std::uint32_t index) noexcept;
+const Sobol23Tables& sobol23_tables() noexcept;
 
 }  // namespace ppj::cpu::tail

@@ -2,11 +2,12 @@
 //
 // The first time a process chooses a vector table (best_kernels), the table computes a small
 // fixed window of every algorithm (pj-1 prefixes, windows and seed batches; pmj02-1 windows and
-// seed batches; padded pairs of both, every dtype) on one thread, and the bits are compared with
-// the scalar kernels'. A table that differs is not used: the next narrower one is checked instead,
-// with a warning on stderr that names the table. So a kernel that no test machine could run (an
-// AVX-512 change made on an AVX2 machine) is still checked on the machine that runs it. It costs
-// about half a millisecond, once (mostly the scalar side).
+// seed batches; padded pairs of both; sobol-1 domains, odd and padded; every dtype) on one thread,
+// and the bits are compared with the scalar kernels'. A table that differs is not used: the next
+// narrower one is checked instead, with a warning on stderr that names the table. So a kernel that
+// no test machine could run (an AVX-512 change made on an AVX2 machine) is still checked on the
+// machine that runs it. It costs under a millisecond, once (0.8-0.9 ms for avx2 on a 2-vCPU AMD
+// EPYC, mostly the scalar side).
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -31,7 +32,8 @@ struct Case {
 // Every path of cpu::generate at sizes of microseconds: the pj-1 prefix (first samples, then the
 // level kernel from 4^2 or 4^3 on), a window (its levels and the index kernel), lane batches of
 // small requests from the prefix and from an offset, pmj02-1 windows and seed batches, and padded
-// pairs of both algorithms, one seed and a batch. The offsets end near the top of the index space.
+// pairs of both algorithms, one seed and a batch; sobol-1 with one domain, with an odd last pair,
+// and a batch. The offsets end near the top of the index space.
 constexpr Case kCases[] = {
     {1100, 0, Algorithm::pj1, 0, 1},
     {300, 1000003, Algorithm::pj1, 0, 1},
@@ -43,6 +45,9 @@ constexpr Case kCases[] = {
     {24, 77, Algorithm::pj1, 2, 1},
     {200, 77, Algorithm::pmj02, 3, 1},
     {20, 9, Algorithm::pmj02, 3, 17},
+    {100, 33, Algorithm::sobol1, 2, 1},
+    {60, kIndexSpace - 60, Algorithm::sobol1, 5, 1},
+    {20, 9, Algorithm::sobol1, 3, 17},
 };
 
 constexpr DType kCheckedDtypes[] = {DType::uint32, DType::float32, DType::float64};
