@@ -122,4 +122,4 @@ bench: build venv
 	$(VENV)/bin/ppj bench
 
 clean:
-	rm -rf $(BUILD) $(VENV) $(WHEEL_DIR)
+	rm -rf $(BUILD) $(BUILD_CLANG) $(VENV) $(WHEEL_DIR)
