@@ -38,7 +38,8 @@ build: deps $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
 
 # The core and its C++ tests built with clang as well (the vector kernels too: per-file flags, no
-# GCC-only pragma) and every C++ test of the GCC build but the benchmark.
+# GCC-only pragma); test-cpp-clang runs every C++ test but those on the Vulkan driver, which the
+# GCC build runs (the kernels there are the shaders, the same for either compiler).
 BUILD_CLANG := build-clang
 $(BUILD_CLANG)/build.ninja: CMakeLists.txt | deps
 	cmake -S . -B $(BUILD_CLANG) -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
@@ -75,7 +76,7 @@ test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j 1
 
 test-cpp-clang: build-clang
-	cd $(BUILD_CLANG) && ctest --output-on-failure -j 1
+	cd $(BUILD_CLANG) && ctest --output-on-failure -j 1 -E "[Vv]ulkan"
 
 # PPJ_REQUIRE_BROWSER: the explorer page's test fails, rather than skips, without chromium (the test group has it).
 test-python: venv deps-deploy test-http-coverage
