@@ -27,6 +27,21 @@ struct CellCount {
     std::uint64_t failures() const { return empty + duplicated; }
 };
 
+// One more sample in a cell (counts stop at 255: two already make a duplicate).
+void hit(std::uint8_t& h) {
+    if (h < 255) {
+        ++h;
+    }
+}
+
+// The empty and the duplicated cells of `hits`, added to c.
+void tally(const std::vector<std::uint8_t>& hits, CellCount& c) {
+    for (const auto h : hits) {
+        c.empty += h == 0;
+        c.duplicated += h >= 2;
+    }
+}
+
 // Cells of the 2^level grid in the first 4^level samples; cell_of(i, &cx, &cy) gives the cell of
 // sample i (false when it is outside the square).
 template <typename CellOf>
@@ -42,15 +57,9 @@ CellCount count_cells(std::uint64_t level, CellOf cell_of) {
             ++c.outside;
             continue;
         }
-        std::uint8_t& h = hits[cy * side + cx];
-        if (h < 255) {
-            ++h;
-        }
+        hit(hits[cy * side + cx]);
     }
-    for (const auto h : hits) {
-        c.empty += h == 0;
-        c.duplicated += h >= 2;
-    }
+    tally(hits, c);
     return c;
 }
 
@@ -85,15 +94,9 @@ CellCount count_net(std::uint64_t m, Coord coord) {
                 ++c.outside;
                 continue;
             }
-            std::uint8_t& h = hits[(cx << (m - a)) | cy];
-            if (h < 255) {
-                ++h;
-            }
+            hit(hits[(cx << (m - a)) | cy]);
         }
-        for (const auto h : hits) {
-            c.empty += h == 0;
-            c.duplicated += h >= 2;
-        }
+        tally(hits, c);
     }
     return c;
 }

@@ -33,7 +33,7 @@ import subprocess
 import sys
 import time
 import urllib.request
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -320,8 +320,8 @@ def _median_row(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return row
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+def _settings_error(args: argparse.Namespace) -> str | None:
+    """Why the arguments cannot run (with the allowed ranges), or None; --quick shortens the run first."""
     if args.quick:
         args.duration, args.miss_runs, args.rounds = 1.0, 3, 1
     if not (
@@ -330,36 +330,35 @@ def main(argv: list[str] | None = None) -> int:
         and 1 <= args.miss_runs <= 100
         and 1 <= args.rounds <= 20
     ):
-        print(
+        return (
             "bench/http: --duration must be in 0.5..120 s, --rounds in 1..20, --connections in 1..1024,"
-            " --miss-runs in 1..100",
-            file=sys.stderr,
+            " --miss-runs in 1..100"
         )
-        return 2
-    client = args.client
-    if client == "auto":
-        client = "wrk" if shutil.which("wrk") else "python"
-    elif client == "wrk" and not shutil.which("wrk"):
-        print("bench/http: --client wrk, but wrk is not installed", file=sys.stderr)
-        return 2
+    if args.client == "wrk" and not shutil.which("wrk"):
+        return "bench/http: --client wrk, but wrk is not installed"
+    return None
 
-    def load(url: str, connections: int) -> dict[str, Any]:
-        if client == "wrk":
-            return load_wrk(url, args.duration, connections, min(args.threads, connections))
-        return load_python(url, args.duration, connections)
 
-    info, label = describe_machine()
-    label = args.machine or label
+def _scenarios(args: argparse.Namespace) -> tuple[list[tuple[str, str, str, bool]], bool]:
+    """The scenarios to load, and whether uvicorn's are among them (--compare-uvicorn with uvicorn installed)."""
     scenarios = list(SCENARIOS)
-    uvicorn_ok = False
     if args.compare_uvicorn:
         try:
             import uvicorn  # noqa: F401
-
-            uvicorn_ok = True
-            scenarios += UVICORN_SCENARIOS
         except ImportError:
             print("bench/http: --compare-uvicorn, but uvicorn is not installed; skipped", file=sys.stderr)
+            return scenarios, False
+        return scenarios + UVICORN_SCENARIOS, True
+    return scenarios, False
+
+
+def _measure(
+    args: argparse.Namespace,
+    load: Callable[[str, int], dict[str, Any]],
+    scenarios: list[tuple[str, str, str, bool]],
+    uvicorn_ok: bool,
+) -> tuple[dict[str, list[dict[str, Any]]], list[dict[str, Any]], dict[str, Any]]:
+    """Every scenario in every round (interleaved), the misses, and the server's /v1/info."""
     runs: dict[str, list[dict[str, Any]]] = {name: [] for name, *_ in scenarios}
     with contextlib.ExitStack() as stack:
         bases = {"ppj": stack.enter_context(server(args.backend, "1GiB")), "bare": stack.enter_context(bare())}
@@ -386,8 +385,10 @@ def main(argv: list[str] | None = None) -> int:
             for i, count in enumerate((1024, 1 << 20))
         ]
         server_info = json.loads(fetch(base, "/v1/info"))
-    rows = [_median_row(runs[name]) for name, *_ in scenarios]
+    return runs, miss_rows, server_info
 
+
+def _ratios(runs: dict[str, list[dict[str, Any]]], uvicorn_ok: bool) -> dict[str, float]:
     def paired(top: str, bottom: str) -> float:
         """The median over rounds of each round's ratio: the two were measured one after the other, so a slow
         stretch of the shared machine weighs on both."""
@@ -408,7 +409,10 @@ def main(argv: list[str] | None = None) -> int:
             a["requests_per_s"] / b["requests_per_s"]
             for a, b in zip(runs["bare 32 MiB body"], runs["uvicorn bare 32 MiB body"], strict=True)
         )
+    return ratios
 
+
+def _print_load(label: str, args: argparse.Namespace, rows: list[dict[str, Any]], ratios: dict[str, float]) -> None:
     print(
         f"\nppj serve on loopback, {label}; load from {rows[0]['client']}; {args.duration:g} s per scenario,"
         f" medians of {args.rounds} interleaved round(s)"
@@ -425,11 +429,14 @@ def main(argv: list[str] | None = None) -> int:
         f" {ratios['json_1024_over_bare_healthz']:.2f}x;"
         f" bulk bin / bare 32 MiB body = {ratios['bulk_bin_over_bare_body']:.2f}x"
     )
-    if uvicorn_ok:
+    if "bare_healthz_ppj_layer_over_uvicorn" in ratios:
         print(
             f"server stack, bare app: this layer / uvicorn = {ratios['bare_healthz_ppj_layer_over_uvicorn']:.2f}x"
             f" (/healthz), {ratios['bare_body_ppj_layer_over_uvicorn']:.2f}x (32 MiB body)"
         )
+
+
+def _print_misses(miss_rows: list[dict[str, Any]]) -> None:
     print(
         f"\n{'miss (new seed, bin), median of':34} {'miss ms':>9} {'hit ms':>9} {'miss-hit':>9} "
         f"{'core fresh':>11} {'core warm':>10}"
@@ -445,6 +452,28 @@ def main(argv: list[str] | None = None) -> int:
         "written before)"
     )
 
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    error = _settings_error(args)
+    if error is not None:
+        print(error, file=sys.stderr)
+        return 2
+    client = args.client if args.client != "auto" else ("wrk" if shutil.which("wrk") else "python")
+
+    def load(url: str, connections: int) -> dict[str, Any]:
+        if client == "wrk":
+            return load_wrk(url, args.duration, connections, min(args.threads, connections))
+        return load_python(url, args.duration, connections)
+
+    info, label = describe_machine()
+    label = args.machine or label
+    scenarios, uvicorn_ok = _scenarios(args)
+    runs, miss_rows, server_info = _measure(args, load, scenarios, uvicorn_ok)
+    rows = [_median_row(runs[name]) for name, *_ in scenarios]
+    ratios = _ratios(runs, uvicorn_ok)
+    _print_load(label, args, rows, ratios)
+    _print_misses(miss_rows)
     result = {
         "benchmark": "bench/http (ppj serve load)",
         "label": label,

@@ -71,6 +71,20 @@ def _series(rows: list[dict[str, Any]], method: str, key: str = "median_ms") -> 
     return [p[0] for p in pts], [p[1] for p in pts]
 
 
+def _plot_methods(
+    axes: Any, rows: list[dict[str, Any]], methods: Any, kind: str, origin: str, line: dict[str, Any]
+) -> None:
+    """One line per method of `rows` that has figures: ms against count, or ns per sample (kind ns-per-sample)."""
+    for method in methods:
+        color, marker = style(method)
+        xs, ys = _series(rows, method)
+        if not xs:
+            continue
+        if kind == "ns-per-sample":
+            ys = [y * 1e6 / x for x, y in zip(xs, ys, strict=False)]
+        axes.plot(xs, ys, color=color, marker=marker, label=f"{origin}: {method}", **line)
+
+
 def speed_plots(result: dict[str, Any], directory: Path, stem: str) -> list[Path]:
     core_rows = result["core"]["results"] if result.get("core") else []
     peers = result.get("peers", [])
@@ -80,22 +94,9 @@ def speed_plots(result: dict[str, Any], directory: Path, stem: str) -> list[Path
     for kind in ("time", "ns-per-sample"):
         fig = figure(11, 5.6, 100)
         axes = fig.subplots()
-        for method in [*report.CORE_ORDER, *(m for m in report.PMJ02_ORDER if m not in report.CORE_ORDER)]:
-            color, marker = style(method)
-            xs, ys = _series(core_rows, method)
-            if not xs:
-                continue
-            if kind == "ns-per-sample":
-                ys = [y * 1e6 / x for x, y in zip(xs, ys, strict=False)]
-            axes.plot(xs, ys, color=color, marker=marker, ms=4, lw=1.6, label=f"core: {method}")
-        for method in report.PEER_ORDER:
-            color, marker = style(method)
-            xs, ys = _series(peers, method)
-            if not xs:
-                continue
-            if kind == "ns-per-sample":
-                ys = [y * 1e6 / x for x, y in zip(xs, ys, strict=False)]
-            axes.plot(xs, ys, color=color, marker=marker, ms=5, lw=1.0, ls="--", label=f"python: {method}")
+        core_methods = [*report.CORE_ORDER, *(m for m in report.PMJ02_ORDER if m not in report.CORE_ORDER)]
+        _plot_methods(axes, core_rows, core_methods, kind, "core", {"ms": 4, "lw": 1.6})
+        _plot_methods(axes, peers, report.PEER_ORDER, kind, "python", {"ms": 5, "lw": 1.0, "ls": "--"})
         xs = [row[0] for row in paper.TABLE1]
         for column, label, color in ((1, paper.CPU_LABEL, "0.35"), (2, paper.GPU_LABEL, "0.6")):
             ys = [row[column] for row in paper.TABLE1]

@@ -142,6 +142,180 @@ def _median(rows: list[dict[str, Any]], method: str, count: int) -> float | None
     return None
 
 
+# The comparisons quoted in the README, at 4^11 samples, in the order they are listed: (key, meaning, numerator,
+# denominator). A figure is "PASS:METHOD", the 4^11 median of METHOD in that pass: core (the full run), floor (cpu
+# and the floors alone), f64 (the float64 pass) or peer (the Python peers); a row of the floor or f64 pass is left
+# out when that pass did not run.
+RATIOS: tuple[tuple[str, str, str, str], ...] = (
+    (
+        "paper_cpu_pj/cpu",
+        "cpu backend speed-up over the published double/drand48 loop (core, 4^11)",
+        "core:paper-cpu-pj",
+        "core:cpu",
+    ),
+    (
+        "cpu/memset",
+        "cpu backend (all threads) time in units of a memset of the same bytes into 2 MiB pages, the floor pass"
+        " (cpu and the floors alone, 4^11 float32; the memset's 32 MiB in the cache, as in a loop of memsets)",
+        "floor:cpu",
+        "floor:memset",
+    ),
+    ("cpu-1t/memset", "the same on one thread", "floor:cpu-1t", "floor:memset"),
+    (
+        "memset-4k/memset",
+        "memset into 4 KiB pages over 2 MiB pages, the floor pass",
+        "floor:memset-4k",
+        "floor:memset",
+    ),
+    (
+        "cpu/memset-nt",
+        "cpu backend over non-temporal stores of the same bytes, the floor pass",
+        "floor:cpu",
+        "floor:memset-nt",
+    ),
+    (
+        "cpu/memset, full run",
+        "the same from the full run's 4^11 row, where the memset's 32 MiB are evicted by the other methods' traffic"
+        " between calls: a cold floor, not the machine's",
+        "core:cpu",
+        "core:memset",
+    ),
+    (
+        "memset-4k/memset, full run",
+        "memset into 4 KiB pages over memset into 2 MiB pages (full run, 4^11)",
+        "core:memset-4k",
+        "core:memset",
+    ),
+    ("cpu/memset float64", "cpu backend over memset, float64 (64 MiB; core, 4^11)", "f64:cpu", "f64:memset"),
+    ("cpu-1t/memset float64", "the same on one thread", "f64:cpu-1t", "f64:memset"),
+    (
+        "cpu/memset-nt float64",
+        "cpu backend over non-temporal stores of the same bytes, float64 (core, 4^11)",
+        "f64:cpu",
+        "f64:memset-nt",
+    ),
+    (
+        "paper_cpu_pj/vulkan-level",
+        "vulkan level kernel speed-up over the published loop (core, 4^11)",
+        "core:paper-cpu-pj",
+        "core:vulkan-level",
+    ),
+    (
+        "paper_cpu_pj/vulkan-index",
+        "vulkan index kernel speed-up over the published loop (core, 4^11)",
+        "core:paper-cpu-pj",
+        "core:vulkan-index",
+    ),
+    (
+        "sobol/cpu",
+        "scrambled Sobol (scipy, float64) time over the cpu backend's (core, 4^11)",
+        "peer:sobol-f64",
+        "core:cpu",
+    ),
+    (
+        "sobol/ppj.generate(cpu)",
+        "scrambled Sobol over ppj.generate(backend='cpu') from Python (4^11)",
+        "peer:sobol-f64",
+        "peer:ppj-cpu-f32",
+    ),
+    (
+        "numpy_f32/ppj.generate",
+        "numpy default_rng().random float32 over ppj.generate(2^22) (auto, float32)",
+        "peer:numpy-f32",
+        "peer:ppj-auto-f32",
+    ),
+    (
+        "cpu_pmj02/cpu",
+        "pmj02-1 on the cpu backend over pj-1 on it (core, 4^11; target <= 3x)",
+        "core:cpu-pmj02",
+        "core:cpu",
+    ),
+    (
+        "sobol/cpu_pmj02",
+        "scrambled Sobol (scipy, float64) over pmj02-1 on the cpu backend (core, 4^11; target >= 10x)",
+        "peer:sobol-f64",
+        "core:cpu-pmj02",
+    ),
+    (
+        "ppj.generate(cpu, pmj02, out)/(cpu, pj-1, out)",
+        "pmj02-1 over pj-1, ppj.generate(backend='cpu', out=buf) from Python (4^11)",
+        "peer:ppj-cpu-pmj02-f32-out",
+        "peer:ppj-cpu-f32-out",
+    ),
+    (
+        "sobol/ppj.generate(cpu, pmj02, out)",
+        "scrambled Sobol over ppj.generate(backend='cpu', algorithm='pmj02-1', out=buf) from Python (4^11)",
+        "peer:sobol-f64",
+        "peer:ppj-cpu-pmj02-f32-out",
+    ),
+    (
+        "vulkan_pmj02/vulkan-level",
+        "pmj02-1 on the vulkan backend over pj-1's level kernel (core, 4^11)",
+        "core:vulkan-pmj02",
+        "core:vulkan-level",
+    ),
+    (
+        "cpu_d4/cpu",
+        "pj-1 with 4 padded pairs per sample over plain pj-1, cpu backend (core, 4^11: 4x the bytes)",
+        "core:cpu-d4",
+        "core:cpu",
+    ),
+    (
+        "cpu_pmj02_d4/cpu_pmj02",
+        "pmj02-1 with 4 padded pairs per sample over plain pmj02-1, cpu backend (core, 4^11: 4x the bytes)",
+        "core:cpu-pmj02-d4",
+        "core:cpu-pmj02",
+    ),
+)
+
+
+def _ratio(key: str, meaning: str, numerator: float | None, denominator: float | None) -> dict[str, Any]:
+    value = numerator / denominator if numerator is not None and denominator else None
+    return {
+        "key": key,
+        "meaning": meaning,
+        "value": value,
+        "unit": "x",
+        "numerator_ms": numerator,
+        "denominator_ms": denominator,
+    }
+
+
+def _batch_ratios(batches: list[dict[str, Any]], plain: dict[str, Any] | None) -> list[dict[str, Any]]:
+    """generate_many against separate calls and against one request of as many samples, for each batch run."""
+    out = []
+    for b in batches:
+        if "median_ms" not in b["generate_many"] or "median_ms" not in b["separate_calls"]:
+            continue
+        suffix = "" if b is plain else f" ({batch_label(b)})"
+        options = "" if b is plain else f", algorithm={b['algorithm']!r}"
+        options += "" if b.get("dimensions") is None else f", dimensions={b['dimensions']}"
+        out.append(
+            _ratio(
+                "loop/generate_many" + suffix,
+                f"{b['seeds']} separate generate({b['count']}{options}) calls over one generate_many call",
+                b["separate_calls"]["median_ms"],
+                b["generate_many"]["median_ms"],
+            )
+        )
+        total = b["count"] * b["seeds"]
+        for many, one, what in (
+            ("generate_many", "one_request", "new arrays"),
+            ("generate_many_out", "one_request_out", "out="),
+        ):
+            if "median_ms" in b.get(many, {}) and "median_ms" in b.get(one, {}):
+                out.append(
+                    _ratio(
+                        f"{many}/{one}" + suffix,
+                        f"generate_many({b['count']}, {b['seeds']} seeds{options}) over generate({total}{options})"
+                        f" ({what}): the per-sample cost of a batch over that of one request of as many samples",
+                        b[many]["median_ms"],
+                        b[one]["median_ms"],
+                    )
+                )
+    return out
+
+
 def ratios(
     core: dict[str, Any] | None,
     peers: list[dict[str, Any]],
@@ -150,171 +324,19 @@ def ratios(
     extra_batches: list[dict[str, Any]] | None = None,
     core_floor: dict[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
-    """The comparisons quoted in the README, at 4^11 samples (float32 where there is a choice)."""
-    n = 4**11
-    core_rows = core.get("results", []) if core else []
-    names = (
-        "paper-cpu-pj",
-        "cpu",
-        "cpu-1t",
-        "memset",
-        "memset-4k",
-        "memset-nt",
-        "vulkan-level",
-        "vulkan-index",
-        "cpu-pmj02",
-        "vulkan-pmj02",
-        "cpu-d4",
-        "cpu-pmj02-d4",
-    )
-    c = {m: _median(core_rows, m, n) for m in names}
-    rows64 = core_float64.get("results", []) if core_float64 else []
-    c64 = {m: _median(rows64, m, n) for m in ("cpu", "cpu-1t", "memset", "memset-nt")}
-    floor_rows = core_floor.get("results", []) if core_floor else []
-    f = {m: _median(floor_rows, m, n) for m in ("cpu", "cpu-1t", "memset", "memset-4k", "memset-nt")}
-    p = {
-        m: _median(peers, m, n)
-        for m in (
-            "sobol-f64",
-            "numpy-f32",
-            "ppj-auto-f32",
-            "ppj-cpu-f32",
-            "ppj-cpu-f32-out",
-            "ppj-cpu-pmj02-f32-out",
-        )
-    }
-    out: list[dict[str, Any]] = []
+    """The comparisons quoted in the README (RATIOS), at 4^11 samples (float32 where there is a choice)."""
+    passes = {"core": core, "floor": core_floor, "f64": core_float64}
 
-    def add(key: str, meaning: str, numerator: float | None, denominator: float | None, unit: str = "x") -> None:
-        value = numerator / denominator if numerator is not None and denominator else None
-        out.append(
-            {
-                "key": key,
-                "meaning": meaning,
-                "value": value,
-                "unit": unit,
-                "numerator_ms": numerator,
-                "denominator_ms": denominator,
-            }
-        )
+    def figure(ref: str) -> float | None:
+        source, _, method = ref.partition(":")
+        rows = peers if source == "peer" else (passes[source] or {}).get("results", [])
+        return _median(rows, method, 4**11)
 
-    add(
-        "paper_cpu_pj/cpu",
-        "cpu backend speed-up over the published double/drand48 loop (core, 4^11)",
-        c["paper-cpu-pj"],
-        c["cpu"],
-    )
-    if core_floor is not None:
-        add(
-            "cpu/memset",
-            "cpu backend (all threads) time in units of a memset of the same bytes into 2 MiB pages, the floor pass"
-            " (cpu and the floors alone, 4^11 float32; the memset's 32 MiB in the cache, as in a loop of memsets)",
-            f["cpu"],
-            f["memset"],
-        )
-        add("cpu-1t/memset", "the same on one thread", f["cpu-1t"], f["memset"])
-        add("memset-4k/memset", "memset into 4 KiB pages over 2 MiB pages, the floor pass", f["memset-4k"], f["memset"])
-        add(
-            "cpu/memset-nt",
-            "cpu backend over non-temporal stores of the same bytes, the floor pass",
-            f["cpu"],
-            f["memset-nt"],
-        )
-    add(
-        "cpu/memset, full run",
-        "the same from the full run's 4^11 row, where the memset's 32 MiB are evicted by the other methods' traffic"
-        " between calls: a cold floor, not the machine's",
-        c["cpu"],
-        c["memset"],
-    )
-    add(
-        "memset-4k/memset, full run",
-        "memset into 4 KiB pages over memset into 2 MiB pages (full run, 4^11)",
-        c["memset-4k"],
-        c["memset"],
-    )
-    if core_float64 is not None:
-        add("cpu/memset float64", "cpu backend over memset, float64 (64 MiB; core, 4^11)", c64["cpu"], c64["memset"])
-        add("cpu-1t/memset float64", "the same on one thread", c64["cpu-1t"], c64["memset"])
-        add(
-            "cpu/memset-nt float64",
-            "cpu backend over non-temporal stores of the same bytes, float64 (core, 4^11)",
-            c64["cpu"],
-            c64["memset-nt"],
-        )
-
-    add(
-        "paper_cpu_pj/vulkan-level",
-        "vulkan level kernel speed-up over the published loop (core, 4^11)",
-        c["paper-cpu-pj"],
-        c["vulkan-level"],
-    )
-    add(
-        "paper_cpu_pj/vulkan-index",
-        "vulkan index kernel speed-up over the published loop (core, 4^11)",
-        c["paper-cpu-pj"],
-        c["vulkan-index"],
-    )
-    add(
-        "sobol/cpu",
-        "scrambled Sobol (scipy, float64) time over the cpu backend's (core, 4^11)",
-        p["sobol-f64"],
-        c["cpu"],
-    )
-    add(
-        "sobol/ppj.generate(cpu)",
-        "scrambled Sobol over ppj.generate(backend='cpu') from Python (4^11)",
-        p["sobol-f64"],
-        p["ppj-cpu-f32"],
-    )
-    add(
-        "numpy_f32/ppj.generate",
-        "numpy default_rng().random float32 over ppj.generate(2^22) (auto, float32)",
-        p["numpy-f32"],
-        p["ppj-auto-f32"],
-    )
-    add(
-        "cpu_pmj02/cpu",
-        "pmj02-1 on the cpu backend over pj-1 on it (core, 4^11; target <= 3x)",
-        c["cpu-pmj02"],
-        c["cpu"],
-    )
-    add(
-        "sobol/cpu_pmj02",
-        "scrambled Sobol (scipy, float64) over pmj02-1 on the cpu backend (core, 4^11; target >= 10x)",
-        p["sobol-f64"],
-        c["cpu-pmj02"],
-    )
-    add(
-        "ppj.generate(cpu, pmj02, out)/(cpu, pj-1, out)",
-        "pmj02-1 over pj-1, ppj.generate(backend='cpu', out=buf) from Python (4^11)",
-        p["ppj-cpu-pmj02-f32-out"],
-        p["ppj-cpu-f32-out"],
-    )
-    add(
-        "sobol/ppj.generate(cpu, pmj02, out)",
-        "scrambled Sobol over ppj.generate(backend='cpu', algorithm='pmj02-1', out=buf) from Python (4^11)",
-        p["sobol-f64"],
-        p["ppj-cpu-pmj02-f32-out"],
-    )
-    add(
-        "vulkan_pmj02/vulkan-level",
-        "pmj02-1 on the vulkan backend over pj-1's level kernel (core, 4^11)",
-        c["vulkan-pmj02"],
-        c["vulkan-level"],
-    )
-    add(
-        "cpu_d4/cpu",
-        "pj-1 with 4 padded pairs per sample over plain pj-1, cpu backend (core, 4^11: 4x the bytes)",
-        c["cpu-d4"],
-        c["cpu"],
-    )
-    add(
-        "cpu_pmj02_d4/cpu_pmj02",
-        "pmj02-1 with 4 padded pairs per sample over plain pmj02-1, cpu backend (core, 4^11: 4x the bytes)",
-        c["cpu-pmj02-d4"],
-        c["cpu-pmj02"],
-    )
+    out = [
+        _ratio(key, meaning, figure(numerator), figure(denominator))
+        for key, meaning, numerator, denominator in RATIOS
+        if numerator.partition(":")[0] not in ("floor", "f64") or passes[numerator.partition(":")[0]] is not None
+    ]
     small = _median(peers, "ppj-auto-f32", 1024)
     out.append(
         {
@@ -324,30 +346,4 @@ def ratios(
             "unit": "us",
         }
     )
-    for b in ([batch] if batch is not None else []) + list(extra_batches or []):
-        if "median_ms" not in b["generate_many"] or "median_ms" not in b["separate_calls"]:
-            continue
-        plain = b is batch
-        suffix = "" if plain else f" ({batch_label(b)})"
-        options = "" if plain else f", algorithm={b['algorithm']!r}"
-        options += "" if b.get("dimensions") is None else f", dimensions={b['dimensions']}"
-        add(
-            "loop/generate_many" + suffix,
-            f"{b['seeds']} separate generate({b['count']}{options}) calls over one generate_many call",
-            b["separate_calls"]["median_ms"],
-            b["generate_many"]["median_ms"],
-        )
-        total = b["count"] * b["seeds"]
-        for many, one, what in (
-            ("generate_many", "one_request", "new arrays"),
-            ("generate_many_out", "one_request_out", "out="),
-        ):
-            if "median_ms" in b.get(many, {}) and "median_ms" in b.get(one, {}):
-                add(
-                    f"{many}/{one}" + suffix,
-                    f"generate_many({b['count']}, {b['seeds']} seeds{options}) over generate({total}{options})"
-                    f" ({what}): the per-sample cost of a batch over that of one request of as many samples",
-                    b[many]["median_ms"],
-                    b[one]["median_ms"],
-                )
-    return out
+    return out + _batch_ratios(([batch] if batch is not None else []) + list(extra_batches or []), batch)

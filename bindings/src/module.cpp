@@ -474,13 +474,8 @@ PyMethodDef kMethods[] = {
     {"backends", &backends_call, METH_NOARGS, kBackendsDoc},
 };
 
-}  // namespace
-
-PYBIND11_MODULE(_core, m) {
-    py::options options;
-    options.disable_function_signatures();
-
-    m.doc() = "The compiled core of ppj (pj-1 and pmj02-1 sample sequences); use the package `ppj`.";
+// The core's constants, declared once: the command line and the service read them from here.
+void add_constants(py::module_& m) {
     m.attr("__version__") = ppj::kVersion;
     m.attr("ALGORITHM") = ppj::kAlgorithm;
     py::list algorithms;
@@ -488,23 +483,24 @@ PYBIND11_MODULE(_core, m) {
         algorithms.append(ppj::algorithm_name(a));
     }
     m.attr("ALGORITHMS") = py::tuple(algorithms);
-    // The core's constants, declared once: the command line and the service read them from here.
     m.attr("INDEX_SPACE") = ppj::kIndexSpace;
     m.attr("MAX_SEED") = kMaxSeed;
-    {
-        py::list dtypes;
-        for (const ppj::DType dtype : ppj::kDTypes) {
-            dtypes.append(ppj::dtype_name(dtype));
-        }
-        m.attr("DTYPES") = py::tuple(dtypes);
-        py::list names;
-        for (const auto& name : ppj::backend_names()) {
-            names.append(name);
-        }
-        m.attr("BACKENDS") = py::tuple(names);
+    py::list dtypes;
+    for (const ppj::DType dtype : ppj::kDTypes) {
+        dtypes.append(ppj::dtype_name(dtype));
     }
+    m.attr("DTYPES") = py::tuple(dtypes);
+    py::list names;
+    for (const auto& name : ppj::backend_names()) {
+        names.append(name);
+    }
+    m.attr("BACKENDS") = py::tuple(names);
     m.attr("MAX_DIMENSIONS") = ppj::kMaxDimensions;
+}
 
+// BackendUnavailableError, and the translation of the core's errors for the pybind11 functions (the public ones
+// translate in set_python_error()).
+void register_errors(py::module_& m) {
     auto& unavailable =
         py::register_exception<ppj::BackendUnavailable>(m, "BackendUnavailableError", PyExc_RuntimeError);
     unavailable_error = unavailable.ptr();
@@ -512,7 +508,6 @@ PYBIND11_MODULE(_core, m) {
         "A named backend cannot run here (no Vulkan driver or device, or a build without it). "
         "A subclass of RuntimeError.";
     unavailable.attr("__module__") = "ppj";
-    // For the pybind11 function below; the public ones translate in set_python_error().
     py::register_exception_translator([](std::exception_ptr p) {
         try {
             if (p) {
@@ -524,7 +519,10 @@ PYBIND11_MODULE(_core, m) {
             py::set_error(PyExc_RuntimeError, e.what());
         }
     });
+}
 
+// generate, generate_many and backends as plain CPython functions whose __module__ is ppj.
+void add_public_functions(py::module_& m) {
     generate_signature.intern();
     generate_many_signature.intern();
     const py::str home("ppj");  // the public home of the functions (their __module__)
@@ -535,6 +533,10 @@ PYBIND11_MODULE(_core, m) {
         }
         m.add_object(method.ml_name, function);
     }
+}
+
+// The helpers of the benchmarks and tests (_core_call_seconds, _spares, _resolve).
+void add_helpers(py::module_& m) {
     m.def("_core_call_seconds", &core_call_seconds,
           "_core_call_seconds(count, seed, offset, dtype, backend, repeats)\n--\n\n"
           "Benchmark helper: the seconds of each of `repeats` calls of the C++ core alone (into one reused buffer).",
@@ -563,4 +565,17 @@ PYBIND11_MODULE(_core, m) {
         "The name of the backend that serves a request of `count` samples of one seed given `backend` (auto picks by "
         "size and device; the others are themselves).",
         py::arg("backend"), py::arg("count"));
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+    py::options options;
+    options.disable_function_signatures();
+
+    m.doc() = "The compiled core of ppj (pj-1 and pmj02-1 sample sequences); use the package `ppj`.";
+    add_constants(m);
+    register_errors(m);
+    add_public_functions(m);
+    add_helpers(m);
 }

@@ -253,11 +253,8 @@ def _unavailable(command: str, package: str, error: ImportError) -> CliError:
     return CliError(f"'ppj {command}' needs the module {top}: {extra}")
 
 
-def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
-    parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1).")
-    parser.add_argument("--version", action="version", version=f"ppj {ppj.__version__} ({ppj.ALGORITHM})")
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-
+def _add_generate(commands: Any) -> None:
+    """`ppj generate`: its arguments and their integer ranges."""
     generate = commands.add_parser("generate", help="write samples to a file or standard output")
     generate.add_argument("count", metavar="COUNT", help="number of samples, 0..2^32")
     generate.add_argument("--seed", "-s", default="0", help="the sequence, 0..2^64-1 (default 0)")
@@ -287,10 +284,9 @@ def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
         ],
     )
 
-    info = commands.add_parser("info", help="version, algorithms, backends and their devices")
-    info.add_argument("--json", action="store_true", help="machine-readable output")
-    info.set_defaults(run=_cmd_info, integers=[])
 
+def _add_plot(commands: Any) -> None:
+    """`ppj plot`: its arguments and their integer ranges."""
     plot = commands.add_parser(
         "plot",
         help="draw the samples as a PNG",
@@ -326,6 +322,19 @@ def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
             ("size", "--size", 64, PLOT_MAX_SIZE),
         ],
     )
+
+
+def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
+    parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1).")
+    parser.add_argument("--version", action="version", version=f"ppj {ppj.__version__} ({ppj.ALGORITHM})")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    _add_generate(commands)
+    info = commands.add_parser("info", help="version, algorithms, backends and their devices")
+    info.add_argument("--json", action="store_true", help="machine-readable output")
+    info.set_defaults(run=_cmd_info, integers=[])
+
+    _add_plot(commands)
 
     for name in sorted(set(HANDED_COMMANDS) | set(handed)):
         what = HANDED_COMMANDS.get(name, "a command of an installed package")

@@ -15,104 +15,99 @@
 
 constexpr std::uint64_t kSeedLanesMaxCount = 64;
 
+// Samples offset .. offset + count - 1 of every lane's seed, each from its ancestors (a window).
+inline void seed_lanes_window(const Keys& k, std::uint64_t count, std::uint64_t offset, R* x, R* y) {
+    R first[1][4];
+    const R zero_counter[1] = {V::set1(0u)};
+    philox<1>(k, zero_counter, first);
+    std::uint64_t i = 0;
+    for (; i + 2 <= count; i += 2) {
+        const R index[2] = {V::set1(static_cast<std::uint32_t>(offset + i)),
+                            V::set1(static_cast<std::uint32_t>(offset + i + 1))};
+        window_samples<2>(k, first[0][0], first[0][1], index, x + i, y + i);
+    }
+    if (i < count) {
+        const R index[1] = {V::set1(static_cast<std::uint32_t>(offset + i))};
+        window_samples<1>(k, first[0][0], first[0][1], index, x + i, y + i);
+    }
+}
+
+// The random words of samples 0 .. count - 1, four blocks at a time (sample 0 is block 0's first
+// two words).
+inline void seed_lanes_words(const Keys& k, std::uint64_t count, R* rx, R* ry) {
+    const std::uint64_t blocks = (count + 1) / 2;
+    for (std::uint64_t b = 0; b < blocks; b += 4) {
+        R ctr[4];
+        R w[4][4] = {};  // the blocks past the request stay unread
+        for (int j = 0; j < 4; ++j) {
+            ctr[j] = V::set1(static_cast<std::uint32_t>(b + static_cast<std::uint64_t>(j)));
+        }
+        // Only the blocks the request needs (count 1 or 2 needs one, not four).
+        switch (std::min<std::uint64_t>(4, blocks - b)) {
+            case 1:
+                philox<1>(k, ctr, w);
+                break;
+            case 2:
+                philox<2>(k, ctr, w);
+                break;
+            case 3:
+                philox<3>(k, ctr, w);
+                break;
+            default:
+                philox<4>(k, ctr, w);
+                break;
+        }
+        for (std::uint64_t j = 0; j < 4 && 2 * (b + j) < count; ++j) {
+            rx[2 * (b + j)] = w[j][0];
+            ry[2 * (b + j)] = w[j][1];
+            if (2 * (b + j) + 1 < count) {
+                rx[2 * (b + j) + 1] = w[j][2];
+                ry[2 * (b + j) + 1] = w[j][3];
+            }
+        }
+    }
+}
+
+// The level loop of the published listing over samples 0 .. count - 1, from their random words.
+inline void seed_lanes_levels(std::uint64_t count, const R* rx, const R* ry, R* x, R* y) {
+    x[0] = rx[0];
+    y[0] = ry[0];
+    const R one = V::set1(1u);
+    unsigned level = 0;
+    for (std::uint64_t n = 1; n < count; n *= 4, ++level) {
+        const unsigned bit = 31 - level;
+        const R keep = V::set1(~0u << bit);
+        const R sub = V::set1(1u << bit);
+        const R jitter = V::set1(level + 1);
+        const R coin_at = V::set1(bit);
+        for (std::uint64_t p = 0; p < std::min(n, count - n); ++p) {
+            const R cx = V::and_(x[p], keep);
+            const R cy = V::and_(y[p], keep);
+            x[n + p] = V::xor_or(cx, sub, V::srlv(rx[n + p], jitter));
+            y[n + p] = V::xor_or(cy, sub, V::srlv(ry[n + p], jitter));
+            const std::uint64_t i2 = 2 * n + p;
+            if (i2 >= count) {
+                continue;
+            }
+            // coin = 1: kind 2 keeps the x half and flips y, kind 3 the other way round.
+            const R coin = V::sllv(V::and_(rx[i2], one), coin_at);
+            const R fx = V::xor_(cx, coin);
+            const R fy = V::xor_(cy, coin);
+            x[i2] = V::xor_or(fx, sub, V::srlv(rx[i2], jitter));
+            y[i2] = V::or_(fy, V::srlv(ry[i2], jitter));
+            const std::uint64_t i3 = 3 * n + p;
+            if (i3 < count) {
+                x[i3] = V::or_(fx, V::srlv(rx[i3], jitter));
+                y[i3] = V::xor_or(fy, sub, V::srlv(ry[i3], jitter));
+            }
+        }
+    }
+}
+
+// Word q of seed j (q = 2i + dimension) is lane j of x[i] or y[i]; its place in `out` is
+// j * words + q. Whole vectors of words by transposes, the tail word by word.
 template <DType D>
-void seeds_vec(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t offset, bool windowed, void* out) {
-    if (count == 0 || count > kSeedLanesMaxCount) {
-        return;
-    }
-    alignas(64) std::uint32_t key_words[2][V::W];
-    for (unsigned j = 0; j < V::W; ++j) {
-        key_words[0][j] = static_cast<std::uint32_t>(seeds[j]);
-        key_words[1][j] = static_cast<std::uint32_t>(seeds[j] >> 32);
-    }
-    const Keys k(V::load(key_words[0]), V::load(key_words[1]));
-    R x[kSeedLanesMaxCount];
-    R y[kSeedLanesMaxCount];
-    if (windowed) {
-        R first[1][4];
-        const R zero_counter[1] = {V::set1(0u)};
-        philox<1>(k, zero_counter, first);
-        std::uint64_t i = 0;
-        for (; i + 2 <= count; i += 2) {
-            const R index[2] = {V::set1(static_cast<std::uint32_t>(offset + i)),
-                                V::set1(static_cast<std::uint32_t>(offset + i + 1))};
-            window_samples<2>(k, first[0][0], first[0][1], index, x + i, y + i);
-        }
-        if (i < count) {
-            const R index[1] = {V::set1(static_cast<std::uint32_t>(offset + i))};
-            window_samples<1>(k, first[0][0], first[0][1], index, x + i, y + i);
-        }
-    } else {
-        // The random words of samples 0 .. count - 1, four blocks at a time (sample 0 is block
-        // 0's first two words).
-        R rx[kSeedLanesMaxCount];
-        R ry[kSeedLanesMaxCount];
-        const std::uint64_t blocks = (count + 1) / 2;
-        for (std::uint64_t b = 0; b < blocks; b += 4) {
-            R ctr[4];
-            R w[4][4] = {};  // the blocks past the request stay unread
-            for (int j = 0; j < 4; ++j) {
-                ctr[j] = V::set1(static_cast<std::uint32_t>(b + static_cast<std::uint64_t>(j)));
-            }
-            // Only the blocks the request needs (count 1 or 2 needs one, not four).
-            switch (std::min<std::uint64_t>(4, blocks - b)) {
-                case 1:
-                    philox<1>(k, ctr, w);
-                    break;
-                case 2:
-                    philox<2>(k, ctr, w);
-                    break;
-                case 3:
-                    philox<3>(k, ctr, w);
-                    break;
-                default:
-                    philox<4>(k, ctr, w);
-                    break;
-            }
-            for (std::uint64_t j = 0; j < 4 && 2 * (b + j) < count; ++j) {
-                rx[2 * (b + j)] = w[j][0];
-                ry[2 * (b + j)] = w[j][1];
-                if (2 * (b + j) + 1 < count) {
-                    rx[2 * (b + j) + 1] = w[j][2];
-                    ry[2 * (b + j) + 1] = w[j][3];
-                }
-            }
-        }
-        x[0] = rx[0];
-        y[0] = ry[0];
-        const R one = V::set1(1u);
-        unsigned level = 0;
-        for (std::uint64_t n = 1; n < count; n *= 4, ++level) {
-            const unsigned bit = 31 - level;
-            const R keep = V::set1(~0u << bit);
-            const R sub = V::set1(1u << bit);
-            const R jitter = V::set1(level + 1);
-            const R coin_at = V::set1(bit);
-            for (std::uint64_t p = 0; p < std::min(n, count - n); ++p) {
-                const R cx = V::and_(x[p], keep);
-                const R cy = V::and_(y[p], keep);
-                x[n + p] = V::xor_or(cx, sub, V::srlv(rx[n + p], jitter));
-                y[n + p] = V::xor_or(cy, sub, V::srlv(ry[n + p], jitter));
-                const std::uint64_t i2 = 2 * n + p;
-                if (i2 >= count) {
-                    continue;
-                }
-                // coin = 1: kind 2 keeps the x half and flips y, kind 3 the other way round.
-                const R coin = V::sllv(V::and_(rx[i2], one), coin_at);
-                const R fx = V::xor_(cx, coin);
-                const R fy = V::xor_(cy, coin);
-                x[i2] = V::xor_or(fx, sub, V::srlv(rx[i2], jitter));
-                y[i2] = V::or_(fy, V::srlv(ry[i2], jitter));
-                const std::uint64_t i3 = 3 * n + p;
-                if (i3 < count) {
-                    x[i3] = V::or_(fx, V::srlv(rx[i3], jitter));
-                    y[i3] = V::xor_or(fy, sub, V::srlv(ry[i3], jitter));
-                }
-            }
-        }
-    }
-    // Word q of seed j (q = 2i + dimension) is lane j of x[i] or y[i]; its place in `out` is
-    // j * words + q. Whole vectors of words by transposes, the tail word by word.
+void seed_lanes_store(std::uint64_t count, const R* x, const R* y, void* out) {
     const std::uint64_t words = 2 * count;
     std::uint64_t q = 0;
     for (; q + V::W <= words; q += V::W) {
@@ -139,6 +134,30 @@ void seeds_vec(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t of
             }
         }
     }
+}
+
+template <DType D>
+void seeds_vec(const std::uint64_t* seeds, std::uint64_t count, std::uint64_t offset, bool windowed, void* out) {
+    if (count == 0 || count > kSeedLanesMaxCount) {
+        return;
+    }
+    alignas(64) std::uint32_t key_words[2][V::W];
+    for (unsigned j = 0; j < V::W; ++j) {
+        key_words[0][j] = static_cast<std::uint32_t>(seeds[j]);
+        key_words[1][j] = static_cast<std::uint32_t>(seeds[j] >> 32);
+    }
+    const Keys k(V::load(key_words[0]), V::load(key_words[1]));
+    R x[kSeedLanesMaxCount];
+    R y[kSeedLanesMaxCount];
+    if (windowed) {
+        seed_lanes_window(k, count, offset, x, y);
+    } else {
+        R rx[kSeedLanesMaxCount];
+        R ry[kSeedLanesMaxCount];
+        seed_lanes_words(k, count, rx, ry);
+        seed_lanes_levels(count, rx, ry, x, y);
+    }
+    seed_lanes_store<D>(count, x, y, out);
 }
 
 // ---- the first samples of a prefix ----------------------------------------------------------
