@@ -75,16 +75,26 @@ def problem_type(name: str) -> str:
     return f"/docs#problem-{name}"
 
 
-def problem_bytes(status: int, detail: str, kind: str | None = None, **extra: Any) -> bytes:
-    """A problem+json body as bytes (for answers written below the framework)."""
+def problem_body(
+    status: int, detail: str, kind: str | None = None, instance: str | None = None, **extra: Any
+) -> dict[str, Any]:
+    """The one problem body: type and title (of `kind`, or about:blank and the status phrase), status, detail, the
+    instance when given, then the extra members."""
     if kind is not None:
         body: dict[str, Any] = {"type": problem_type(kind), "title": PROBLEM_TYPES[kind][0]}
     else:
         body = {"type": "about:blank", "title": HTTPStatus(status).phrase}
     body["status"] = status
     body["detail"] = detail
+    if instance is not None:
+        body["instance"] = instance
     body.update(extra)
-    return orjson.dumps(body)
+    return body
+
+
+def problem_bytes(status: int, detail: str, kind: str | None = None, **extra: Any) -> bytes:
+    """A problem+json body as bytes (for answers written below the framework)."""
+    return orjson.dumps(problem_body(status, detail, kind, **extra))
 
 
 def http_refusals(
@@ -159,18 +169,10 @@ def problem_response(
     headers: dict[str, str] | None = None,
     **extra: Any,
 ) -> Response:
-    if kind is not None:
-        body: dict[str, Any] = {"type": problem_type(kind), "title": PROBLEM_TYPES[kind][0]}
-    else:
-        body = {"type": "about:blank", "title": HTTPStatus(status).phrase}
-    body["status"] = status
-    body["detail"] = detail
-    if instance is not None:
-        body["instance"] = instance
-    body.update(extra)
     hdrs = {"Cache-Control": "no-store"}
     hdrs.update(headers or {})
-    return Response(orjson.dumps(body), status_code=status, headers=hdrs, media_type=PROBLEM_JSON)
+    body = orjson.dumps(problem_body(status, detail, kind, instance, **extra))
+    return Response(body, status_code=status, headers=hdrs, media_type=PROBLEM_JSON)
 
 
 def _instance(request: Request) -> str:

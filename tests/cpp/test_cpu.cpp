@@ -14,6 +14,7 @@
 #include "cpu/cpu_kernels.hpp"
 #include "cpu/thread_pool.hpp"
 #include "output.hpp"
+#include "request.hpp"
 #include "test_util.hpp"
 
 namespace ppj {
@@ -46,11 +47,7 @@ std::vector<unsigned char> as_dtype(const std::vector<std::uint32_t>& raw, DType
 std::vector<unsigned char> run(const cpu::Kernels& k, ThreadPool& pool, const std::vector<std::uint64_t>& seeds,
                                std::uint64_t count, std::uint64_t offset, DType dtype,
                                Kernel kernel = Kernel::automatic) {
-    Request request;
-    request.count = count;
-    request.offset = offset;
-    request.dtype = dtype;
-    request.kernel = kernel;
+    const Request request = request_of(Algorithm::pj1, count, offset, 0, dtype, kernel);
     // Filled with a pattern, so rows that are not written show up.
     std::vector<unsigned char> out(output_bytes(request, seeds.size()), 0xA5);
     cpu::generate(k, pool, seeds.data(), seeds.size(), request, out.data());
