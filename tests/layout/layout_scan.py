@@ -243,6 +243,7 @@ def service_floors(architecture: Path = ROOT / "docs" / "ARCHITECTURE.md") -> li
     ends = [i for i in (text.find("\n## ", start), text.find("\n### ", start + 1)) if i != -1]
     block = text[start : min(ends)]
     floors: list[list[str]] = []
+    seen: set[str] = set()  # a module's first mention places it; a later one (in a description) does not
     for line in block.splitlines():
         numbered = re.match(r"^(\d+)\. ", line)
         if numbered:
@@ -250,5 +251,8 @@ def service_floors(architecture: Path = ROOT / "docs" / "ARCHITECTURE.md") -> li
         elif not line.startswith("   "):
             continue  # a paragraph after the list, not a continuation of a numbered line
         if floors:
-            floors[-1] += [m for m in re.findall(r"`([\w]+)\.py`", line) if m not in floors[-1]]
+            for module in re.findall(r"`(\w+)\.py`", line):
+                if module not in seen:
+                    seen.add(module)
+                    floors[-1].append(module)
     return floors

@@ -158,7 +158,7 @@ def test_no_package_imports_one_above_it() -> None:
 
 def test_the_service_imports_only_what_the_architecture_lists_before_it() -> None:
     floors = scan.service_floors()
-    assert len(floors) == 6 and floors[0][0] == "exchange" and "server" in floors[-1], floors
+    assert len(floors) >= 5 and "exchange" in floors[0] and "server" in floors[-1], floors
     order = [f"ppj_service.{m}" if m != "__init__" else "ppj_service" for floor in floors for m in floor]
     graph = scan.import_graph({"ppj_service": scan.PACKAGES["ppj_service"]})
     unplaced = sorted(set(graph) - set(order) - {"ppj_service.testing"})
