@@ -44,9 +44,9 @@ def product_files(root: Path = ROOT) -> list[Path]:
     for top in PRODUCT:
         for path in sorted((root / top).rglob("*")):
             parts = set(path.relative_to(root).parts)
-            if path.is_file() and not parts & NOT_SOURCE_FOLDERS and path.suffix not in NOT_SOURCE_SUFFIXES:
-                if not any(p.endswith(".egg-info") for p in parts):
-                    found.append(path)
+            aside = parts & NOT_SOURCE_FOLDERS or any(p.endswith(".egg-info") for p in parts)
+            if path.is_file() and not aside and path.suffix not in NOT_SOURCE_SUFFIXES:
+                found.append(path)
     found += [p for top in PRODUCT for p in sorted((root / top).rglob("CMakeLists.txt"))]  # .txt, but source
     return sorted(set(found))
 

@@ -17,7 +17,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import layout_scan as scan  # noqa: E402
+import layout_scan as scan
 
 # ---------------------------------------------------------------------------------------------
 # Files and functions.

@@ -6,6 +6,7 @@ import importlib.abc
 import importlib.machinery
 import importlib.metadata
 import json
+import re
 import subprocess
 import sys
 import types
@@ -531,7 +532,8 @@ def test_generate_algorithm_plain_rows(run) -> None:
 
 def test_generate_bad_algorithm_and_dimensions(run) -> None:
     result = run("generate", "4", "--algorithm", "sobol", check=False)
-    assert_one_line_error(result, r"--algorithm.*invalid choice: 'sobol' \(choose from 'pj-1', 'pmj02-1'\)")
+    choices = ", ".join(f"'{name}'" for name in ppj.ALGORITHMS)  # every algorithm the core has, in its order
+    assert_one_line_error(result, rf"--algorithm.*invalid choice: 'sobol' \(choose from {re.escape(choices)}\)")
     for bad in ("0", "65", "-1", "2.5"):
         result = run("generate", "4", "--dimensions", bad, check=False)
         assert_one_line_error(result, r"^ppj generate: error: --dimensions .*1\.\.64")
@@ -547,6 +549,6 @@ def test_plot_algorithm(run, tmp_path) -> None:
 
 def test_info_lists_the_algorithms(run) -> None:
     lines = run("info").stdout.decode().splitlines()
-    assert lines[1] == "algorithms: pj-1, pmj02-1 (--algorithm; the default is pj-1)"
+    assert lines[1] == "algorithms: pj-1, pmj02-1, sobol-1 (--algorithm; the default is pj-1)"
     document = json.loads(run("info", "--json").stdout)
-    assert document["algorithms"] == ["pj-1", "pmj02-1"]
+    assert document["algorithms"] == ["pj-1", "pmj02-1", "sobol-1"]
