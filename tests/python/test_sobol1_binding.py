@@ -25,8 +25,15 @@ def test_vectors_of_the_algorithm_doc(backend: str) -> None:
     rows = load_table("sobol-vectors", 5)
     assert len(rows) >= 60
     for seed, index, pair, x, y in rows:
-        got = ppj.generate(1, int(seed, 0), offset=int(index), dtype="uint32", backend=backend,
-                           algorithm="sobol-1", dimensions=int(pair) + 1)
+        got = ppj.generate(
+            1,
+            int(seed, 0),
+            offset=int(index),
+            dtype="uint32",
+            backend=backend,
+            algorithm="sobol-1",
+            dimensions=int(pair) + 1,
+        )
         assert got.shape == (1, int(pair) + 1, 2)
         assert got[0, int(pair)].tolist() == [int(x, 0), int(y, 0)], (seed, index, pair)
 
@@ -34,8 +41,9 @@ def test_vectors_of_the_algorithm_doc(backend: str) -> None:
 @pytest.mark.parametrize("dimensions", [None, 1, 2, 3, 4, 7, 64])
 @pytest.mark.parametrize(("offset", "count"), [(0, 1), (0, 1000), (13, 257), (INDEX_SPACE - 33, 33)])
 @pytest.mark.parametrize("dtype", ["float32", "float64", "uint32"])
-def test_every_backend_equals_cpu_reference(backend: str, dimensions: int | None, offset: int, count: int,
-                                            dtype: str) -> None:
+def test_every_backend_equals_cpu_reference(
+    backend: str, dimensions: int | None, offset: int, count: int, dtype: str
+) -> None:
     for seed in (0, MAX_SEED):
         kwargs = {"offset": offset, "dtype": dtype, "algorithm": "sobol-1", "dimensions": dimensions}
         got = ppj.generate(count, seed, backend=backend, **kwargs)
@@ -67,8 +75,9 @@ def test_batches_and_out(backend: str) -> None:
     out = np.empty((64, 2, 2), np.float64)
     got = ppj.generate(64, 3, dtype="float64", backend=backend, algorithm="sobol-1", dimensions=2, out=out)
     assert got is out
-    assert np.array_equal(out, ppj.generate(64, 3, dtype="float64", backend="cpu-reference", algorithm="sobol-1",
-                                            dimensions=2))
+    assert np.array_equal(
+        out, ppj.generate(64, 3, dtype="float64", backend="cpu-reference", algorithm="sobol-1", dimensions=2)
+    )
 
 
 def test_a_domain_is_a_4d_net() -> None:
