@@ -23,13 +23,17 @@ EXAMPLES = {
     "cpp-library": EMBEDDING / "example-cpp" / "ppj_example",
     "glsl": EMBEDDING / "example-glsl" / "ppj_glsl_example",
 }
-# (algorithm, seed, offset, count, pair): both ends of the index space, both algorithms, padded pairs.
+# (algorithm, seed, offset, count, pair): both ends of the index space, every algorithm, padded pairs (sobol-1:
+# an odd pair, Sobol' dimensions 2 and 3 of its domain, and an even one of a shuffled domain).
 CASES = [
     ("pj-1", 7, 0, 64, 0),
     ("pj-1", 2**64 - 1, 2**32 - 64, 64, 0),
     ("pmj02-1", 0, 65536, 64, 5),
     ("pmj02-1", 2**64 - 1, 2**32 - 64, 64, 63),
     ("pj-1", 12345, 100000, 32, 1),
+    ("sobol-1", 7, 0, 64, 1),
+    ("sobol-1", 2**64 - 1, 2**32 - 64, 64, 63),
+    ("sobol-1", 3, 65536, 64, 4),
 ]
 
 
