@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from ppj_bench import core, machine, padded, plots, report, timing
+from ppj_bench import accuracy_4d, core, machine, padded, plots, report, timing
 from ppj_bench.common import Progress, import_ppj, results_dir, write_json
 
 # The design's section 7: integrands on [0, 1)^2 and their exact integrals.
@@ -55,6 +55,7 @@ METHOD_LABELS = {
     "pj-1-f32": "pj-1 (ppj, float32)",
     "pmj02-1": "pmj02-1 (ppj, float64)",
     "pmj02-1-f32": "pmj02-1 (ppj, float32)",
+    "sobol-1": "sobol-1 (ppj, float64; without dimensions it is pmj02-1)",
     "paper-cpu-pj": "PJ loop, double + drand48 (paper baseline)",
     "random": "numpy random (float64)",
     "random-f32": "numpy random (float32)",
@@ -94,6 +95,8 @@ class Sources:
             names += ["pj-1", "pj-1-f32"]
             if "pmj02-1" in getattr(self.ppj, "ALGORITHMS", ()):
                 names += ["pmj02-1", "pmj02-1-f32"]
+            if "sobol-1" in getattr(self.ppj, "ALGORITHMS", ()):
+                names.append("sobol-1")
         if self.binary is not None:
             names.append("paper-cpu-pj")
         return [*names, "random", "random-f32", "sobol"]
@@ -106,13 +109,14 @@ class Sources:
             points = np.asarray(out, dtype=np.float64)
             check_stratified(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype})")
             return points
-        if name in ("pmj02-1", "pmj02-1-f32"):
-            dtype = "float64" if name == "pmj02-1" else "float32"
+        if name in ("pmj02-1", "pmj02-1-f32", "sobol-1"):
+            dtype = "float32" if name == "pmj02-1-f32" else "float64"
+            algorithm = "sobol-1" if name == "sobol-1" else "pmj02-1"
             out = self.ppj.generate_many(
-                count, np.arange(first, first + seeds, dtype=np.uint64), dtype=dtype, algorithm="pmj02-1"
+                count, np.arange(first, first + seeds, dtype=np.uint64), dtype=dtype, algorithm=algorithm
             )
             points = np.asarray(out, dtype=np.float64)
-            check_net(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype}, pmj02-1)")
+            check_net(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype}, {algorithm})")
             return points
         if name == "paper-cpu-pj":
             if self.binary is None:  # names() lists it only with the program
@@ -621,7 +625,8 @@ def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
 def markdown(result: dict[str, Any], stem: str) -> str:
     integ = result["integration"]
     out = [f"# ppj bench --accuracy: {result['label']}", "", report.environment(result), ""]
-    methods = [m for m in ("pj-1", "pmj02-1", "paper-cpu-pj", "random", "jittered", "sobol") if m in integ["methods"]]
+    order = ("pj-1", "pmj02-1", "sobol-1", "paper-cpu-pj", "random", "jittered", "sobol")
+    methods = [m for m in order if m in integ["methods"]]
     if result.get("targets"):
         body = [
             [t["what"], t["target"], fmt(t["value"]) if t["unit"] != "x" else f"{t['value']:.3f}x", t["met"]]
@@ -665,6 +670,7 @@ def markdown(result: dict[str, Any], stem: str) -> str:
         out += [f"### RMSE, {integrand} ({INTEGRANDS[integrand][0]})", "", report.table(header, body), ""]
     if result.get("padded"):
         out += padded.markdown(result["padded"], report.table)
+    out += accuracy_4d.report_sections(result, report.table)
     disc = result.get("discrepancy")
     if disc:
         names = list(disc["methods"])
@@ -758,6 +764,7 @@ def run(args: argparse.Namespace, command: str) -> int:
     disc_names = len([n for n in sources.names() if not n.endswith("-f32")]) + 1
     spec_names = len([n for n in sources.names() if n in ("pj-1", "pmj02-1", "random", "sobol")]) + 1
     total = (len(sources.names()) + 1) * blocks + disc_names * disc_seeds + padded.steps(ppj, seeds)
+    total += accuracy_4d.steps(ppj, seeds)
     total += 1 + 3 + spec_names
     progress = Progress(not args.no_progress, total, "ppj bench --accuracy")
     tick, phase = progress.tick, progress.phase
@@ -771,6 +778,7 @@ def run(args: argparse.Namespace, command: str) -> int:
             if padded.available(ppj):
                 phase("padded dimensions")
                 result["padded"] = padded.integration_4d(ppj, seeds, tick)
+            accuracy_4d.measure(ppj, args, result, phase, tick)
             phase("discrepancy")
             result["discrepancy"] = discrepancy(sources, disc_seeds, tick)
             if binary is not None:
@@ -823,6 +831,7 @@ def run(args: argparse.Namespace, command: str) -> int:
         if result.get("padded"):
             padded.plot(result["padded"], directory / "accuracy-padded.png")
             written.append(directory / "accuracy-padded.png")
+        written += accuracy_4d.plots_of(result, directory)
         written += [
             directory / n
             for n in (

@@ -34,6 +34,12 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--quick", action="store_true", help="counts 4^2..4^11 and 7 runs (under two minutes)")
     p.add_argument("--accuracy", action="store_true", help="the accuracy study instead of the speed run")
+    p.add_argument(
+        "--sobol1-check",
+        action="store_true",
+        help="only the sobol-1 check: ppj.generate(4096, s, algorithm='sobol-1', dimensions=2) over seeds 0..4095 "
+        "on the three 4D integrands (relative RMSE, spread, kurtosis; exit status 3 when a target is missed)",
+    )
     p.add_argument("--json", metavar="FILE", help="also write the results (JSON) to FILE")
     p.add_argument("--core-bench", metavar="PATH", help="the ppj_core_bench program (default: found automatically)")
     p.add_argument("--out-dir", metavar="DIR", help="where results go (default: bench/results of the source tree)")
@@ -64,7 +70,11 @@ def parser() -> argparse.ArgumentParser:
 def missing_modules(args: argparse.Namespace) -> list[str]:
     """What the run would import and cannot, each with what needs it: checked before anything is measured."""
     needs = [
-        ("scipy", "scrambled Sobol" + ("" if args.accuracy else " (or --no-peers)"), args.accuracy or not args.no_peers)
+        (
+            "scipy",
+            "scrambled Sobol" + ("" if args.accuracy or args.sobol1_check else " (or --no-peers)"),
+            args.accuracy or args.sobol1_check or not args.no_peers,
+        )
     ]
     needs += [("matplotlib", "the plots (or --no-plots)", not args.no_plots)]
     needs += [("tqdm", "the progress bar (or --no-progress)", not args.no_progress)]
@@ -84,6 +94,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     command = "ppj bench " + " ".join(shlex.quote(a) for a in argv)
     try:
+        if args.sobol1_check:
+            from ppj_bench import accuracy_4d
+
+            return accuracy_4d.run_check(args, command.strip())
         if args.accuracy:
             from ppj_bench import accuracy
 

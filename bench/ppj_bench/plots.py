@@ -51,6 +51,7 @@ STYLE: dict[str, tuple[str, str]] = {
     "jittered": ("tab:orange", "^"),
     "jittered-prefix": ("tab:orange", "^"),
     "sobol": ("tab:purple", "D"),
+    "sobol-1": ("tab:red", "P"),
 }
 
 

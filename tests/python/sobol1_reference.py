@@ -114,7 +114,7 @@ def generate(seed: int, indices: NDArray[np.uint32] | range, dimensions: int) ->
     index = index.astype(U32)
     out = np.empty((index.size, dimensions, 2), dtype=U32)
     for domain in range((dimensions + 1) // 2):
-        pair_seed, shuffle_key = padding_pair(seed, 2 * domain)
+        _, shuffle_key = padding_pair(seed, 2 * domain)
         j = index if shuffle_key is None else _scramble(index, shuffle_key)
         keys = domain_keys(seed, domain)
         out[:, 2 * domain, 0] = _scramble(_reverse(j), keys[0])
