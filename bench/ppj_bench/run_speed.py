@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ppj_bench import core, machine, plots, report, speed
+from ppj_bench import core, machine, plots, report, speed, speed_4d
 from ppj_bench.common import Progress, import_ppj, results_dir, write_json
 
 
@@ -27,6 +27,7 @@ def run(args: argparse.Namespace, command: str) -> int:
     core_planned += runs if float64_pass else 0  # the float32 floor pass goes with it
     batches = 1 + len(speed.EXTRA_BATCHES)
     peer_units = 0 if args.no_peers else len(counts) * runs + (batches * runs if ppj is not None else 0)
+    peer_units += speed_4d.steps(runs) if speed_4d.available(ppj) and not args.no_peers else 0
     progress = Progress(not args.no_progress, core_planned + peer_units)
     result: dict[str, Any] = {
         "benchmark": "ppj bench",
@@ -77,6 +78,9 @@ def run(args: argparse.Namespace, command: str) -> int:
                     speed.batch_vs_loop(ppj, runs, progress.tick, algorithm=a, dimensions=d)
                     for a, d in speed.EXTRA_BATCHES
                 ]
+            if speed_4d.available(ppj):
+                progress.phase("four coordinates per sample")
+                result["domains"] = speed_4d.run(ppj, speed.vulkan_available(ppj), runs, progress.tick)
     finally:
         progress.close()
     result["ratios"] = speed.ratios(
@@ -91,7 +95,8 @@ def run(args: argparse.Namespace, command: str) -> int:
     json_path = directory / f"{label}.json"
     write_json(json_path, result)
     md_path = directory / f"{label}.md"
-    md_path.write_text(report.speed_markdown(result, label) + "\n", encoding="utf-8")
+    domains = speed_4d.markdown(result["domains"], report.table) if result.get("domains") else ""
+    md_path.write_text(report.speed_markdown(result, label) + "\n" + domains, encoding="utf-8")
     written = [json_path, md_path]
     if not args.no_plots:
         written += plots.speed_plots(result, directory, label)
@@ -105,6 +110,8 @@ def run(args: argparse.Namespace, command: str) -> int:
         print()
     print(report.peers_markdown(result))
     print(report.ratios_markdown(result))
+    if domains:
+        print(domains)
     for path in written:
         print(f"wrote {path}")
     return 0
