@@ -22,7 +22,7 @@ paths:
   /v1/samples:
     get:
       operationId: getSamples
-      summary: A window of a sample sequence (pj-1 or pmj02-1)
+      summary: A window of a sample sequence (pj-1, pmj02-1 or sobol-1)
       description: >-
         Rows [offset, offset + count) of the sequence of `seed` of `algorithm`, shape (count, 2), as (x, y) in
         [0, 1)^2 (or raw uint32); with `dimensions` D, shape (count, D, 2): D decorrelated pairs per sample, pair 0
@@ -59,14 +59,18 @@ paths:
           required: false
           description: >-
             The sequence. pj-1: progressive jittered (every prefix 4^k stratified on the 2^k grid); pmj02-1: a
-            progressive (0,2)-sequence (Owen-scrambled Sobol', every prefix 2^m a (0,m,2)-net).
+            progressive (0,2)-sequence (Owen-scrambled Sobol', every prefix 2^m a (0,m,2)-net); sobol-1:
+            Owen-scrambled Sobol' in four-dimensional domains, pairs 2k and 2k + 1 of `dimensions` one point of Sobol'
+            dimensions 0..3 (every prefix 2^m a (t,m,4)-net, t <= 3), so integrands that couple two pairs converge
+            at a QMC rate; pair 0 (and the answer without dimensions) is pmj02-1's.
           schema: {type: string, enum: "${algorithms}", default: "${algorithm}"}
         - name: dimensions
           in: query
           required: false
           description: >-
-            Padded pairs per sample, 1..${max_dimensions}: the answer's shape is (count, dimensions, 2), pair 0 the
-            plain sequence and each other pair decorrelated from it. Absent: shape (count, 2).
+            Pairs per sample, 1..${max_dimensions}: the answer's shape is (count, dimensions, 2), pair 0 the plain
+            sequence and each other pair decorrelated from it (for sobol-1, each domain of two pairs from the
+            others; an odd last pair is a 2D domain). Absent: shape (count, 2).
           schema: {type: integer, minimum: 1, maximum: "${max_dimensions}"}
         - name: format
           in: query
@@ -87,7 +91,8 @@ paths:
             ETag:
               description: >-
                 Strong tag naming the algorithm and every parameter, e.g. "${algorithm}-s7-o0-c16-float32-json", or
-                "pmj02-1-s7-o0-c16-d4-float32-json" with algorithm=pmj02-1&dimensions=4.
+                "pmj02-1-s7-o0-c16-d4-float32-json" with algorithm=pmj02-1&dimensions=4 (sobol-1's tags differ from
+                pmj02-1's even where the samples are the same).
               schema: {type: string}
             Cache-Control:
               description: "public, max-age=31536000, immutable: a sequence never changes."

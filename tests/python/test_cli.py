@@ -449,12 +449,13 @@ def test_serve_unknown_backend_lists_each_name_once(run) -> None:
 # ---- pmj02-1 and padded dimensions ----------------------------------------------------------
 
 
+@pytest.mark.parametrize("algorithm", ["pmj02-1", "sobol-1"])
 @pytest.mark.parametrize("suffix", ["npy", "bin", "csv", "json"])
-def test_generate_algorithm_and_dimensions(run, tmp_path, suffix) -> None:
+def test_generate_algorithm_and_dimensions(run, tmp_path, suffix, algorithm) -> None:
     path = tmp_path / f"padded.{suffix}"
-    args = ["generate", "300", "-s", "9", "-k", "5", "--algorithm", "pmj02-1", "--dimensions", "3", "-o", str(path)]
+    args = ["generate", "300", "-s", "9", "-k", "5", "--algorithm", algorithm, "--dimensions", "3", "-o", str(path)]
     run(*args)
-    expected = ppj.generate(300, 9, offset=5, algorithm="pmj02-1", dimensions=3)
+    expected = ppj.generate(300, 9, offset=5, algorithm=algorithm, dimensions=3)
     if suffix == "npy":
         got = np.load(path)
     elif suffix == "bin":
@@ -465,7 +466,7 @@ def test_generate_algorithm_and_dimensions(run, tmp_path, suffix) -> None:
         got = np.array([[float(v) for v in line.split(",")] for line in lines[1:]]).astype(np.float32).reshape(-1, 3, 2)
     else:
         document = json.loads(path.read_text())
-        assert (document["algorithm"], document["dimensions"], document["count"]) == ("pmj02-1", 3, 300)
+        assert (document["algorithm"], document["dimensions"], document["count"]) == (algorithm, 3, 300)
         got = np.array(document["samples"], dtype=np.float64).astype(np.float32)
     assert got.shape == (300, 3, 2)
     assert np.array_equal(got, expected)
@@ -482,7 +483,7 @@ def test_generate_algorithm_plain_rows(run) -> None:
 
 def test_generate_bad_algorithm_and_dimensions(run) -> None:
     result = run("generate", "4", "--algorithm", "sobol", check=False)
-    assert_one_line_error(result, r"--algorithm.*invalid choice: 'sobol' \(choose from 'pj-1', 'pmj02-1'\)")
+    assert_one_line_error(result, r"--algorithm.*invalid choice: 'sobol' \(choose from 'pj-1', 'pmj02-1', 'sobol-1'\)")
     for bad in ("0", "65", "-1", "2.5"):
         result = run("generate", "4", "--dimensions", bad, check=False)
         assert_one_line_error(result, r"^ppj generate: error: --dimensions .*1\.\.64")
@@ -498,6 +499,24 @@ def test_plot_algorithm(run, tmp_path) -> None:
 
 def test_info_lists_the_algorithms(run) -> None:
     lines = run("info").stdout.decode().splitlines()
-    assert lines[1] == "algorithms: pj-1, pmj02-1 (--algorithm; the default is pj-1)"
+    assert lines[1] == "algorithms: pj-1, pmj02-1, sobol-1 (--algorithm; the default is pj-1)"
     document = json.loads(run("info", "--json").stdout)
-    assert document["algorithms"] == ["pj-1", "pmj02-1"]
+    assert document["algorithms"] == ["pj-1", "pmj02-1", "sobol-1"]
+
+
+def test_generate_sobol1_at_the_ends_of_the_seed_and_index_space(run) -> None:
+    """sobol-1 from the command line: seed 2^64 - 1 at the last index, uint32 words as the package gives them; pair 0
+    is pmj02-1's, pair 1 is not pmj02-1's padded pair 1."""
+    top = str(2**64 - 1)
+    args = ["generate", "8", "-s", top, "-k", str(2**32 - 8), "--algorithm", "sobol-1", "-d", "uint32"]
+    text = run(*args, "--dimensions", "2").stdout.decode()
+    assert text.splitlines()[0] == "x0,y0,x1,y1"
+    got = parse_csv(text, "uint32").reshape(8, 2, 2)
+    want = ppj.generate(8, 2**64 - 1, offset=2**32 - 8, dtype="uint32", algorithm="sobol-1", dimensions=2)
+    assert np.array_equal(got, want)
+    pmj02 = ppj.generate(8, 2**64 - 1, offset=2**32 - 8, dtype="uint32", algorithm="pmj02-1", dimensions=2)
+    assert np.array_equal(got[:, 0], pmj02[:, 0]) and not np.array_equal(got[:, 1], pmj02[:, 1])
+    plain = parse_csv(run(*args).stdout.decode(), "uint32")
+    assert np.array_equal(plain, pmj02[:, 0])
+    result = run("generate", "4", "-k", str(2**32 - 3), "--algorithm", "sobol-1", check=False)
+    assert result.returncode != 0 and "4294967296" in result.stderr.decode()

@@ -180,7 +180,7 @@ def test_the_limit_bounds_count_times_dimensions():
 @pytest.mark.parametrize(
     ("query", "parameter", "allowed"),
     [
-        ("algorithm=pj-3", "algorithm", "pj-1, pmj02-1"),
+        ("algorithm=pj-3", "algorithm", "pj-1, pmj02-1, sobol-1"),
         ("dimensions=0", "dimensions", "an integer in 1..64"),
         ("dimensions=65", "dimensions", "an integer in 1..64"),
         ("dimensions=2.0", "dimensions", "an integer in 1..64"),
@@ -196,7 +196,7 @@ def test_bad_values_name_the_allowed_ones(client, query, parameter, allowed):
 def test_info_lists_the_algorithms_and_the_dimensions_limit(client):
     info = client.get("/v1/info").json()
     assert info["algorithm"] == ppj.ALGORITHM == "pj-1"
-    assert info["algorithms"] == list(ppj.ALGORITHMS) == ["pj-1", "pmj02-1"]
+    assert info["algorithms"] == list(ppj.ALGORITHMS) == ["pj-1", "pmj02-1", "sobol-1"]
     assert info["limits"]["max_dimensions"] == ppj.MAX_DIMENSIONS == 64
 
 
@@ -219,5 +219,5 @@ def test_live_server_serves_both_algorithms_with_dimensions(server, fmt):
     assert np.array_equal(decode(fmt, "float64", body, 3), expected(3000, 21, 99, "float64", "pmj02-1", 3))
     assert headers["etag"] == f'"pmj02-1-s21-o99-c3000-d3-float64-{fmt}"'
     status, _, body = server.get("/v1/samples?count=4&algorithm=sobol")
-    assert status == 400 and json.loads(body)["allowed"] == "pj-1, pmj02-1"
+    assert status == 400 and json.loads(body)["allowed"] == "pj-1, pmj02-1, sobol-1"
     assert server.info()["algorithms"] == list(ppj.ALGORITHMS)

@@ -1,14 +1,14 @@
-"""ppj: progressive 2D sample sequences (pj-1, pmj02-1), exact and reproducible.
+"""ppj: progressive 2D sample sequences (pj-1, pmj02-1, sobol-1), exact and reproducible.
 
 Sample i of the sequence `seed` of an algorithm is a pure function of (algorithm, seed, i): every
 backend (cpu-reference, cpu, vulkan), window, thread count and machine gives the same bits.
-`dimensions=D` gives D decorrelated pairs per sample.
+`dimensions=D` gives D decorrelated pairs per sample (sobol-1: pairs 2k and 2k + 1 one 4D point).
 
 >>> import ppj
 >>> ppj.generate(4, seed=7).shape
 (4, 2)
 >>> ppj.ALGORITHMS
-('pj-1', 'pmj02-1')
+('pj-1', 'pmj02-1', 'sobol-1')
 
 The same samples inside a shader: ``ppj.shader_include_dir()`` is the directory to give
 glslang (``-I``) for ``#include "ppj/pj1.glsl"``.

@@ -21,7 +21,7 @@ MAX_DIMENSIONS: int
 
 DTypeName = Literal["float32", "float64", "uint32"]
 BackendName = Literal["auto", "cpu", "cpu-reference", "vulkan"]
-AlgorithmName = Literal["pj-1", "pmj02-1"]
+AlgorithmName = Literal["pj-1", "pmj02-1", "sobol-1"]
 _Int = int | np.integer
 # The three names, or whatever numpy.dtype() takes for one of them ("f4", "double", np.uint32, float).
 _DType = DTypeName | str | type[np.float32] | type[np.float64] | type[np.uint32] | type[float] | np.dtype

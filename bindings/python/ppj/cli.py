@@ -239,7 +239,7 @@ def _unavailable(command: str, package: str, error: ImportError) -> CliError:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1).")
+    parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1, sobol-1).")
     parser.add_argument("--version", action="version", version=f"ppj {ppj.__version__} ({ppj.ALGORITHM})")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
@@ -256,7 +256,8 @@ def _parser() -> argparse.ArgumentParser:
         "--dimensions",
         "-D",
         metavar="D",
-        help=f"D decorrelated pairs per sample, 1..{MAX_DIMENSIONS}: rows of D (x, y) pairs (default: one pair)",
+        help=f"D decorrelated pairs per sample, 1..{MAX_DIMENSIONS}: rows of D (x, y) pairs (default: one pair; "
+        "sobol-1: pairs 2k and 2k+1 one 4D point)",
     )
     generate.add_argument(
         "--output", "-o", metavar="FILE", help="FILE.npy, .bin, .csv or .json (default: CSV on standard output)"

@@ -10,7 +10,7 @@
   const NUMPY = { float32: "<f4", float64: "<f8", uint32: "<u4" };
   const DEFAULTS = {
     count: "256", seed: "0", offset: "0", dtype: "float32", algorithm: "pj-1", dimensions: "1", pair: "0",
-    show: "", grid: "square", a: "",
+    view: "pair", show: "", grid: "square", a: "",
   };
   const COLORS = { paper: "#ffffff", grid: "#c8c8c8", ink: "#1d1d1f", fresh: "#c4410b" };
   const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
@@ -19,6 +19,9 @@
   const server = { algorithms: ["pj-1"], takesAlgorithm: false, maxDimensions: 0, maxCount: PAGE_MAX };
   const state = { ...DEFAULTS };
   let drawn = null; // { key, xs, ys, count }: the last samples fetched
+  // The views of a chosen pair p: its own (x, y), or one of its coordinates (horizontal) against one of the other
+  // pair q = p xor 1 of its domain (vertical): with sobol-1 the four coordinates of a domain are one 4D point.
+  const VIEWS = { xx: ["x", "x"], yy: ["y", "y"], xy: ["x", "y"], yx: ["y", "x"] };
   let loads = 0; // a newer load makes an older one's answer stale
 
   const digits = (text) => /^[0-9]+$/.test(text);
@@ -69,6 +72,13 @@
     const pairs = digits(state.dimensions) ? Math.min(Number(state.dimensions), 64) : 1;
     setOptions($("pair"), Array.from({ length: pairs }, (_, i) => String(i)), state.pair);
     $("pair-field").hidden = pairs < 2;
+    const p = Number(state.pair) || 0;
+    const q = p ^ 1;
+    const views = q < pairs ? Object.entries(VIEWS) : [];
+    $("view").replaceChildren(new Option("x, y of the pair", "pair", false, state.view === "pair"),
+      ...views.map(([v, [h, w]]) => new Option(`${h}${p} against ${w}${q}`, v, false, v === state.view)));
+    $("view").value = views.some(([v]) => v === state.view) ? state.view : "pair";
+    $("view-field").hidden = !views.length;
     $("grid").value = state.grid;
   }
 
@@ -76,8 +86,11 @@
     const count = $("count").value.trim();
     if (count !== state.count) state.show = "";
     state.count = count;
-    for (const id of ["seed", "offset", "dtype", "algorithm", "dimensions", "pair"]) state[id] = $(id).value.trim();
+    for (const id of ["seed", "offset", "dtype", "algorithm", "dimensions", "pair", "view"]) {
+      state[id] = $(id).value.trim();
+    }
     if (Number(state.pair) >= Number(state.dimensions)) state.pair = "0";
+    if (!(state.view in VIEWS) || (Number(state.pair) ^ 1) >= Number(state.dimensions)) state.view = "pair";
   }
 
   // The /v1/samples query for the current settings; parameters at their defaults are left out.
@@ -183,18 +196,21 @@
     render();
   }
 
-  // The chosen pair's (x, y) of every sample, from the rows (count, dimensions, 2) in C order.
+  // The view's two coordinates of every sample, from the rows (count, dimensions, 2) in C order: the chosen pair's
+  // (x, y), or a coordinate of it against one of the other pair of its domain (VIEWS).
   function choosePair() {
     const pair = Math.min(Number(state.pair) || 0, drawn.dimensions - 1);
-    if (drawn.pair === pair) return;
+    const view = state.view in VIEWS && (pair ^ 1) < drawn.dimensions ? state.view : "pair";
+    if (drawn.pair === pair && drawn.view === view) return;
+    const [h, v] = VIEWS[view] || ["x", "y"];
+    const other = view === "pair" ? pair : pair ^ 1;
     const xs = new Float64Array(drawn.count);
     const ys = new Float64Array(drawn.count);
     for (let i = 0; i < drawn.count; i++) {
-      const at = (i * drawn.dimensions + pair) * 2;
-      xs[i] = drawn.values[at];
-      ys[i] = drawn.values[at + 1];
+      xs[i] = drawn.values[(i * drawn.dimensions + pair) * 2 + (h === "y" ? 1 : 0)];
+      ys[i] = drawn.values[(i * drawn.dimensions + other) * 2 + (v === "y" ? 1 : 0)];
     }
-    Object.assign(drawn, { pair, xs, ys });
+    Object.assign(drawn, { pair, view, xs, ys });
   }
 
   // How many samples are shown (the prefix), and the grid that goes with it.
@@ -377,7 +393,11 @@
       (p.fresh < p.show ? ` (the newest ${p.show - p.fresh} in colour).` : ".");
     $("cells-text").textContent = cellsText(p);
     const where = state.offset !== "0" ? ` offset ${state.offset}` : "";
-    const pair = state.dimensions !== "1" ? `, pair ${state.pair} of ${state.dimensions}` : "";
+    let pair = state.dimensions !== "1" ? `, pair ${state.pair} of ${state.dimensions}` : "";
+    if (drawn.view !== "pair") {
+      const [h, v] = VIEWS[drawn.view];
+      pair = `, ${h}${drawn.pair} against ${v}${drawn.pair ^ 1} of ${state.dimensions} pairs`;
+    }
     setStatus(`drew ${p.show} points of ${state.algorithm} seed ${state.seed}${where}${pair} ` +
       `(${state.dtype}, ${drawn.bytes} bytes fetched)`, "drawn");
     copyTexts();
@@ -428,7 +448,7 @@
       writeControls();
       load();
     });
-    for (const id of ["dtype", "algorithm", "pair", "dimensions", "count", "seed", "offset"]) {
+    for (const id of ["dtype", "algorithm", "pair", "view", "dimensions", "count", "seed", "offset"]) {
       $(id).addEventListener("change", () => $("controls").requestSubmit());
     }
     $("random-seed").addEventListener("click", () => {
