@@ -15,7 +15,6 @@ import pytest
 import ppj
 from ppj_service.cache import Form
 
-from . import browser
 from .test_algorithms import FORMATS, decode
 from .test_explorer import _canvas, _open, _text, assert_points_drawn, page  # noqa: F401 (page: the fixture)
 
@@ -113,7 +112,6 @@ def _cells(xs: np.ndarray, ys: np.ndarray, side: int) -> tuple[int, int]:
     return int(counts.min()), int(counts.max())
 
 
-@pytest.mark.skipif(browser.CHROMIUM is None, reason="chromium is not installed (scripts/install-deps.sh test)")
 def test_the_explorer_draws_pair_1_against_pair_0_of_a_domain(page, server):  # noqa: F811
     """x0 against x1 is Sobol' dimensions 0 and 2 of one point: stratified on the 16 x 16 grid as no padded pair is."""
     status = _open(page, server, "count=256&seed=7&algorithm=sobol-1&dimensions=2&view=xx")
