@@ -258,7 +258,7 @@ def check_markdown(check: dict[str, Any], table: Callable[[list[str], list[list[
         cells = [integrand, seedstats.cell(check["stats"]["sobol-1"][integrand])]
         if "scipy sobol d=4" in check["stats"]:
             cells.append(seedstats.cell(check["stats"]["scipy sobol d=4"][integrand]))
-        cells += [f"<= {row['limit']:.3g}, k < {CHECK_KURTOSIS:g}", "yes" if row["met"] else "no"]
+        cells += [f"<= {row['limit']:.2e}, k < {CHECK_KURTOSIS:g}", "yes" if row["met"] else "no"]
         body.append(cells)
     header = ["integrand", "sobol-1"] + (["scipy sobol d=4"] if "scipy sobol d=4" in check["stats"] else [])
     sets = check["stats"]["sobol-1"][CHECK_INTEGRANDS[0]]["sets"]
@@ -267,7 +267,7 @@ def check_markdown(check: dict[str, Any], table: Callable[[list[str], list[list[
         "",
         f"Relative RMSE over {check['seeds']} seeds (least and largest over {sets} sets of "
         f"{check['seeds'] // sets}), kurtosis k. Target: at most {CHECK_FACTOR}x scipy d=4's figures over 4096 seeds "
-        f"({', '.join(f'{v:.3g}' for v in CHECK_TARGETS.values())}) with kurtosis below {CHECK_KURTOSIS:g}.",
+        f"({', '.join(f'{v:.2e}' for v in CHECK_TARGETS.values())}) with kurtosis below {CHECK_KURTOSIS:g}.",
         "",
         table([*header, "target", "met"], body),
         "",

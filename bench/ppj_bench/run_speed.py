@@ -80,7 +80,8 @@ def run(args: argparse.Namespace, command: str) -> int:
                 ]
             if speed_4d.available(ppj):
                 progress.phase("four coordinates per sample")
-                result["domains"] = speed_4d.run(ppj, speed.vulkan_available(ppj), runs, progress.tick)
+                count = min(speed_4d.COUNT, 4**max_level)
+                result["domains"] = speed_4d.run(ppj, speed.vulkan_available(ppj), runs, progress.tick, count)
     finally:
         progress.close()
     result["ratios"] = speed.ratios(
