@@ -1,4 +1,4 @@
-"""ppj: progressive 2D sample sequences (pj-1, pmj02-1, sobol-1), exact and reproducible.
+"""ppj: progressive sample sequences (pj-1, pmj02-1, sobol-1), exact and reproducible.
 
 Sample i of the sequence `seed` of an algorithm is a pure function of (algorithm, seed, i): every
 backend (cpu-reference, cpu, vulkan), window, thread count and machine gives the same bits.
