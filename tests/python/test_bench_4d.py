@@ -83,7 +83,6 @@ def test_the_check_table_says_met_or_not() -> None:
     assert "| gaussian | 1.00e-05 (0.90-1.10) k3.0 | <= 1.79e-05, k < 4 | yes |" in text
 
 
-@pytest.mark.skipif("sobol-1" not in ppj.ALGORITHMS, reason="this ppj has no sobol-1")
 def test_the_sobol1_check_runs_as_a_command(tmp_path: Path, clean_env: dict[str, str]) -> None:
     args = ["bench", "--sobol1-check", "--quick", "--machine", "smoke", "--out-dir", str(tmp_path), "--no-progress"]
     result = subprocess.run([*PPJ, *args], env=clean_env, capture_output=True, text=True, timeout=300)
@@ -95,7 +94,8 @@ def test_the_sobol1_check_runs_as_a_command(tmp_path: Path, clean_env: dict[str,
     for integrand in accuracy_4d.CHECK_INTEGRANDS:
         _, _, f, exact = accuracy_4d.INTEGRANDS[integrand]
         errors = [
-            float(np.mean(f(ppj.generate(4096, s, algorithm="sobol-1", dimensions=2).reshape(4096, 4)))) - exact
+            float(np.mean(f(ppj.generate(4096, s, algorithm="sobol-1", dimensions=2).reshape(4096, 4).astype(float))))
+            - exact
             for s in range(check["seeds"])
         ]
         assert check["stats"]["sobol-1"][integrand]["relative_rmse"] == pytest.approx(
