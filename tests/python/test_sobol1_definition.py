@@ -1,6 +1,7 @@
 """The sobol-1 definition: the pure-Python reimplementation of docs/ALGORITHM.md's prose (sobol1_reference)
-checked on its own (direction numbers, the two forms, pmj02-1 inside it, the t-values the prose claims);
-test_sobol1.py compares it with the package."""
+checked on its own (direction numbers, the two forms, pmj02-1 inside it, the t-values the prose claims) and
+against the document's tables (direction numbers, t per m, domain keys, test vectors); test_sobol1.py compares
+it with the package."""
 
 from __future__ import annotations
 
@@ -8,9 +9,10 @@ import itertools
 
 import numpy as np
 import pytest
+from doc_tables import load_table
 from numpy.typing import NDArray
-from pmj02_reference import padded_index, padded_sample, pmj02_sample, sobol1
-from sobol1_reference import DIRECTIONS, JOE_KUO, direction_numbers, generate, sample, sobol
+from pmj02_reference import padded_index, padded_sample, padding_pair, pmj02_sample, sobol1
+from sobol1_reference import DIRECTIONS, JOE_KUO, direction_numbers, domain_keys, generate, sample, sobol
 
 MAX_SEED = (1 << 64) - 1
 
@@ -151,3 +153,39 @@ def test_scrambled_points_have_the_matrices_t(seed: int) -> None:
             assert net_t(flat[: 1 << m, :2], m) == 0, f"pair {2 * domain} prefix 2^{m}"
         block = top[:, 2 * domain : 2 * domain + 2].reshape(-1, 4)
         assert net_t(block, 9) == T_DOMAIN[9] and net_t(block[:, 2:], 9) == T_PAIR_ODD[9]
+
+
+# ---- docs/ALGORITHM.md's sobol-1 tables, against this reimplementation -------------------------------------------
+
+
+def test_the_direction_numbers_table() -> None:
+    rows = load_table("sobol-directions", 3)
+    assert [int(bit) for bit, _, _ in rows] == list(range(32))
+    assert [int(v2, 0) for _, v2, _ in rows] == DIRECTIONS[2]
+    assert [int(v3, 0) for _, _, v3 in rows] == DIRECTIONS[3]
+
+
+def test_the_t_table() -> None:
+    rows = load_table("sobol-t", 3)
+    assert [int(m) for m, _, _ in rows] == list(range(19))
+    assert [int(t) for _, t, _ in rows] == T_DOMAIN
+    assert [int(t) for _, _, t in rows] == T_PAIR_ODD
+
+
+def test_the_keys_table() -> None:
+    rows = load_table("sobol-keys", 7)
+    assert len(rows) >= 12
+    for seed, domain, k0, k1, k2, k3, shuffle in rows:
+        s, d = int(seed, 0), int(domain)
+        assert domain_keys(s, d) == tuple(int(k, 0) for k in (k0, k1, k2, k3)), f"seed {seed} domain {domain}"
+        assert padding_pair(s, 2 * d)[1] == (None if shuffle == "-" else int(shuffle, 0)), f"seed {seed} domain {d}"
+
+
+def test_the_vectors_table() -> None:
+    rows = load_table("sobol-vectors", 5)
+    assert len(rows) >= 40
+    seen = set()
+    for seed, index, pair, x, y in ((int(cell, 0) for cell in row) for row in rows):
+        assert sample(seed, pair, index) == (x, y), f"seed {seed:#x} index {index} pair {pair}"
+        seen.add((seed, pair % 2))
+    assert {(0, 1), (MAX_SEED, 1), (MAX_SEED, 0)} <= seen
