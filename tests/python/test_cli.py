@@ -510,8 +510,9 @@ def test_generate_sobol1_at_the_ends_of_the_seed_and_index_space(run) -> None:
     top = str(2**64 - 1)
     args = ["generate", "8", "-s", top, "-k", str(2**32 - 8), "--algorithm", "sobol-1", "-d", "uint32"]
     text = run(*args, "--dimensions", "2").stdout.decode()
-    assert text.splitlines()[0] == "x0,y0,x1,y1"
-    got = parse_csv(text, "uint32").reshape(8, 2, 2)
+    lines = text.splitlines()
+    assert lines[0] == "x0,y0,x1,y1"
+    got = np.array([[int(v) for v in line.split(",")] for line in lines[1:]], dtype=np.uint32).reshape(8, 2, 2)
     want = ppj.generate(8, 2**64 - 1, offset=2**32 - 8, dtype="uint32", algorithm="sobol-1", dimensions=2)
     assert np.array_equal(got, want)
     pmj02 = ppj.generate(8, 2**64 - 1, offset=2**32 - 8, dtype="uint32", algorithm="pmj02-1", dimensions=2)
