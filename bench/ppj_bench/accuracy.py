@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from ppj_bench import accuracy_4d, core, machine, padded, plots, report, timing
+from ppj_bench import accuracy_4d, core, machine, padded, plots, report, seedstats, timing
 from ppj_bench.common import Progress, import_ppj, results_dir, write_json
 
 # The design's section 7: integrands on [0, 1)^2 and their exact integrals.
@@ -204,6 +204,7 @@ def integration(sources: Sources, seeds: int, tick: Callable[[], None]) -> dict[
     results: dict[str, Any] = {}
     for name in [*sources.names(), "jittered"]:
         sq = np.zeros((len(prefixes) if name != "jittered" else len(powers), len(INTEGRANDS)))
+        errors = np.zeros((seeds, *sq.shape))  # per seed, for the spread and the kurtosis (seedstats)
         for first in range(FIRST_SEED, FIRST_SEED + seeds, CHUNK):
             block = min(CHUNK, FIRST_SEED + seeds - first)
             if name == "jittered":
@@ -212,9 +213,11 @@ def integration(sources: Sources, seeds: int, tick: Callable[[], None]) -> dict[
                     pts = np.stack([jittered(side, np.random.default_rng([s, n])) for s in range(first, first + block)])
                     est = prefix_estimates(pts, np.array([n]))[:, 0, :]
                     sq[li] += ((est - truth) ** 2).sum(axis=0)
+                    errors[first - FIRST_SEED : first - FIRST_SEED + block, li] = est - truth
             else:
                 est = prefix_estimates(sources.block(name, MAX_N, first, block), prefixes)
                 sq += ((est - truth) ** 2).sum(axis=(0,))
+                errors[first - FIRST_SEED : first - FIRST_SEED + block] = est - truth
             tick()
         rmse = np.sqrt(sq / seeds)
         ns = powers if name == "jittered" else [int(p) for p in prefixes]
@@ -227,6 +230,7 @@ def integration(sources: Sources, seeds: int, tick: Callable[[], None]) -> dict[
                 "slope_4^1..4^8": slope(powers, power_errors),
                 "slope_4^1..4^7": slope(powers[:7], power_errors[:7]),
                 "slope_4^4..4^8": slope(powers[3:], power_errors[3:]),
+                "stats_at_powers": {str(n): seedstats.summary(errors[:, ns.index(n), k], truth[k]) for n in powers},
             }
             if name != "jittered":
                 per[integrand]["rmse_between_powers"] = {str(n): by_n[n] for n in between}
@@ -598,6 +602,7 @@ def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
                     "what": f"{name}: gaussian RMSE at N = 4096",
                     "target": "<= 2.5e-6" if name == "pmj02-1" else "(for comparison)",
                     "value": gaussian["rmse_at_powers"]["4096"],
+                    "stats": gaussian["stats_at_powers"]["4096"],
                     "unit": "",
                     "met": ("yes" if gaussian["rmse_at_powers"]["4096"] <= 2.5e-6 else "no")
                     if name == "pmj02-1"
@@ -622,16 +627,19 @@ def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
     return out
 
 
+def _measured(target: dict[str, Any]) -> str:
+    if target["unit"] == "x":
+        return f"{target['value']:.3f}x"
+    return seedstats.cell(target["stats"], absolute=True) if "stats" in target else fmt(target["value"])
+
+
 def markdown(result: dict[str, Any], stem: str) -> str:
     integ = result["integration"]
     out = [f"# ppj bench --accuracy: {result['label']}", "", report.environment(result), ""]
     order = ("pj-1", "pmj02-1", "sobol-1", "paper-cpu-pj", "random", "jittered", "sobol")
     methods = [m for m in order if m in integ["methods"]]
     if result.get("targets"):
-        body = [
-            [t["what"], t["target"], fmt(t["value"]) if t["unit"] != "x" else f"{t['value']:.3f}x", t["met"]]
-            for t in result["targets"]
-        ]
+        body = [[t["what"], t["target"], _measured(t), t["met"]] for t in result["targets"]]
         out += [
             "## pmj02-1 and padded dimensions against their targets",
             "",
@@ -650,7 +658,7 @@ def markdown(result: dict[str, Any], stem: str) -> str:
         ]
         for m in methods:
             per = integ["methods"][m][integrand]
-            row += [fmt(per["rmse_at_powers"]["1024"]), f"{per['slope_4^1..4^8']:.2f}"]
+            row += [seedstats.cell(per["stats_at_powers"]["1024"], absolute=True), f"{per['slope_4^1..4^8']:.2f}"]
         body.append(row)
     out += [
         f"## Integration error: RMSE over {integ['seeds']} seeds at N = 1024, and the log-log slope fitted over "
@@ -661,12 +669,15 @@ def markdown(result: dict[str, Any], stem: str) -> str:
         f"The design's reference for random sampling: about {REFERENCE_RANDOM[0]:.1e} at 1024 and slope "
         f"{REFERENCE_RANDOM[1]}. The fitted slope over the asymptotic range 4^4..4^8 is in the JSON.",
         "",
+        seedstats.NOTE,
+        "",
     ]
     for integrand in INTEGRANDS:
         header = ["N", *methods]
         body = []
         for n in integ["powers"]:
-            body.append([str(n)] + [fmt(integ["methods"][m][integrand]["rmse_at_powers"][str(n)]) for m in methods])
+            stats = [integ["methods"][m][integrand]["stats_at_powers"][str(n)] for m in methods]
+            body.append([str(n)] + [seedstats.cell(s, absolute=True) for s in stats])
         out += [f"### RMSE, {integrand} ({INTEGRANDS[integrand][0]})", "", report.table(header, body), ""]
     if result.get("padded"):
         out += padded.markdown(result["padded"], report.table)
@@ -716,6 +727,8 @@ def markdown(result: dict[str, Any], stem: str) -> str:
         ]
         out += [
             f"## The trade at N = {trade['count']}: ns per sample (median) against RMSE",
+            "",
+            "(Each RMSE's spread over sets of seeds and its kurtosis: the RMSE tables above, at the same N.)",
             "",
             report.table(["method", "ns/sample", "RMSE disk", "RMSE gaussian"], body),
             "",

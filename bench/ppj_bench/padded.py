@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from ppj_bench import seedstats
+
 LEVELS = list(range(1, 9))  # N = 4^1 .. 4^8
 MAX_N = 4 ** LEVELS[-1]
 CHUNK = 32
@@ -110,6 +112,7 @@ def integration_4d(ppj: Any, seeds: int, tick: Callable[[], None]) -> dict[str, 
     methods: dict[str, Any] = {}
     for name in names(ppj):
         sq = np.zeros((len(powers), len(INTEGRANDS_4D)))
+        errors = np.zeros((seeds, *sq.shape))  # per seed, for the spread and the kurtosis (seedstats)
         for first in range(FIRST_SEED, FIRST_SEED + seeds, CHUNK):
             size = min(CHUNK, FIRST_SEED + seeds - first)
             pts = block(ppj, name, MAX_N, first, size)
@@ -117,12 +120,14 @@ def integration_4d(ppj: Any, seeds: int, tick: Callable[[], None]) -> dict[str, 
                 values = g(pts[..., 0], pts[..., 1]) * g(pts[..., 2], pts[..., 3])
                 sums = np.cumsum(values, axis=1)[:, prefixes - 1] / prefixes
                 sq[:, k] += ((sums - truth[k]) ** 2).sum(axis=0)
+                errors[first - FIRST_SEED : first - FIRST_SEED + size, :, k] = sums - truth[k]
             tick()
         rmse = np.sqrt(sq / seeds)
         methods[name] = {
             integrand: {
                 "rmse_at_powers": {str(n): float(rmse[i, k]) for i, n in enumerate(powers)},
                 "slope_4^1..4^8": slope(powers, list(rmse[:, k])),
+                "stats_at_powers": {str(n): seedstats.summary(errors[:, i, k], truth[k]) for i, n in enumerate(powers)},
                 "slope_4^4..4^8": slope(powers[3:], list(rmse[3:, k])),
             }
             for k, integrand in enumerate(INTEGRANDS_4D)
@@ -147,15 +152,13 @@ def steps(ppj: Any, seeds: int) -> int:
     return len(names(ppj)) * math.ceil(seeds / CHUNK) if available(ppj) else 0
 
 
-def _fmt(value: float) -> str:
-    return f"{value:.3g}"
-
-
 def markdown(result: dict[str, Any], table: Callable[[list[str], list[list[str]]], str]) -> list[str]:
     """The section of the accuracy report: RMSE, slopes and ratios at N = 4096 and 65536."""
     methods = list(result["methods"])
     out = [
         f"## Padded dimensions: 4D integrands on two pairs per sample (RMSE over {result['seeds']} seeds)",
+        "",
+        seedstats.NOTE,
         "",
     ]
     for integrand, formula in result["integrands"].items():
@@ -165,9 +168,9 @@ def markdown(result: dict[str, Any], table: Callable[[list[str], list[list[str]]
             body.append(
                 [
                     name,
-                    _fmt(per["rmse_at_powers"]["4096"]),
+                    seedstats.cell(per["stats_at_powers"]["4096"], absolute=True),
                     f"{per['ratio_to_random']['4096']:.3f}x",
-                    _fmt(per["rmse_at_powers"]["65536"]),
+                    seedstats.cell(per["stats_at_powers"]["65536"], absolute=True),
                     f"{per['ratio_to_random']['65536']:.3f}x",
                     f"{per['slope_4^1..4^8']:.2f}",
                 ]

@@ -17,6 +17,11 @@ from typing import Any
 import numpy as np
 
 SETS = 4  # independent sets of seeds for the spread
+NOTE = (
+    f"Each RMSE with, in parentheses, the least and the largest RMSE over {SETS} independent sets of the seeds (in the "
+    "same power of ten), and k: the error's kurtosis mean(e^4) / mean(e^2)^2, 3 for Gaussian errors, large when a few "
+    "seeds make most of the error."
+)
 
 
 def summary(errors: np.ndarray, exact: float, sets: int = SETS) -> dict[str, Any]:
@@ -45,10 +50,12 @@ def slope(ns: list[int], errors: list[float]) -> float:
     return float(np.polyfit(np.log(ns), np.log(errors), 1)[0])
 
 
-def cell(stats: dict[str, Any]) -> str:
-    """'1.70e-05 (1.6-1.8) k3.1': relative RMSE, its spread over the sets (same exponent), kurtosis."""
-    value = stats["relative_rmse"]
-    low, high = stats["spread"]
+def cell(stats: dict[str, Any], absolute: bool = False) -> str:
+    """'1.70e-05 (1.60-1.80) k3.1': relative RMSE (or the RMSE itself), its spread over the sets (same exponent),
+    kurtosis."""
+    scale_of = stats["rmse"] / stats["relative_rmse"] if absolute and stats["relative_rmse"] else 1.0
+    value = stats["relative_rmse"] * scale_of
+    low, high = (v * scale_of for v in stats["spread"])
     exponent = math.floor(math.log10(value)) if value > 0 else 0
     scale = 10.0**exponent
     return f"{value:.2e} ({low / scale:.2f}-{high / scale:.2f}) k{stats['kurtosis']:.1f}"
