@@ -283,6 +283,11 @@ STYLE = {
 }
 
 
+def file_stem(integrand: str) -> str:
+    """The integrand's part of its plot's file name: 'disk and x1 < y1' -> 'disk-and-x1-lt-y1'."""
+    return integrand.replace(" ", "-").replace("<", "lt")
+
+
 def plot(result: dict[str, Any], directory: Path) -> list[Path]:
     """One convergence plot per integrand: relative RMSE against N, the spread over the sets as a band."""
     from ppj_bench import plots
@@ -305,7 +310,7 @@ def plot(result: dict[str, Any], directory: Path) -> list[Path]:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="lower left")
         figure.tight_layout()
-        path = directory / f"accuracy-4d-{integrand.replace(' ', '-').replace('<', 'lt')}.png"
+        path = directory / f"accuracy-4d-{file_stem(integrand)}.png"
         figure.savefig(path)
         written.append(path)
     return written
@@ -314,27 +319,6 @@ def plot(result: dict[str, Any], directory: Path) -> list[Path]:
 # ---- the hooks of the accuracy run (accuracy.py) and the check mode ----------------------------------------
 
 QUICK_CHECK_SEEDS = 64  # --quick: the check's method on fewer seeds (its targets are for 4096)
-
-
-def measure(
-    ppj: Any, args: Any, result: dict[str, Any], phase: Callable[[str], None], tick: Callable[[], None]
-) -> None:
-    """The 4D-domain integration and the done-when check, into result["domains"] and result["sobol1_check"]."""
-    if not available(ppj):
-        return
-    phase("four-dimensional domains")
-    result["domains"] = integration(ppj, args.seeds, tick)
-    phase("sobol-1 check")
-    result["sobol1_check"] = sobol1_check(ppj, seeds=QUICK_CHECK_SEEDS if args.quick else 4096)
-
-
-def report_sections(result: dict[str, Any], table: Callable[[list[str], list[list[str]]], str]) -> list[str]:
-    out: list[str] = []
-    if result.get("sobol1_check"):
-        out += check_markdown(result["sobol1_check"], table)
-    if result.get("domains"):
-        out += markdown(result["domains"], table)
-    return out
 
 
 def plots_of(result: dict[str, Any], directory: Path) -> list[Path]:
