@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from ppj_bench import plots, report
+from ppj_bench import plots, report, seedstats
 from ppj_bench.accuracy.sources import CHUNK, FIRST_SEED, LEVELS, MAX_N, Sources, jittered
 from ppj_bench.accuracy.study import Study, fmt, one_plot
 
@@ -56,6 +56,7 @@ def integration(sources: Sources, seeds: int, tick: Callable[[], None]) -> dict[
     results: dict[str, Any] = {}
     for name in [*sources.names(), "jittered"]:
         sq = np.zeros((len(prefixes) if name != "jittered" else len(powers), len(INTEGRANDS)))
+        errors = np.zeros((seeds, *sq.shape))  # per seed, for the spread and the kurtosis (seedstats)
         for first in range(FIRST_SEED, FIRST_SEED + seeds, CHUNK):
             block = min(CHUNK, FIRST_SEED + seeds - first)
             if name == "jittered":
@@ -64,9 +65,11 @@ def integration(sources: Sources, seeds: int, tick: Callable[[], None]) -> dict[
                     pts = np.stack([jittered(side, np.random.default_rng([s, n])) for s in range(first, first + block)])
                     est = prefix_estimates(pts, np.array([n]))[:, 0, :]
                     sq[li] += ((est - truth) ** 2).sum(axis=0)
+                    errors[first - FIRST_SEED : first - FIRST_SEED + block, li] = est - truth
             else:
                 est = prefix_estimates(sources.block(name, MAX_N, first, block), prefixes)
                 sq += ((est - truth) ** 2).sum(axis=(0,))
+                errors[first - FIRST_SEED : first - FIRST_SEED + block] = est - truth
             tick()
         rmse = np.sqrt(sq / seeds)
         ns = powers if name == "jittered" else [int(p) for p in prefixes]
@@ -79,6 +82,7 @@ def integration(sources: Sources, seeds: int, tick: Callable[[], None]) -> dict[
                 "slope_4^1..4^8": slope(powers, power_errors),
                 "slope_4^1..4^7": slope(powers[:7], power_errors[:7]),
                 "slope_4^4..4^8": slope(powers[3:], power_errors[3:]),
+                "stats_at_powers": {str(n): seedstats.summary(errors[:, ns.index(n), k], truth[k]) for n in powers},
             }
             if name != "jittered":
                 per[integrand]["rmse_between_powers"] = {str(n): by_n[n] for n in between}
@@ -119,7 +123,8 @@ def plot_rmse(integ: dict[str, Any], path: Path) -> None:
 
 
 def section(integ: dict[str, Any]) -> list[str]:
-    methods = [m for m in ("pj-1", "pmj02-1", "paper-cpu-pj", "random", "jittered", "sobol") if m in integ["methods"]]
+    order = ("pj-1", "pmj02-1", "sobol-1", "paper-cpu-pj", "random", "jittered", "sobol")
+    methods = [m for m in order if m in integ["methods"]]
     header = ["integrand", "design: PJ @1024", "design: slope"]
     for m in methods:
         header += [f"{m} @1024", f"{m} slope"]
@@ -132,7 +137,7 @@ def section(integ: dict[str, Any]) -> list[str]:
         ]
         for m in methods:
             per = integ["methods"][m][integrand]
-            row += [fmt(per["rmse_at_powers"]["1024"]), f"{per['slope_4^1..4^8']:.2f}"]
+            row += [seedstats.cell(per["stats_at_powers"]["1024"], absolute=True), f"{per['slope_4^1..4^8']:.2f}"]
         body.append(row)
     out = [
         f"## Integration error: RMSE over {integ['seeds']} seeds at N = 1024, and the log-log slope fitted over "
@@ -143,12 +148,12 @@ def section(integ: dict[str, Any]) -> list[str]:
         f"The design's reference for random sampling: about {REFERENCE_RANDOM[0]:.1e} at 1024 and slope "
         f"{REFERENCE_RANDOM[1]}. The fitted slope over the asymptotic range 4^4..4^8 is in the JSON.",
         "",
+        seedstats.NOTE,
+        "",
     ]
     for integrand in INTEGRANDS:
-        rows = [
-            [str(n)] + [fmt(integ["methods"][m][integrand]["rmse_at_powers"][str(n)]) for m in methods]
-            for n in integ["powers"]
-        ]
+        at = [integ["methods"][m][integrand]["stats_at_powers"] for m in methods]
+        rows = [[str(n)] + [seedstats.cell(s[str(n)], absolute=True) for s in at] for n in integ["powers"]]
         out += [f"### RMSE, {integrand} ({INTEGRANDS[integrand][0]})", "", report.table(["N", *methods], rows), ""]
     return out
 

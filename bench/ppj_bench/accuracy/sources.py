@@ -1,6 +1,6 @@
-"""The point sets of ``ppj bench --accuracy``: pj-1 and pmj02-1 from the package (checked stratified / a net before
-any figure is computed), the published loop from the core program, numpy random, scrambled Sobol and plain jittered
-sampling."""
+"""The point sets of ``ppj bench --accuracy``: pj-1, pmj02-1 and sobol-1 from the package (checked stratified / a net
+before any figure is computed), the published loop from the core program, numpy random, scrambled Sobol and plain
+jittered sampling."""
 
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ METHOD_LABELS = {
     "pj-1-f32": "pj-1 (ppj, float32)",
     "pmj02-1": "pmj02-1 (ppj, float64)",
     "pmj02-1-f32": "pmj02-1 (ppj, float32)",
+    "sobol-1": "sobol-1 (ppj, float64; without dimensions it is pmj02-1)",
     "paper-cpu-pj": "PJ loop, double + drand48 (paper baseline)",
     "random": "numpy random (float64)",
     "random-f32": "numpy random (float32)",
@@ -57,6 +58,8 @@ class Sources:
             names += ["pj-1", "pj-1-f32"]
             if "pmj02-1" in getattr(self.ppj, "ALGORITHMS", ()):
                 names += ["pmj02-1", "pmj02-1-f32"]
+            if "sobol-1" in getattr(self.ppj, "ALGORITHMS", ()):
+                names.append("sobol-1")
         if self.binary is not None:
             names.append("paper-cpu-pj")
         return [*names, "random", "random-f32", "sobol"]
@@ -69,13 +72,14 @@ class Sources:
             points = np.asarray(out, dtype=np.float64)
             check_stratified(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype})")
             return points
-        if name in ("pmj02-1", "pmj02-1-f32"):
-            dtype = "float64" if name == "pmj02-1" else "float32"
+        if name in ("pmj02-1", "pmj02-1-f32", "sobol-1"):
+            dtype = "float32" if name == "pmj02-1-f32" else "float64"
+            algorithm = "sobol-1" if name == "sobol-1" else "pmj02-1"
             out = self.ppj.generate_many(
-                count, np.arange(first, first + seeds, dtype=np.uint64), dtype=dtype, algorithm="pmj02-1"
+                count, np.arange(first, first + seeds, dtype=np.uint64), dtype=dtype, algorithm=algorithm
             )
             points = np.asarray(out, dtype=np.float64)
-            check_net(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype}, pmj02-1)")
+            check_net(points, f"ppj.generate_many({count}, seeds {first}..{first + seeds - 1}, {dtype}, {algorithm})")
             return points
         if name == "paper-cpu-pj":
             if self.binary is None:  # names() lists it only with the program

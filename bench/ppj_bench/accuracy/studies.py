@@ -7,12 +7,23 @@ Adding a study is one line here: a module with ``STUDY = Study(...)`` (see ``ppj
 
 from __future__ import annotations
 
-from ppj_bench.accuracy import discrepancy, exactness, integration, padded_study, spectrum, targets, trade
+from ppj_bench.accuracy import (
+    discrepancy,
+    domains_study,
+    exactness,
+    integration,
+    padded_study,
+    spectrum,
+    targets,
+    trade,
+)
 from ppj_bench.accuracy.study import Study
 
 STUDIES: tuple[Study, ...] = (
     integration.STUDY,
     padded_study.STUDY,
+    domains_study.DOMAINS,
+    domains_study.CHECK,
     discrepancy.STUDY,
     exactness.STUDY,
     trade.STUDY,

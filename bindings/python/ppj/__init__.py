@@ -2,7 +2,7 @@
 
 Sample i of the sequence `seed` of an algorithm is a pure function of (algorithm, seed, i): every
 backend (cpu-reference, cpu, vulkan), window, thread count and machine gives the same bits.
-`dimensions=D` gives D decorrelated pairs per sample.
+`dimensions=D` gives D decorrelated pairs per sample (sobol-1: pairs 2k and 2k + 1 one 4D point).
 
 >>> import ppj
 >>> ppj.generate(4, seed=7).shape
