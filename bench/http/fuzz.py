@@ -13,6 +13,7 @@ reports the branch coverage of the layer's four modules. Prints a table and writ
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime
 import importlib.util
 import io
@@ -140,10 +141,8 @@ def _replay(corpus: Path) -> dict[str, float]:
     loop = fuzzing.FakeClockLoop()
     try:
         for path in sorted(corpus.iterdir()):
-            try:
+            with contextlib.suppress(fuzzing.Finding):  # already reported by the run
                 fuzzing.check(loop, path.read_bytes())
-            except fuzzing.Finding:
-                pass  # already reported by the run
     finally:
         loop.shut()
         cov.stop()

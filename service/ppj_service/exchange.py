@@ -16,7 +16,7 @@ import logging
 from collections.abc import Callable
 from typing import Any, Protocol
 
-from .heads import CONTINUE, BadHead, content_length, render_parts
+from .heads import CONTINUE, BadHead, render_parts
 
 logger = logging.getLogger("ppj.http")
 
@@ -87,8 +87,8 @@ class Cycle:
     """One request and its response: the ASGI `receive` and `send` of one app call."""
 
     __slots__ = (
-        "_continued", "_event", "_request_sent", "chunked", "complete", "conn", "dropped", "head", "head_sent",
-        "headers", "keep_alive", "length", "request", "scope", "sent", "status",
+        "_continued", "_event", "_request_sent", "bodiless", "chunked", "complete", "conn", "dropped", "head",
+        "head_sent", "headers", "keep_alive", "length", "request", "scope", "sent", "status",
     )  # fmt: skip
 
     def __init__(self, conn: Connection, request: ParsedRequest) -> None:
@@ -97,6 +97,7 @@ class Cycle:
         self.scope = request.scope
         self.keep_alive = request.keep_alive and not conn.state.stopping
         self.head = request.scope["method"] == "HEAD"
+        self.bodiless = self.head  # no content goes out: a HEAD answer, a 204 or a 304 (set with the head)
         self.status = 0
         self.headers: list[tuple[bytes, bytes]] = []
         self.head_sent = False
@@ -210,52 +211,45 @@ class Cycle:
                 self._fail()
                 return
             self.head_sent = True
-            if self.head or not body or self.status in (204, 304):
+            if self.bodiless or not body:
                 transport.write(head)
             elif self.chunked:
                 transport.write(head + b"%x\r\n" % len(body))
                 transport.write(body)
                 transport.write(b"\r\n")
-            elif len(body) <= 65536:
-                self._count(len(body))
-                transport.write(head + body)
             else:
-                self._count(len(body))
-                transport.write(head)
-                transport.write(body)
-        elif body and not self.head and self.status not in (204, 304):
+                self.sent = n = len(body)
+                if self.length is not None and n > self.length:
+                    self._broken("more than")
+                if n <= 65536:
+                    transport.write(head + body)
+                else:
+                    transport.write(head)
+                    transport.write(body)
+        elif body and not self.bodiless:
             if self.chunked:
                 transport.write(b"%x\r\n" % len(body))
                 transport.write(body)
                 transport.write(b"\r\n")
             else:
-                self._count(len(body))
+                self.sent += len(body)
+                if self.length is not None and self.sent > self.length:
+                    self._broken("more than")
                 transport.write(body)
         if not more:
-            self._end()
+            if self.chunked:
+                transport.write(b"0\r\n\r\n")
+            elif self.length is not None and self.sent != self.length and not self.bodiless:
+                self._broken("less than")
+            self.complete = True
+            if self._event is not None:
+                self._event.set()
 
-    def _count(self, n: int) -> None:
-        """Body bytes against the Content-Length sent: never more (the rest would be read as a next response)."""
-        self.sent += n
-        if self.length is not None and self.sent > self.length:
-            self.conn.transport.abort()
-            raise RuntimeError(f"the app sent more than its content-length {self.length}")
-
-    def _end(self) -> None:
-        transport = self.conn.transport
-        if self.chunked and not self.head:
-            transport.write(b"0\r\n\r\n")
-        elif (
-            self.length is not None
-            and self.sent != self.length
-            and not self.head
-            and self.status not in (204, 304)
-        ):
-            transport.abort()
-            raise RuntimeError(f"the app sent {self.sent} bytes of its content-length {self.length}")
-        self.complete = True
-        if self._event is not None:
-            self._event.set()
+    def _broken(self, what: str) -> None:
+        """A body that breaks the Content-Length sent: the connection is aborted, since the bytes beyond it (or
+        the next response, after a short one) would be read as part of another response."""
+        self.conn.transport.abort()
+        raise RuntimeError(f"the app sent {what} its content-length {self.length} ({self.sent} bytes)")
 
     def _head(self, body: bytes | memoryview, more: bool) -> bytes:
         status = self.status
@@ -267,7 +261,9 @@ class Cycle:
         for name, value in self.headers:
             low = name.lower()
             if low == b"content-length":
-                n = content_length(value)
+                if not value.isdigit():  # 1*DIGIT (RFC 9110 8.6); bytes.isdigit is ASCII digits only
+                    raise BadHead(f"content-length {value!r} is not a decimal number")
+                n = int(value)
                 if length is not None and n != length:
                     raise BadHead(f"two content-length values, {length} and {n}")
                 length = n
@@ -279,11 +275,11 @@ class Cycle:
                 parts += (name, b": ", value, b"\r\n")
             elif low != b"transfer-encoding":  # framing is this layer's choice
                 parts += (name, b": ", value, b"\r\n")
+        if status == 204 or status == 304:
+            self.bodiless = True
         if status == 204:
             length = None  # RFC 9110 8.6: no Content-Length on a 204 (the app sends no 1xx)
-        elif length is not None:
-            pass
-        elif status == 304:
+        elif length is not None or status == 304:
             pass
         elif not more:
             if not self.head or body:

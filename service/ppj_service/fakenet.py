@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import Callable, Iterable
-from typing import Any
+from typing import Any, ClassVar
 
 from .exchange import Refusal
 from .protocol import HttpConnection, Limits, ServerState
@@ -26,7 +26,7 @@ class FakeClockLoop(asyncio.SelectorEventLoop):
     for the clock."""
 
     #: Every loop made and not yet shut, for `shut_all`.
-    made: list[FakeClockLoop] = []
+    made: ClassVar[list[FakeClockLoop]] = []
 
     def __init__(self) -> None:
         super().__init__()
@@ -43,6 +43,11 @@ class FakeClockLoop(asyncio.SelectorEventLoop):
         ready = self._ready  # type: ignore[attr-defined]  # asyncio.BaseEventLoop's queue of ready callbacks
         scheduled = self._scheduled  # type: ignore[attr-defined]
         return not ready and not (scheduled and scheduled[0].when() <= self.now)
+
+    def next_timer(self) -> float:
+        """When the earliest scheduled callback is due (infinity when none is)."""
+        scheduled = self._scheduled  # type: ignore[attr-defined]
+        return float(scheduled[0].when()) if scheduled else float("inf")
 
     def shut(self) -> None:
         """Cancels what is still pending (an app held forever), lets it finish, and closes the loop."""
@@ -177,12 +182,6 @@ class Client:
                 self.send(data[start:cut])
                 start = cut
 
-    def quiet(self) -> bool:
-        """Nothing is ready to run (other than the caller) and no timer is due."""
-        ready = self._ready  # type: ignore[attr-defined]  # asyncio.BaseEventLoop's queue of ready callbacks
-        scheduled = self._scheduled  # type: ignore[attr-defined]
-        return not ready and not (scheduled and scheduled[0].when() <= self.now)
-
     def shut(self) -> None:
         """The client shuts down its sending side (a half-close); the transport closes if the layer says so."""
         if not self.transport.closed and self.transport.protocol is not None and not self.conn.eof_received():
@@ -212,10 +211,12 @@ class Client:
         self.loop.run_until_complete(spin())
 
     def advance(self, seconds: float, step: float = 0.25) -> None:
-        """Moves the clock by `seconds`, `step` at a time, firing the timers due at each step."""
-        target = self.loop.now + seconds
-        while self.loop.now < target:
-            self.loop.now = min(target, self.loop.now + step)
+        """Moves the clock by `seconds`, at most `step` at a time and to each timer's time exactly, firing the
+        timers due at each stop."""
+        loop = self.loop
+        target = loop.now + seconds
+        while loop.now < target:
+            loop.now = min(target, loop.now + step, max(loop.next_timer(), loop.now))
             self.settle()
 
     def output(self) -> bytes:

@@ -128,7 +128,7 @@ def check(loop: FakeClockLoop, data: bytes) -> int:
             client.settle()
         if flags & 4:
             client.reset()
-        client.advance(SETTLE_S, step=0.5)
+        client.advance(SETTLE_S, step=SETTLE_S)  # from timer to timer
     except Finding:
         raise
     except Exception as exc:

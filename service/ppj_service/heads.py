@@ -65,10 +65,3 @@ def bad_field(parts: list[bytes]) -> tuple[bytes, bytes] | None:
         if line.translate(None, _LINE_BYTES) or b"\r" in line or b"\n" in line:
             return parts[i], parts[i + 2]
     return None
-
-
-def content_length(value: bytes) -> int:
-    """An app's Content-Length value (1*DIGIT, RFC 9110 8.6) as an integer."""
-    if not value or not value.isdigit() or not value.isascii():
-        raise BadHead(f"content-length {value!r} is not a decimal number")
-    return int(value)

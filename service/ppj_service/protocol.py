@@ -520,7 +520,7 @@ class HttpConnection(asyncio.Protocol):
             return
         cycle = self.cycle
         if cycle is not None and self._early is not None and cycle.request is self._early and not cycle.head_sent:
-            logger.info("Closed a connection whose request body was not complete within %g s.", self.limits.request_timeout)
+            logger.info("Refused a request whose body was not whole within %g s.", self.limits.request_timeout)
             self._refuse_early("timeout")
             return
         if cycle is not None:

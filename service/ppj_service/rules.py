@@ -53,9 +53,9 @@ def check_head(
 ) -> Verdict | None:
     """The verdict on a head, or None for the common head that needs nothing: an HTTP/1.1 request for a path with
     one Host already seen valid and no body, Expect or Transfer-Encoding."""
-    if len(watched) == 1 and version == "1.1" and target[:1] == b"/" and watched[0][1] in _HOSTS:
-        if watched[0][0] == b"host":
-            return None
+    one_host = len(watched) == 1 and watched[0][0] == b"host"
+    if one_host and version == "1.1" and target[:1] == b"/" and watched[0][1] in _HOSTS:
+        return None
     verdict = Verdict()
     verdict.refuse = _check(verdict, version, method, target, watched, max_body)
     return verdict

@@ -177,6 +177,15 @@ class App:
     async def do_bad_length(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
         await self.bad_head(send, 200, [(b"content-length", b"3x")])
 
+    async def do_signed_length(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        await self.bad_head(send, 200, [(b"content-length", b"+3")])
+
+    async def do_spaced_length(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        await self.bad_head(send, 200, [(b"content-length", b" 3")])
+
+    async def do_unicode_length(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        await self.bad_head(send, 200, [(b"content-length", "\u0663".encode())])
+
     async def do_two_lengths(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
         await self.bad_head(send, 200, [(b"content-length", b"3"), (b"content-length", b"4")])
 
@@ -242,12 +251,15 @@ def client(app: Any = None, **limits: Any) -> Client:
     return Client(FakeClockLoop(), app if app is not None else App(), REFUSALS, limits=Limits(**limits))
 
 
-def parse(data: bytes, methods: list[str] | None = None, closed: bool = True) -> list[tuple[int, dict[str, str], bytes]]:
+Answer = tuple[int, dict[str, str], bytes]
+
+
+def parse(data: bytes, methods: list[str] | None = None, closed: bool = True) -> list[Answer]:
     """Every response in `data`, read with h11 as the client of requests with `methods` (GET where not given);
     interim responses are returned with status < 200. Raises h11's error on anything a strict client refuses,
     and AssertionError on bytes after a response that closes the connection."""
     conn = h11.Connection(h11.CLIENT)
-    out: list[tuple[int, dict[str, str], bytes]] = []
+    out: list[Answer] = []
     methods = list(methods or [])
     conn.receive_data(data)
     if closed:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from ppj_service.heads import BadHead, bad_field, content_length, render_head
+from ppj_service.heads import BadHead, bad_field, render_head
 
 from .httpkit import App, _shut_loops, client, parse  # noqa: F401
 
@@ -25,10 +25,11 @@ def answer(path: str, method: str = "GET", version: str = "1.1") -> tuple[App, o
     [
         "/crlf-value", "/lf-value", "/cr-value", "/nul-value", "/bad-name", "/colon-name", "/empty-name",
         "/str-header", "/status-1xx", "/status-big", "/status-text", "/bad-length", "/two-lengths",
+        "/signed-length", "/spaced-length", "/unicode-length",
     ],
 )  # fmt: skip
 def test_a_head_the_app_should_not_send_is_a_500_and_none_of_it_goes_out(path):
-    app, c, answers = answer(path)
+    _app, c, answers = answer(path)
     [(status, headers, body)] = answers
     assert status == 500 and headers["connection"] == "close" and body.startswith(b"{")
     out = c.output()
@@ -60,7 +61,7 @@ def test_204_has_neither_length_nor_body_and_304_keeps_its_length_but_no_body():
 
 def test_head_has_the_headers_of_get_and_no_body():
     for path in ("/", "/length", "/big", "/big-length"):
-        _, get, [(_, get_headers, get_body)] = answer(path)
+        _, _get, [(_, get_headers, get_body)] = answer(path)
         _, head, [(status, headers, body)] = answer(path, "HEAD")
         assert status == 200 and body == b"" and get_body
         assert headers.keys() == get_headers.keys() and headers["content-length"] == get_headers["content-length"]
@@ -94,7 +95,7 @@ def test_the_apps_connection_and_date_fields():
 
 
 def test_receive_after_the_response_is_the_request_then_the_disconnect_at_once():
-    app, c, [(status, _, _)] = answer("/after")
+    app, _c, [(status, _, _)] = answer("/after")
     request = {"type": "http.request", "body": b"", "more_body": False}
     assert status == 200 and app.received == [request, {"type": "http.disconnect"}]
 
@@ -113,7 +114,7 @@ def test_an_app_that_fails_mid_body_aborts_the_connection(path):
 
 
 def test_an_app_that_raises_after_its_answer_keeps_the_answer_and_closes():
-    _, c, [(status, headers, body)] = answer("/raise-after-end")
+    _, c, [(status, _headers, body)] = answer("/raise-after-end")
     assert (status, body) == (200, b"ok") and c.transport.closed
 
 
@@ -136,10 +137,6 @@ def test_the_head_writer_refuses_what_it_cannot_send():
             render_head(status, fields, b"")
     parts = [b"ok", b": ", b"1", b"\r\n", b"x", b": ", b"\x7f", b"\r\n"]
     assert bad_field(parts) == (b"x", b"\x7f") and bad_field(parts[:4]) is None
-    assert content_length(b"12") == 12
-    for value in (b"", b"-1", b"1 ", "\u0661".encode(), b"0x1"):
-        with pytest.raises(BadHead):
-            content_length(value)
 
 
 def test_an_app_that_raises_after_the_client_left_is_not_answered():
@@ -152,6 +149,6 @@ def test_an_app_that_raises_after_the_client_left_is_not_answered():
 
 def test_head_of_an_empty_body_without_a_length_says_no_length():
     _, c, [(status, headers, body)] = answer("/empty", "HEAD")
-    assert status == 200 and "content-length" not in headers and not c.transport.closed
-    _, c, [(status, headers, body)] = answer("/empty")
+    assert status == 200 and body == b"" and "content-length" not in headers and not c.transport.closed
+    _, c, [(status, headers, _body)] = answer("/empty")
     assert headers["content-length"] == "0"

@@ -202,7 +202,8 @@ def test_must_heads_a_parser_must_reject_are_400(head):
 
 def test_must_chunked_request_bodies_are_read():
     _, [(status, _, body)] = exchange(
-        b"POST /echo HTTP/1.1\r\nhost: a\r\ntransfer-encoding: chunked\r\n\r\n3\r\nabc\r\n2;x=y\r\nde\r\n0\r\nt: 1\r\n\r\n"
+        b"POST /echo HTTP/1.1\r\nhost: a\r\ntransfer-encoding: chunked\r\n\r\n"
+        b"3\r\nabc\r\n2;x=y\r\nde\r\n0\r\nt: 1\r\n\r\n"
     )
     assert (status, body) == (200, b"echo:abcde")
 
@@ -246,7 +247,7 @@ def test_must_no_length_or_body_on_204_and_no_body_on_304():
 
 
 def test_must_no_transfer_encoding_to_http_1_0():
-    c, [(_, headers, body)] = exchange(b"GET /stream HTTP/1.0\r\n\r\n")
+    _c, [(_, headers, body)] = exchange(b"GET /stream HTTP/1.0\r\n\r\n")
     assert "transfer-encoding" not in headers and body == b"onetwothree"
 
 

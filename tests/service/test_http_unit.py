@@ -163,7 +163,7 @@ def test_a_head_over_the_bound_is_431_as_it_arrives():
     c.send(b"GET / HTTP/1.1\r\nhost: x\r\n")
     for _ in range(10):
         c.send(b"x-filler: " + b"y" * 40 + b"\r\n")
-    [(status, headers, body)] = parse(c.output())
+    [(status, _headers, body)] = parse(c.output())
     assert status == 431 and b"head-too-large" in body
     assert c.conn.head_bytes <= 200 + 52
 
@@ -206,7 +206,7 @@ def test_http_1_0_streams_are_close_delimited_never_chunked():
 def test_a_request_with_connection_close_is_the_last_one_read():
     c = client()
     c.send(b"GET / HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n" + GET)
-    [(status, headers, _)] = parse(c.output())
+    [(_status, headers, _)] = parse(c.output())
     assert headers["connection"] == "close" and c.transport.closed
 
 
@@ -454,7 +454,8 @@ def test_a_refusal_while_reading_is_paused_leaves_it_to_the_linger():
     app = App()
     c = client(app, max_head_bytes=9000)
     padded = b"GET / HTTP/1.1\r\nhost: x\r\nx-pad: " + b"p" * 1000 + b"\r\n\r\n"
-    c.send(b"GET /hold HTTP/1.1\r\nhost: x\r\n\r\n" + padded * (MAX_QUEUED + 1) + b"GET / HTTP/1.1\r\nx: " + b"y" * 9000)
+    tail = b"GET / HTTP/1.1\r\nx: " + b"y" * 9000
+    c.send(b"GET /hold HTTP/1.1\r\nhost: x\r\n\r\n" + padded * (MAX_QUEUED + 1) + tail)
     app.release.set()
     c.settle(400)
     assert statuses(c) == [200] * (MAX_QUEUED + 2) + [431] and c.transport.reading and c.transport.eof_written
