@@ -10,6 +10,9 @@ import ppj
 DESCRIPTIONS = {
     "pj-1": "progressive jittered (every prefix 4^k stratified on the 2^k grid)",
     "pmj02-1": "a progressive (0,2)-sequence (Owen-scrambled Sobol', every prefix 2^m a (0,m,2)-net)",
+    "sobol-1": "Owen-scrambled Sobol' in four-dimensional domains: pairs 2k and 2k + 1 of `dimensions` are one point of"
+    " Sobol' dimensions 0..3 (every prefix 2^m a (t,m,4)-net, t <= 3), so integrands that couple two pairs converge at"
+    " a QMC rate; pair 0 (and the answer without dimensions) is pmj02-1's",
 }
 
 

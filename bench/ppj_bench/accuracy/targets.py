@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ppj_bench import padded, report
+from ppj_bench import padded, report, seedstats
 from ppj_bench.accuracy.study import Context, Study, fmt
 
 
@@ -30,6 +30,7 @@ def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
                     "what": f"{name}: gaussian RMSE at N = 4096",
                     "target": "<= 2.5e-6" if name == "pmj02-1" else "(for comparison)",
                     "value": gaussian["rmse_at_powers"]["4096"],
+                    "stats": gaussian.get("stats_at_powers", {}).get("4096"),
                     "unit": "",
                     "met": ("yes" if gaussian["rmse_at_powers"]["4096"] <= 2.5e-6 else "no")
                     if name == "pmj02-1"
@@ -54,12 +55,17 @@ def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
     return out
 
 
+def _measured(target: dict[str, Any]) -> str:
+    """The figure, an RMSE with its spread over sets of seeds and its kurtosis where the run has them."""
+    if target["unit"] == "x":
+        return f"{target['value']:.3f}x"
+    return seedstats.cell(target["stats"], absolute=True) if target.get("stats") else fmt(target["value"])
+
+
 def section(rows: list[dict[str, Any]]) -> list[str]:
     if not rows:
         return []
-    body = [
-        [t["what"], t["target"], fmt(t["value"]) if t["unit"] != "x" else f"{t['value']:.3f}x", t["met"]] for t in rows
-    ]
+    body = [[t["what"], t["target"], _measured(t), t["met"]] for t in rows]
     return [
         "## pmj02-1 and padded dimensions against their targets",
         "",

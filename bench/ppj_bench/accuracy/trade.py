@@ -172,6 +172,8 @@ def section(result: dict[str, Any]) -> list[str]:
     return [
         f"## The trade at N = {result['count']}: ns per sample (median) against RMSE",
         "",
+        "(Each RMSE's spread over sets of seeds and its kurtosis: the RMSE tables, at the same N.)",
+        "",
         report.table(["method", "ns/sample", "RMSE disk", "RMSE gaussian"], body),
         "",
     ]

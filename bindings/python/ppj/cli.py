@@ -268,7 +268,8 @@ def _add_generate(commands: Any) -> None:
         "--dimensions",
         "-D",
         metavar="D",
-        help=f"D decorrelated pairs per sample, 1..{MAX_DIMENSIONS}: rows of D (x, y) pairs (default: one pair)",
+        help=f"D decorrelated pairs per sample, 1..{MAX_DIMENSIONS}: rows of D (x, y) pairs (default: one pair; "
+        "sobol-1: pairs 2k and 2k+1 one 4D point)",
     )
     generate.add_argument(
         "--output", "-o", metavar="FILE", help="FILE.npy, .bin, .csv or .json (default: CSV on standard output)"
@@ -325,7 +326,7 @@ def _add_plot(commands: Any) -> None:
 
 
 def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
-    parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1).")
+    parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1, sobol-1).")
     parser.add_argument("--version", action="version", version=f"ppj {ppj.__version__} ({ppj.ALGORITHM})")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
