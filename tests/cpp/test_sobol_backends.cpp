@@ -165,6 +165,10 @@ TEST(SobolCpu, EveryInstructionSetAndThreadCountEqualsReference) {
     for (std::size_t j = 0; j < many.size(); ++j) {
         many[j] = 0x9e3779b97f4a7c15ull * (j + 1);
     }
+    std::vector<std::uint64_t> big(8500);
+    for (std::size_t j = 0; j < big.size(); ++j) {
+        big[j] = j == 0 ? kMaxSeed : 0xbf58476d1ce4e5b9ull * j;
+    }
     struct Shape {
         std::vector<std::uint64_t> seeds;
         Request request;
@@ -178,6 +182,9 @@ TEST(SobolCpu, EveryInstructionSetAndThreadCountEqualsReference) {
         {many, request_of(Algorithm::sobol1, 10, 3, 2, DType::float32)},
         {many, request_of(Algorithm::sobol1, 3, 5, 64, DType::float32)},
         {many, request_of(Algorithm::sobol1, 1, kIndexSpace - 1, 5, DType::float64)},
+        // Many seeds whose output is streamed (over 4 MiB): whole seeds per task.
+        {big, request_of(Algorithm::sobol1, 16, 7, 2, DType::float64)},
+        {big, request_of(Algorithm::sobol1, 24, 0, 3, DType::float32)},
     };
     for (const Shape& shape : shapes) {
         const auto want = test::output_of("cpu-reference", shape.seeds, shape.request);
