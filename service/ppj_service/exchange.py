@@ -20,6 +20,9 @@ from .heads import CONTINUE, BadHead, render_parts
 
 logger = logging.getLogger("ppj.http")
 
+#: The fields of an app's head that this layer reads or replaces rather than sends as they are.
+_FRAMING = frozenset((b"content-length", b"connection", b"date", b"transfer-encoding"))
+
 
 class ClientDisconnected(OSError):
     """Raised by `send` once the client is gone (ASGI 2.4): the app stops making a body nobody reads."""
@@ -259,22 +262,23 @@ class Cycle:
         parts: list[bytes] = []  # name, b": ", value, b"\r\n" for each field sent
         date = self.conn.state.date_header()
         for name, value in self.headers:
-            low = name.lower()
-            if low == b"content-length":
+            # Names are lowercase (ASGI; render_parts refuses others), so the framing fields are found as they are.
+            if name not in _FRAMING:
+                parts += (name, b": ", value, b"\r\n")
+            elif name == b"content-length":
                 if not value.isdigit():  # 1*DIGIT (RFC 9110 8.6); bytes.isdigit is ASCII digits only
                     raise BadHead(f"content-length {value!r} is not a decimal number")
                 n = int(value)
                 if length is not None and n != length:
                     raise BadHead(f"two content-length values, {length} and {n}")
                 length = n
-            elif low == b"connection":
+            elif name == b"connection":
                 if b"close" in value.lower():
                     self.keep_alive = False
-            elif low == b"date":
+            elif name == b"date":
                 date = b""  # the app's own Date (one only, RFC 9110 6.6.1)
                 parts += (name, b": ", value, b"\r\n")
-            elif low != b"transfer-encoding":  # framing is this layer's choice
-                parts += (name, b": ", value, b"\r\n")
+            # transfer-encoding: framing is this layer's choice
         if status == 204 or status == 304:
             self.bodiless = True
         if status == 204:

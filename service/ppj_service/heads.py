@@ -17,12 +17,14 @@ STATUS_LINES = {s.value: b"HTTP/1.1 %d %s\r\n" % (s.value, s.phrase.encode()) fo
 #: The interim answer to `Expect: 100-continue` (RFC 9110 10.1.1), never sent to an HTTP/1.0 client (15.2).
 CONTINUE = b"HTTP/1.1 100 Continue\r\n\r\n"
 
-_TOKEN = re.compile(rb"[!#$%&'*+\-.^_`|~0-9A-Za-z]+")
+_TOKEN = re.compile(rb"[!#$%&'*+\-.^_`|~0-9a-z]+")
 # The bytes a field line may hold: any but the control bytes (HTAB aside); CR and LF are counted apart, since each
 # line ends in one CRLF of this module's own.
 _LINE_BYTES = bytes(c for c in range(256) if c in (9, 10, 13) or 32 <= c < 127 or c > 127)
 #: Field names already found to be tokens (the few an app sends, checked once each); bounded.
 _TOKENS: set[bytes] = set()
+#: Field blocks already checked whole (a server sends the same few heads again and again); bounded.
+_BLOCKS: set[bytes] = set()
 
 
 class BadHead(ValueError):
@@ -46,15 +48,20 @@ def render_parts(status: int, parts: list[bytes], date: bytes) -> bytes:
         block = b"".join(parts)
     except TypeError:
         raise BadHead("a field name or value is not bytes") from None
+    if block in _BLOCKS:  # the same fields as a head sent before (a repeated response): checked then
+        return STATUS_LINES.get(status, b"HTTP/1.1 %d \r\n" % status) + date + block + b"\r\n"
     lines = len(parts) // 4
     if block.translate(None, _LINE_BYTES) or block.count(b"\n") != lines or block.count(b"\r") != lines:
         raise BadHead(f"a control byte, CR or LF in the field {bad_field(parts)!r}")
     for name in parts[::4]:
         if name not in _TOKENS:
             if _TOKEN.fullmatch(name) is None:
-                raise BadHead(f"the field name {name!r} is not a token")
+                raise BadHead(f"the field name {name!r} is not a lowercase token (ASGI asks for lowercase names)")
             if len(_TOKENS) < 256:
                 _TOKENS.add(name)
+    if len(_BLOCKS) >= 1024:
+        _BLOCKS.clear()
+    _BLOCKS.add(block)
     return STATUS_LINES.get(status, b"HTTP/1.1 %d \r\n" % status) + date + block + b"\r\n"
 
 

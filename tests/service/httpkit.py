@@ -76,7 +76,7 @@ class App:
         await send({"type": "http.response.body", "body": b"b" * 100_000})
 
     async def do_big_length(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
-        await self.start(send, headers=[(b"Content-Length", b"100000")])
+        await self.start(send, headers=[(b"content-length", b"100000")])
         await send({"type": "http.response.body", "body": b"b" * 100_000})
 
     async def do_nocontent(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
@@ -176,6 +176,9 @@ class App:
 
     async def do_bad_length(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
         await self.bad_head(send, 200, [(b"content-length", b"3x")])
+
+    async def do_upper_name(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        await self.bad_head(send, 200, [(b"Content-Length", b"3")])
 
     async def do_signed_length(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
         await self.bad_head(send, 200, [(b"content-length", b"+3")])

@@ -25,7 +25,7 @@ def answer(path: str, method: str = "GET", version: str = "1.1") -> tuple[App, o
     [
         "/crlf-value", "/lf-value", "/cr-value", "/nul-value", "/bad-name", "/colon-name", "/empty-name",
         "/str-header", "/status-1xx", "/status-big", "/status-text", "/bad-length", "/two-lengths",
-        "/signed-length", "/spaced-length", "/unicode-length",
+        "/signed-length", "/spaced-length", "/unicode-length", "/upper-name",
     ],
 )  # fmt: skip
 def test_a_head_the_app_should_not_send_is_a_500_and_none_of_it_goes_out(path):
