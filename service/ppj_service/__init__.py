@@ -1,5 +1,6 @@
 """ppj_service: the HTTP service of ppj (`ppj serve`), serving every algorithm of ppj.ALGORITHMS (pj-1, the
-progressive jittered sequence, and pmj02-1, the progressive (0,2)-sequence) on its own HTTP/1.1 layer.
+progressive jittered sequence, pmj02-1, the progressive (0,2)-sequence, and sobol-1, Owen-scrambled Sobol' in four
+dimensions) on its own HTTP/1.1 layer.
 
 `main(argv)` runs the server; `create_app(settings)` builds the ASGI app; `Settings` is its configuration.
 """
