@@ -23,6 +23,8 @@ Each engine is a subclass of ``scipy.stats.qmc.QMCEngine`` and behaves as scipy 
   ``ppj.generate(n, 7, dtype="float64")``. A ``numpy.random.Generator`` or None (as ``seed`` or ``rng``) draws a
   64-bit seed, as scipy's engines draw their scrambling: from a child spawned off the Generator (which is not
   advanced), or from fresh operating-system entropy for None. The drawn seed is ``engine.seed``.
+- scipy's ``optimization`` (random-cd, lloyd) is not offered: it moves the points after drawing them, and the draws
+  would no longer be the sequence.
 - ``backend`` picks the ppj backend ("auto" by default); every backend gives the same bits. ``workers`` is accepted
   and ignored (ppj uses its own threads), as scipy's engines other than Halton do.
 
