@@ -10,8 +10,8 @@
 //   cpu/cpu_model.hpp    ppj::cpu_model(), as backend "cpu" names its device
 //   vulkan/context.hpp   ppj::vk::Context, the backend's own instance and device (one-time costs)
 //   vulkan/validation.hpp ppj::vulkan_setup_times(), the backend's own one-time cost breakdown
-// The Vulkan two need the Vulkan headers: a program that includes this header with
-// PPJ_INTERNAL_VULKAN=1 links Vulkan::Vulkan (bench/CMakeLists.txt does when the core has Vulkan).
+// The Vulkan two come with PPJ_INTERNAL_VULKAN=1 (a core built with Vulkan): they need the Vulkan
+// headers (ppj_core_internal gives them) but not the loader, which the context opens at run time.
 #pragma once
 
 #include "cpu/cpu_kernels.hpp"
