@@ -68,6 +68,7 @@ CHECK_INTEGRANDS = ("gaussian", "product", "disk and x1 < y1")
 CHECK_TARGETS = {"gaussian": 1.70e-5, "product": 2.13e-4, "disk and x1 < y1": 5.21e-3}
 CHECK_FACTOR = 1.05
 CHECK_KURTOSIS = 4.0
+CHECK_SEEDS = 4096  # the seeds the targets are figures over
 
 METHODS = {
     "pj-1 padded": "ppj.generate_many(N, seeds, dtype='float64', algorithm='pj-1', dimensions=2 or 4)",
@@ -167,7 +168,7 @@ def _check_errors(make: Callable[[int], np.ndarray], seeds: int, count: int) -> 
     return errors
 
 
-def sobol1_check(ppj: Any, seeds: int = 4096, count: int = 4096, with_scipy: bool = True) -> dict[str, Any]:
+def sobol1_check(ppj: Any, seeds: int = CHECK_SEEDS, count: int = 4096, with_scipy: bool = True) -> dict[str, Any]:
     """The done-when figures: sobol-1 (float32, as ppj.generate gives by default) over seeds 0..seeds-1 at N =
     count, relative RMSE, spread over independent sets and kurtosis per integrand, against the targets."""
 
@@ -198,7 +199,10 @@ def sobol1_check(ppj: Any, seeds: int = 4096, count: int = 4096, with_scipy: boo
                 "relative_rmse": mine["relative_rmse"],
                 "limit": limit,
                 "kurtosis": mine["kurtosis"],
-                "met": mine["relative_rmse"] <= limit and mine["kurtosis"] < CHECK_KURTOSIS,
+                # The targets are figures over 4096 seeds: fewer seeds (--quick) give the figures, not a verdict.
+                "met": (mine["relative_rmse"] <= limit and mine["kurtosis"] < CHECK_KURTOSIS)
+                if seeds >= CHECK_SEEDS
+                else None,
             }
         )
     return {
@@ -207,7 +211,7 @@ def sobol1_check(ppj: Any, seeds: int = 4096, count: int = 4096, with_scipy: boo
         "count": count,
         "stats": stats,
         "checks": rows,
-        "met": all(r["met"] for r in rows),
+        "met": all(r["met"] for r in rows) if seeds >= CHECK_SEEDS else None,
     }
 
 
@@ -258,7 +262,8 @@ def check_markdown(check: dict[str, Any], table: Callable[[list[str], list[list[
         cells = [integrand, seedstats.cell(check["stats"]["sobol-1"][integrand])]
         if "scipy sobol d=4" in check["stats"]:
             cells.append(seedstats.cell(check["stats"]["scipy sobol d=4"][integrand]))
-        cells += [f"<= {row['limit']:.2e}, k < {CHECK_KURTOSIS:g}", "yes" if row["met"] else "no"]
+        verdict = f"- ({CHECK_SEEDS} seeds needed)" if row["met"] is None else "yes" if row["met"] else "no"
+        cells += [f"<= {row['limit']:.2e}, k < {CHECK_KURTOSIS:g}", verdict]
         body.append(cells)
     header = ["integrand", "sobol-1"] + (["scipy sobol d=4"] if "scipy sobol d=4" in check["stats"] else [])
     sets = check["stats"]["sobol-1"][CHECK_INTEGRANDS[0]]["sets"]
@@ -336,7 +341,7 @@ def run_check(args: Any, command: str) -> int:
         return 1
     info = machine.describe(ppj)
     label = args.machine or machine.label(info)
-    check = sobol1_check(ppj, seeds=QUICK_CHECK_SEEDS if args.quick else 4096)
+    check = sobol1_check(ppj, seeds=QUICK_CHECK_SEEDS if args.quick else CHECK_SEEDS)
     result = {"benchmark": "ppj bench --sobol1-check", "label": label, "command": command, "machine": info}
     result["sobol1_check"] = check
     directory = results_dir(args.out_dir)
@@ -349,4 +354,4 @@ def run_check(args: Any, command: str) -> int:
         write_json(Path(args.json), result)
     print(text)
     print(f"wrote {json_path}\nwrote {md_path}")
-    return 0 if check["met"] or args.quick else 3
+    return 3 if check["met"] is False else 0

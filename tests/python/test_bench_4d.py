@@ -81,6 +81,11 @@ def test_the_check_table_says_met_or_not() -> None:
     }
     text = "\n".join(accuracy_4d.check_markdown(check, report.table))
     assert "| gaussian | 1.00e-05 (0.90-1.10) k3.0 | <= 1.79e-05, k < 4 | yes |" in text
+    check["checks"][1]["met"] = False
+    check["checks"][2]["met"] = None  # fewer seeds than the targets' 4096: no verdict
+    text = "\n".join(accuracy_4d.check_markdown(check, report.table))
+    assert "| product | 1.00e-05 (0.90-1.10) k3.0 | <= 2.24e-04, k < 4 | no |" in text
+    assert "| disk and x1 < y1 | 1.00e-05 (0.90-1.10) k3.0 | <= 5.47e-03, k < 4 | - (4096 seeds needed) |" in text
 
 
 def test_the_sobol1_check_runs_as_a_command(tmp_path: Path, clean_env: dict[str, str]) -> None:
@@ -90,6 +95,7 @@ def test_the_sobol1_check_runs_as_a_command(tmp_path: Path, clean_env: dict[str,
     document = json.loads((tmp_path / "smoke-sobol1-check.json").read_text())
     check = document["sobol1_check"]
     assert check["seeds"] == accuracy_4d.QUICK_CHECK_SEEDS and check["count"] == 4096
+    assert check["met"] is None and all(row["met"] is None for row in check["checks"])  # 64 seeds: no verdict
     # The same figures from the calls the check names, here.
     for integrand in accuracy_4d.CHECK_INTEGRANDS:
         _, _, f, exact = accuracy_4d.INTEGRANDS[integrand]

@@ -19,7 +19,7 @@ def _domains(context: Context) -> dict[str, Any] | None:
 def _check(context: Context) -> dict[str, Any] | None:
     if not accuracy_4d.available(context.ppj):
         return None
-    seeds = accuracy_4d.QUICK_CHECK_SEEDS if context.quick else 4096
+    seeds = accuracy_4d.QUICK_CHECK_SEEDS if context.quick else accuracy_4d.CHECK_SEEDS
     return accuracy_4d.sobol1_check(context.ppj, seeds=seeds)
 
 
