@@ -15,7 +15,7 @@ same call), scipy's scrambled Sobol' in d = 4 and d = 8 (LMS + digital shift, ``
 random. Relative RMSE over the seeds at N = 4^1..4^7 (every method is progressive or a base-2 prefix), the slope,
 and at every N the spread over independent sets of seeds and the error's kurtosis (seedstats.py).
 
-``sobol1_check`` is the issue's done-when figure: ``ppj.generate(4096, s, algorithm="sobol-1", dimensions=2)``
+``sobol1_check`` is sobol-1's acceptance figure: ``ppj.generate(4096, s, algorithm="sobol-1", dimensions=2)``
 over seeds 0..4095 on the three 4D integrands against 1.05x scipy d=4's relative RMSE over 4096 seeds (1.70e-5,
 2.13e-4, 5.21e-3), with error kurtosis below 4; scipy's d = 4 over the same seeds beside it.
 """
@@ -64,7 +64,7 @@ INTEGRANDS: dict[str, tuple[str, int, Callable[[np.ndarray], np.ndarray], float]
     "gaussian 8D": ("exp(-(x0^2 + y0^2 + ... + x3^2 + y3^2)), dimensions=4", 8, _gaussian, _G**8),
 }
 CHECK_INTEGRANDS = ("gaussian", "product", "disk and x1 < y1")
-# scipy Sobol' d=4 over 4096 seeds at N = 4096 (the issue's measurement), and the factor allowed over it.
+# scipy Sobol' d=4 over 4096 seeds at N = 4096 (measured over 4096 seeds), and the factor allowed over it.
 CHECK_TARGETS = {"gaussian": 1.70e-5, "product": 2.13e-4, "disk and x1 < y1": 5.21e-3}
 CHECK_FACTOR = 1.05
 CHECK_KURTOSIS = 4.0
@@ -169,7 +169,7 @@ def _check_errors(make: Callable[[int], np.ndarray], seeds: int, count: int) -> 
 
 
 def sobol1_check(ppj: Any, seeds: int = CHECK_SEEDS, count: int = 4096, with_scipy: bool = True) -> dict[str, Any]:
-    """The done-when figures: sobol-1 (float32, as ppj.generate gives by default) over seeds 0..seeds-1 at N =
+    """The acceptance figures: sobol-1 (float32, as ppj.generate gives by default) over seeds 0..seeds-1 at N =
     count, relative RMSE, spread over independent sets and kurtosis per integrand, against the targets."""
 
     def sobol1(s: int) -> np.ndarray:
@@ -255,7 +255,7 @@ def markdown(result: dict[str, Any], table: Callable[[list[str], list[list[str]]
 
 
 def check_markdown(check: dict[str, Any], table: Callable[[list[str], list[list[str]]], str]) -> list[str]:
-    """The done-when section: sobol-1 over 4096 seeds against the targets, scipy d=4 beside."""
+    """The acceptance section: sobol-1 over 4096 seeds against the targets, scipy d=4 beside."""
     body = []
     for row in check["checks"]:
         integrand = row["integrand"]
@@ -268,7 +268,7 @@ def check_markdown(check: dict[str, Any], table: Callable[[list[str], list[list[
     header = ["integrand", "sobol-1"] + (["scipy sobol d=4"] if "scipy sobol d=4" in check["stats"] else [])
     sets = check["stats"]["sobol-1"][CHECK_INTEGRANDS[0]]["sets"]
     return [
-        f"## sobol-1 done-when check: {check['call']}, N = {check['count']}",
+        f"## sobol-1 acceptance check: {check['call']}, N = {check['count']}",
         "",
         f"Relative RMSE over {check['seeds']} seeds (least and largest over {sets} sets of "
         f"{check['seeds'] // sets}), kurtosis k. Target: at most {CHECK_FACTOR}x scipy d=4's figures over 4096 seeds "
@@ -331,7 +331,7 @@ def plots_of(result: dict[str, Any], directory: Path) -> list[Path]:
 
 
 def run_check(args: Any, command: str) -> int:
-    """``ppj bench --sobol1-check``: the done-when check alone, its table printed and written (JSON, Markdown)."""
+    """``ppj bench --sobol1-check``: the acceptance check alone, its table printed and written (JSON, Markdown)."""
     from ppj_bench import machine, report
     from ppj_bench.common import import_ppj, results_dir, write_json
 

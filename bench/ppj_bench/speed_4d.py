@@ -54,7 +54,7 @@ def methods(ppj: Any, vulkan: bool, count: int = COUNT) -> dict[str, Callable[[]
 
 
 def run(ppj: Any, vulkan: bool, runs: int, tick: Callable[[], None], count: int = COUNT) -> dict[str, Any]:
-    """The timings and the ratios to cpu sobol-1; the ratio the issue sets a target for is scipy's (at 4^10)."""
+    """The timings and the ratios to cpu sobol-1; the ratio with a target is scipy's (at 4^10)."""
     measured = timing.interleaved(methods(ppj, vulkan, count), runs, 0.05, tick)
     base = measured.get("cpu sobol-1 d2 out", {}).get("median_ms")
     rows = []

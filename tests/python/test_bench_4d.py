@@ -107,4 +107,4 @@ def test_the_sobol1_check_runs_as_a_command(tmp_path: Path, clean_env: dict[str,
         assert check["stats"]["sobol-1"][integrand]["relative_rmse"] == pytest.approx(
             math.sqrt(np.mean(np.square(errors))) / exact, rel=1e-12
         )
-    assert "sobol-1 done-when check" in result.stdout
+    assert "sobol-1 acceptance check" in result.stdout

@@ -7,7 +7,7 @@
   built against naive padding (another seed at the same index), random and 4D Sobol;
 - ``domains_study`` (over ``ppj_bench.accuracy_4d``): integrands that couple two pairs (4D) and two sobol-1 domains
   (8D), for pj-1 and pmj02-1 padded, sobol-1, scipy's Sobol' d=4 / d=8 and random, every RMSE with its spread over
-  sets of seeds and kurtosis; and the sobol-1 done-when check over 4096 seeds;
+  sets of seeds and kurtosis; and the sobol-1 acceptance check over 4096 seeds;
 - ``discrepancy``: L2-star at powers of 4 and at the prefixes between them, where plain jittered sampling, taken in
   its cell order, has no good prefixes;
 - ``exactness``: stratification failures at 4^8..4^12 (the core program's --exactness mode);

@@ -1,5 +1,5 @@
 """Four-dimensional domains (``ppj_bench.accuracy_4d``: integrands that couple two pairs, and two domains) and the
-sobol-1 done-when check, as two studies of the run."""
+sobol-1 acceptance check, as two studies of the run."""
 
 from __future__ import annotations
 
