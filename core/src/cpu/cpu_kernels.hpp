@@ -14,7 +14,7 @@
 // bits, so every dtype gives the bits of the uint32 loop.
 //
 // The instruction set is chosen at run time (cpuid), so one binary runs on any x86-64; the
-// vector code is compiled for AVX2 and AVX-512 with function-level target options only.
+// vector code is compiled for AVX2 and AVX-512 in translation units of its own (isa_tables.hpp).
 #pragma once
 
 #include <cstddef>

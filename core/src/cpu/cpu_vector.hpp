@@ -1,8 +1,8 @@
 // cpu_vector.hpp - the vector kernels of backend "cpu", written once over a lane type V.
 //
-// Included by cpu_simd.cpp inside a region compiled for one instruction set (and a namespace of
-// its own), once per instruction set, after V and Io<D> are defined there. It therefore has
-// no #include and no include guard: everything it uses is included before the region.
+// Included by each per-instruction-set translation unit of pj-1 (pj1_avx2.cpp, pj1_avx512.cpp),
+// inside its anonymous namespace, after V and Io<D> are defined there. It therefore has no
+// #include and no include guard: everything it uses is included before the namespace.
 //
 // V provides, over W lanes of uint32 (R) and lane masks (M): set1, load, store, add, sub, xor_,
 // and_, or_, srl, sll (runtime counts), srlv, sllv (per-lane counts), xor_or ((a ^ b) | c), xor_and (a ^ (b & c)),

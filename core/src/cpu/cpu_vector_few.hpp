@@ -1,8 +1,8 @@
 // cpu_vector_few.hpp - the vector kernels of backend "cpu" for requests of few samples: many
 // seeds in the vector lanes, and the first samples of a prefix.
 //
-// Included by cpu_simd.cpp right after cpu_vector.hpp and cpu_vector_index.hpp, in the same region
-// and namespace (it uses Keys, philox and window_samples from there); like them, no #include and
+// Included by pj1_avx2.cpp and pj1_avx512.cpp right after cpu_vector.hpp and cpu_vector_index.hpp,
+// in the same namespace (it uses Keys, philox and window_samples from there); like them, no #include and
 // no include guard.
 
 // ---- many seeds, few samples --------------------------------------------------------------

@@ -1,8 +1,8 @@
 // cpu_vector_index.hpp - the index kernel of backend "cpu": any window of indices, each sample
 // walked from sample 0 through the nonzero base-4 digits of its index (pj1_sample).
 //
-// Included by cpu_simd.cpp right after cpu_vector.hpp, in the same region and namespace (it uses
-// Keys and philox from there); like it, no #include and no include guard.
+// Included by pj1_avx2.cpp and pj1_avx512.cpp right after cpu_vector.hpp, in the same namespace
+// (it uses Keys and philox from there); like it, no #include and no include guard.
 
 // ---- index kernel -------------------------------------------------------------------------
 //

@@ -1,8 +1,7 @@
-// pmj02_avx512_lanes.hpp - the 16-lane type V of the AVX-512 pmj02 kernels (pmj02_simd.cpp).
+// pmj02_avx512_lanes.hpp - the 16-lane type V of the AVX-512 pmj02 kernels.
 //
-// Included twice by pmj02_simd.cpp, in the AVX-512 region and in the AVX-512 + GFNI region,
-// after that region defines reverse_each_byte() (the bits of each byte reversed); no #include
-// and no include guard, like pmj02_vector.hpp.
+// Included by pmj02_avx512.cpp and pmj02_avx512_gfni.cpp, after each defines reverse_each_byte()
+// (the bits of each byte reversed); no #include and no include guard, like pmj02_vector.hpp.
 
 using R = __m512i;
 

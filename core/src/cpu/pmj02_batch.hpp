@@ -1,7 +1,7 @@
 // pmj02_batch.hpp - the batch kernels of backend "cpu": many seeds of few samples each, with the
 // seeds' rows laid end to end so that a vector never waits for a seed boundary.
 //
-// Included by pmj02_simd.cpp after pmj02_vector.hpp, in each vector region; like that file it
+// Included after pmj02_vector.hpp by each per-instruction-set pmj02 file; like that file it
 // has no #include and no include guard. Besides pmj02_vector.hpp's operations V provides sub,
 // mulhilo (32 x 32 -> 64 of each lane), permute (lane i takes lane index[i] of a table), first
 // (lane 0), min (unsigned) and wrap (index -= count, seed += 1 in the lanes where index >= count).

@@ -8,8 +8,8 @@
 // samples from the pj-1 index kernel (cpu_kernels.hpp) run over the aligned block that the
 // shuffle maps their rows onto.
 //
-// Like the pj-1 kernels, the instruction set is chosen at run time and the vector code is
-// compiled with function-level target options only (pmj02_simd.cpp).
+// Like the pj-1 kernels, the instruction set is chosen at run time (pmj02_simd.cpp) and the vector
+// code is compiled in translation units of its own with their instruction set's flags.
 #pragma once
 
 #include <cstddef>

@@ -1,8 +1,8 @@
 // pmj02_vector.hpp - the vector kernels of pmj02-1 and of padded pairs in backend "cpu", written
 // once over a lane type V.
 //
-// Included by pmj02_simd.cpp inside a region compiled for one instruction set (and a namespace
-// of its own), once per instruction set, after V is defined there; like cpu_vector.hpp it has no
+// Included by each per-instruction-set translation unit of pmj02-1 (pmj02_avx2.cpp, ...), inside
+// its anonymous namespace, after V is defined there; like cpu_vector.hpp it has no
 // #include and no include guard. V provides, over W lanes of uint32 (R): set1, load, add, xor_,
 // and_, or_, xor_and (a ^ (b & m)), mullo, srli<n>, reverse (bit reversal of each lane),
 // unpacklo/unpackhi (per 128-bit part), and put<D, Stream>(out, word, u) storing W coordinates

@@ -1,7 +1,7 @@
 // sobol_vector.hpp - the vector kernel of sobol-1's odd pairs (Sobol' dimensions 2 and 3 of a
 // domain) in backend "cpu", written once over a lane type V.
 //
-// Included by pmj02_simd.cpp after pmj02_vector.hpp, in each vector region; like that file it has
+// Included after pmj02_vector.hpp by each per-instruction-set pmj02 file; like that file it has
 // no #include and no include guard. Besides pmj02_vector.hpp's operations it uses V::permute and
 // V::first (pmj02_batch.hpp's).
 //
