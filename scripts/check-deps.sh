@@ -119,6 +119,7 @@ check_test() {
     need_cmd curl "the README's and docs' examples" --version
     need_cmd clang-format "make lint's C++ format check (clang-format)" --version
     need_cmd clang++ "make test-cpp-clang: the core and its C++ tests built with clang (clang)" --version
+    need_cmd qemu-x86_64 "the C++ tests of the cpu backend on an emulated x86-64 without AVX (qemu-user)" -version
     need_run "lavapipe and the validation layer seen by the Vulkan loader" vulkan_probe
     need_cmd chromium "the explorer page's headless-browser test (chromium)" --version
     need_run "chromium loads a page headless (the explorer page's test)" chromium_probe

@@ -7,7 +7,8 @@
 #          auditwheel repairs the wheel with it)
 # runtime: what a running service needs (Vulkan loader, Mesa lavapipe, Python)
 # test:    build + runtime + GoogleTest, the Khronos validation layer, vulkaninfo, clang-format (make lint), clang (make test builds
-#          the core and its C++ tests with it too), chromium (the explorer page's headless-browser test)
+#          the core and its C++ tests with it too), qemu-user (the C++ tests on an emulated processor without AVX),
+#          chromium (the explorer page's headless-browser test)
 # deploy:  nginx, buildah, podman, runc, catatonit, debootstrap (the container and cache-tier tests)
 # bench:   wrk (the HTTP load benchmark, bench/http; without it the benchmark falls back to a slower Python client)
 # The README's make targets, .ci/run and the Dockerfile all call this one script. Packages go in with
@@ -23,7 +24,7 @@ build=(g++ make cmake ninja-build pkg-config git libvulkan-dev glslang-tools lib
        python3 python3-dev python3-venv python3-pip patchelf)
 runtime=(libvulkan1 mesa-vulkan-drivers python3 python3-venv ca-certificates)
 test=("${build[@]}" "${runtime[@]}" googletest libgtest-dev vulkan-validationlayers vulkan-tools curl clang-format
-      clang chromium)
+      clang qemu-user chromium)
 deploy=(nginx-light buildah podman runc catatonit debootstrap uidmap slirp4netns fuse-overlayfs)
 bench=(wrk)
 

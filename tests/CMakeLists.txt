@@ -26,6 +26,22 @@ if(TARGET ppj_cpu_isa)
            COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:ppj_cpu_isa>,|>"
                    -DEXPECTED=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/isa_objects.cmake)
 endif()
+# The cpu backend on emulated processors (qemu-user): an x86-64 without AVX (Westmere: the scalar
+# tables) and one with AVX2 but no AVX-512 (Haswell: the avx2 tables). Any wider instruction that
+# the library reaches there stops the process (SIGILL), so these prove that baseline code and the
+# narrower tables never run code of a wider instruction set, on any host (the AVX-512 hosts too).
+# CpuKernels.* (every path and dtype) and the self-check of every table the emulated processor has.
+find_program(PPJ_QEMU_X86_64 qemu-x86_64)
+if(PPJ_QEMU_X86_64 AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  foreach(_cpu Westmere Haswell)
+    add_test(NAME cpu.EmulatedProcessorRunsNoWiderCode.${_cpu}
+             COMMAND ${PPJ_QEMU_X86_64} -cpu ${_cpu} $<TARGET_FILE:ppj_core_tests>
+                     --gtest_filter=CpuKernels.*:CpuIsa.EveryTable*)
+    set_tests_properties(cpu.EmulatedProcessorRunsNoWiderCode.${_cpu} PROPERTIES
+      ENVIRONMENT "XDG_RUNTIME_DIR=/tmp" TIMEOUT 600)
+  endforeach()
+endif()
+
 # The first-use self-check in a process of its own: the avx2 table corrupted by the test hook, the
 # process falls back to scalar and says so (test_cpu_isa.cpp).
 add_test(NAME cpu.SelfCheckFallback COMMAND ppj_core_tests --gtest_filter=CpuIsaCorrupted.*)
