@@ -48,13 +48,12 @@ venv: $(VENV)/.ppj-installed
 
 # A binary wheel of this tree for the venv's CPython (3.11 on Debian 12): built by pip through scikit-build-core in its
 # own build tree, then repaired and checked by auditwheel (patchelf) as $(WHEEL_PLAT):
-# $(WHEEL_DIR)/wheelhouse/ppj-<version>-cp311-cp311-$(WHEEL_PLAT).whl. The core opens the Vulkan loader at run time,
-# so nothing of Vulkan is linked; CMAKE_DISABLE_FIND_PACKAGE_Vulkan keeps the benchmark program from linking the
-# loader for its raw instance timings (it builds without them), so the wheel needs no library beyond the manylinux set.
+# $(WHEEL_DIR)/wheelhouse/ppj-<version>-cp311-cp311-$(WHEEL_PLAT).whl. The core (and the benchmark program in the
+# wheel) open the Vulkan loader at run time, so nothing of Vulkan is linked and the wheel needs no library beyond the
+# manylinux set (auditwheel show says which it uses).
 wheel: venv
 	rm -rf $(WHEEL_DIR)/dist $(WHEEL_DIR)/wheelhouse
-	$(VPY) -m pip wheel --no-deps -w $(WHEEL_DIR)/dist -C build-dir=$(WHEEL_DIR)/build \
-		-C cmake.define.CMAKE_DISABLE_FIND_PACKAGE_Vulkan=ON .
+	$(VPY) -m pip wheel --no-deps -w $(WHEEL_DIR)/dist -C build-dir=$(WHEEL_DIR)/build .
 	$(VENV)/bin/auditwheel repair --plat $(WHEEL_PLAT) --only-plat -w $(WHEEL_DIR)/wheelhouse $(WHEEL_DIR)/dist/ppj-*.whl
 	$(VENV)/bin/auditwheel show $(WHEEL_DIR)/wheelhouse/ppj-*.whl
 	@ls -l $(WHEEL_DIR)/wheelhouse/

@@ -10,8 +10,8 @@ backend (cpu-reference, cpu, vulkan), window, thread count and machine gives the
 >>> ppj.ALGORITHMS
 ('pj-1', 'pmj02-1', 'sobol-1')
 
-The same sequences as ``scipy.stats.qmc`` engines: ``ppj.qmc`` (``PJ1``, ``PMJ02``; the ``qmc`` extra, scipy is
-imported only there).
+The same sequences as ``scipy.stats.qmc`` engines: ``ppj.qmc`` (``PJ1``, ``PMJ02``, ``Sobol1``; the ``qmc``
+extra, scipy is imported only there).
 
 The same samples inside a shader: ``ppj.shader_include_dir()`` is the directory to give
 glslang (``-I``) for ``#include "ppj/pj1.glsl"``.
