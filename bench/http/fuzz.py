@@ -16,6 +16,7 @@ import argparse
 import contextlib
 import datetime
 import importlib.util
+import inspect
 import io
 import json
 import os
@@ -36,9 +37,18 @@ def _child(corpus: str, artifacts: str, seconds: float) -> None:
     """The atheris run itself (in its own process: libFuzzer ends the process when it is done)."""
     import atheris
 
-    with atheris.instrument_imports(include=["ppj_service"]):
-        from ppj_service import fuzzing
+    from ppj_service import exchange, fuzzing, heads, protocol, rules
 
+    # The layer's own functions instrumented in place (the editable install imports through a custom loader, which
+    # atheris.instrument_imports does not see through).
+    for module in (protocol, exchange, heads, rules):
+        for obj in vars(module).values():
+            if getattr(obj, "__module__", None) != module.__name__:
+                continue
+            functions = [obj] if inspect.isfunction(obj) else list(vars(obj).values()) if inspect.isclass(obj) else []
+            for function in functions:
+                if inspect.isfunction(function):
+                    atheris.instrument_func(function)
     fuzzing.quiet()
     loop = fuzzing.FakeClockLoop()
 
