@@ -163,6 +163,13 @@ class HttpConnection(asyncio.Protocol):
 
     def eof_received(self) -> bool:
         self.eof = True
+        cycle = self.cycle
+        if self._early is not None and cycle is not None and cycle.request is self._early and not cycle.head_sent:
+            # The body its app waits for can never come (RFC 9112 6.3: incomplete, close): the app is let go.
+            cycle.abandon()
+            self.cycle = None
+            self.queue.clear()
+            return False
         # Closed when refusing or with nothing to answer; otherwise the sending side stays open for the answers to
         # the requests that arrived whole (a request still incomplete never will be: the close follows them).
         return not (self.lingering or (self.cycle is None and not self.queue))

@@ -520,3 +520,12 @@ def test_a_head_refused_by_the_checks_and_then_by_the_parser_is_refused_once():
     c = client()
     c.send(b"POST / HTTP/1.1\r\nhost: a\r\ntransfer-encoding: chu1.1\r\nhost: a\r\n\r\n" + GET)
     assert statuses(c) == [400] and c.transport.after_close == []
+
+
+def test_a_half_close_before_the_body_the_app_waits_for_closes_at_once():
+    app = App()
+    c = client(app)
+    c.send(b"POST /wait-disconnect HTTP/1.1\r\nhost: x\r\nexpect: 100-continue\r\ncontent-length: 9\r\n\r\nabc")
+    c.shut()
+    assert c.transport.closed and app.received == [{"type": "http.disconnect"}] * 2
+    assert c.output() == b"HTTP/1.1 100 Continue\r\n\r\n" and c.transport.after_close == []
