@@ -1,6 +1,7 @@
 # install.cmake - what `cmake --install build --prefix P` puts under P (included from core/):
 #   include/ppj/    ppj.hpp (the library), sample.hpp + glsl.hpp (header-only, per sample),
-#                   pj1.glsl owen.glsl pmj02.glsl padding.glsl float.glsl (for shaders and C++)
+#                   frame.hpp (frames: the map header-only, generate_frame_into in the library),
+#                   pj1.glsl owen.glsl pmj02.glsl padding.glsl frame.glsl float.glsl (for shaders and C++)
 #   lib/libppj.a    the library: backends cpu-reference, cpu, and vulkan when PPJ_VULKAN
 #   lib/cmake/ppj/  ppjConfig.cmake, ppjConfigVersion.cmake, ppjTargets*.cmake (ppj::ppj)
 #   lib/pkgconfig/ppj.pc
@@ -14,7 +15,8 @@ else()
   set(_ppj_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/ppj)
   install(TARGETS ppj_core EXPORT ppjTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(FILES ${PROJECT_SOURCE_DIR}/core/include/ppj/ppj.hpp ${PROJECT_SOURCE_DIR}/core/include/ppj/glsl.hpp
-                ${PROJECT_SOURCE_DIR}/core/include/ppj/sample.hpp ${PPJ_SHADER_INCLUDES}
+                ${PROJECT_SOURCE_DIR}/core/include/ppj/sample.hpp ${PROJECT_SOURCE_DIR}/core/include/ppj/frame.hpp
+                ${PPJ_SHADER_INCLUDES}
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ppj)
   install(EXPORT ppjTargets NAMESPACE ppj:: DESTINATION ${_ppj_cmake_dir})
 

@@ -10,6 +10,8 @@ add_library(ppj_core STATIC
   src/cpu/cpu_simd.cpp
   src/cpu/pmj02_simd.cpp
   src/cpu/pairs.cpp
+  src/cpu/frames.cpp
+  src/frame.cpp
 )
 add_library(ppj::ppj ALIAS ppj_core)
 # Installed as libppj.a, exported as ppj::ppj. The public headers (include/ppj) and the shader
@@ -37,7 +39,7 @@ endif()
 
 # The shader definitions a user's shader or C++ includes (not the backend's own kernels).
 set(PPJ_SHADER_INCLUDES)
-foreach(_file pj1 owen pmj02 padding float)
+foreach(_file pj1 owen pmj02 padding frame float)
   list(APPEND PPJ_SHADER_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/shaders/${_file}.glsl)
 endforeach()
 set(PPJ_SHADER_INCLUDES ${PPJ_SHADER_INCLUDES} PARENT_SCOPE)

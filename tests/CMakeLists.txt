@@ -46,6 +46,17 @@ gtest_discover_tests(ppj_pairs_tests TEST_PREFIX "pairs."
   PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
   TIMEOUT 900)
 
+# Frames (ppj/frame.hpp) on every backend: their own executable, tests named "frames." first
+# (ctest -R frames), the Vulkan cases on the real driver with the validation layer on.
+add_executable(ppj_frame_tests cpp/test_frames.cpp)
+target_link_libraries(ppj_frame_tests PRIVATE ppj_core_internal GTest::gtest GTest::gtest_main)
+target_compile_options(ppj_frame_tests PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(ppj_frame_tests PRIVATE PPJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(ppj_frame_tests TEST_PREFIX "frames."
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "PPJ_VULKAN_VALIDATION=1;XDG_RUNTIME_DIR=/tmp"
+  TIMEOUT 900)
+
 # The header-only per-sample API (ppj/sample.hpp) through the public target only, with the
 # warnings a strict user would have: its own executable, tests named "sample." first.
 add_executable(ppj_sample_tests cpp/test_sample.cpp)

@@ -21,7 +21,9 @@
 // pmj02 kernel: the same for pmj02-1, pmj02_sample() (two hashes of the index, no level
 // structure); the keys are the scramble keys, computed on the host.
 // Pairs kernels (dimensions = D >= 2): one invocation per sample, which makes its D pairs: pair d
-// is the sample of its sequence at the pair's shuffled index (padding.glsl). A row is then D
+// is the sample of its sequence at the pair's shuffled index (padding.glsl). Frame kernels
+// (PPJ_KERNEL_FRAME_PJ1, PPJ_KERNEL_FRAME_PMJ02; any D, 1 included) are the pairs kernels with
+// row r of the tile read at the frame's index of r (frame.glsl) rather than at first_index + r. A row is then D
 // uvec2, and the host's chunks count rows of D * 8 bytes. The keys buffer holds per (seed, pair)
 // the pair's sequence key, shuffle key and shuffled flag, computed on the host.
 //
@@ -41,12 +43,24 @@
 
 #define PPJ_FN
 #include "pj1.glsl"
+// Frames: the pairs kernels at the indices of a frame's map (frame.glsl) instead of a window.
+#if defined(PPJ_KERNEL_FRAME_PJ1)
+#define PPJ_KERNEL_PAIRS_PJ1 1
+#define PPJ_FRAME 1
+#endif
+#if defined(PPJ_KERNEL_FRAME_PMJ02)
+#define PPJ_KERNEL_PAIRS_PMJ02 1
+#define PPJ_FRAME 1
+#endif
 #if defined(PPJ_KERNEL_PMJ02) || defined(PPJ_KERNEL_PAIRS_PJ1) || defined(PPJ_KERNEL_PAIRS_PMJ02)
 #include "padding.glsl"
 #include "pmj02.glsl"
 #endif
 #if defined(PPJ_KERNEL_PAIRS_PJ1) || defined(PPJ_KERNEL_PAIRS_PMJ02)
 #define PPJ_PAIRS 1
+#endif
+#if defined(PPJ_FRAME)
+#include "frame.glsl"
 #endif
 
 layout(local_size_x_id = 1, local_size_y = 1, local_size_z = 1) in;
@@ -80,6 +94,13 @@ layout(push_constant) uniform Step {
     uint float32_out;      // 1: store float32 bits (u >> 8) * 2^-24 instead of raw words
     uint two_levels;       // level kernel: 1 = this level and the next in one dispatch
     uint pairs;            // pairs kernels: pairs per sample (a row is `pairs` uvec2)
+    uint frame_key;        // frame kernels: the map's key (ppj_frame_key)
+    uint frame_levels;     // levels of the frame's Morton square
+    uint frame_block_log2; // log2 of a pixel's block of indices
+    uint frame_spp;        // samples per pixel (rows per pixel), >= 1
+    uint tile_x;           // the tile's first pixel
+    uint tile_y;
+    uint tile_width;       // pixels per tile row, >= 1
 } step;
 
 // Where the samples of the pass's seed j begin: (first chunk, first slot in it). One division
@@ -190,6 +211,21 @@ void pmj02_samples(uvec2 origin, uvec2 key, uint first) {
 }
 #endif
 
+#if defined(PPJ_FRAME)
+// The sequence index of the tile's row `row` (row = pixel * spp + s, the tile's pixels in C order).
+uint sample_index(uint row) {
+    uint pixel = row / step.frame_spp;
+    uint s = row - pixel * step.frame_spp;
+    uint ty = pixel / step.tile_width;
+    uint tx = pixel - ty * step.tile_width;
+    return ppj_frame_index(step.frame_key, step.frame_levels, step.frame_block_log2, step.tile_x + tx,
+                           step.tile_y + ty, s);
+}
+#elif defined(PPJ_PAIRS)
+// The sequence index of row `row` of a window: the row itself (first_index is the window's offset).
+uint sample_index(uint row) { return row; }
+#endif
+
 #if defined(PPJ_PAIRS)
 // The pairs of samples first_index + first .. (PPJ_PER_INVOCATION of them, those below count)
 // of the pass's seed j, into rows first ..: pair by pair, each pair's keys loaded once.
@@ -199,7 +235,7 @@ void pairs_of_samples(uvec2 origin, uint j, uint first) {
         uvec4 pair = keys[j * step.pairs + d];
         for (uint k = 0u; k < PPJ_PER_INVOCATION; ++k) {
             if (first + k < step.count) {
-                uint shuffled = ppj_padding_index(uvec4(0u, 0u, pair.z, pair.w), step.first_index + first + k);
+                uint shuffled = ppj_padding_index(uvec4(0u, 0u, pair.z, pair.w), sample_index(step.first_index + first + k));
 #if defined(PPJ_KERNEL_PAIRS_PJ1)
                 uvec2 u = pj1_sample(pair.xy, shuffled);
 #else
@@ -229,6 +265,6 @@ void main() {
 #elif defined(PPJ_PAIRS)
     pairs_of_samples(origin, j, s * PPJ_PER_INVOCATION);
 #else
-#error "define PPJ_KERNEL_LEVEL, PPJ_KERNEL_INDEX, PPJ_KERNEL_PMJ02, PPJ_KERNEL_PAIRS_PJ1 or PPJ_KERNEL_PAIRS_PMJ02"
+#error "define PPJ_KERNEL_LEVEL, _INDEX, _PMJ02, _PAIRS_PJ1, _PAIRS_PMJ02, _FRAME_PJ1 or _FRAME_PMJ02"
 #endif
 }

@@ -16,8 +16,9 @@ if(NOT _rc EQUAL 0)
 endif()
 
 set(_expected
-  include/ppj/ppj.hpp include/ppj/sample.hpp include/ppj/glsl.hpp
-  include/ppj/pj1.glsl include/ppj/owen.glsl include/ppj/pmj02.glsl include/ppj/padding.glsl include/ppj/float.glsl
+  include/ppj/ppj.hpp include/ppj/sample.hpp include/ppj/glsl.hpp include/ppj/frame.hpp
+  include/ppj/pj1.glsl include/ppj/owen.glsl include/ppj/pmj02.glsl include/ppj/padding.glsl include/ppj/frame.glsl
+  include/ppj/float.glsl
   ${LIBDIR}/libppj.a ${LIBDIR}/cmake/ppj/ppjConfig.cmake ${LIBDIR}/cmake/ppj/ppjConfigVersion.cmake
   ${LIBDIR}/cmake/ppj/ppjTargets.cmake ${LIBDIR}/pkgconfig/ppj.pc)
 foreach(_file IN LISTS _expected)
@@ -37,7 +38,7 @@ foreach(_file IN LISTS _text)
   endforeach()
 endforeach()
 # The installed shader definitions are the sources themselves.
-foreach(_name pj1 owen pmj02 padding float)
+foreach(_name pj1 owen pmj02 padding frame float)
   file(SHA256 ${SOURCE_DIR}/core/shaders/${_name}.glsl _a)
   file(SHA256 ${PREFIX}/include/ppj/${_name}.glsl _b)
   if(NOT _a STREQUAL _b)

@@ -5,14 +5,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-_FILES = ("pj1.glsl", "owen.glsl", "pmj02.glsl", "padding.glsl", "float.glsl")
+_FILES = ("pj1.glsl", "owen.glsl", "pmj02.glsl", "padding.glsl", "frame.glsl", "float.glsl")
 
 
 def shader_include_dir() -> str:
     """The directory to give glslang (``-I``) so that a shader can ``#include "ppj/pj1.glsl"``.
 
-    It holds ``ppj/pj1.glsl``, ``ppj/pmj02.glsl``, ``ppj/padding.glsl``, ``ppj/owen.glsl`` and
-    ``ppj/float.glsl``: the definitions every backend compiles, includable on their own (with
+    It holds ``ppj/pj1.glsl``, ``ppj/pmj02.glsl``, ``ppj/padding.glsl``, ``ppj/owen.glsl``,
+    ``ppj/frame.glsl`` (a frame's index map) and ``ppj/float.glsl``: the definitions every backend compiles, includable on their own (with
     ``GL_GOOGLE_include_directive``). ``pj1_sample(pj1_key(seed_lo, seed_hi), index)`` in a shader
     gives the bits of ``ppj.generate(..., dtype="uint32")``.
 

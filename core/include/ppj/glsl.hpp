@@ -1,5 +1,5 @@
-// glsl.hpp - the shader definitions (pj1.glsl, owen.glsl, pmj02.glsl, padding.glsl, float.glsl,
-// installed beside this header) compiled as C++.
+// glsl.hpp - the shader definitions (pj1.glsl, owen.glsl, pmj02.glsl, padding.glsl, frame.glsl,
+// float.glsl, installed beside this header) compiled as C++.
 //
 // Each .glsl file is written in the common subset of GLSL 4.50 and C++ with GLM, which mirrors
 // GLSL's names, so C++ and shaders compile the same text: every hash is defined once. This
@@ -50,6 +50,16 @@ using owen::ppj_owen_scramble;
 using pj1::pj1_philox4x32_10;
 #include "padding.glsl"
 }  // namespace ppj::padding
+
+// Frames: the index map from a pixel's samples to its frame's sequence.
+namespace ppj::frame {
+using glm::uint;
+using glm::uvec2;
+using glm::uvec4;
+using owen::ppj_owen_scramble;
+using pj1::pj1_philox4x32_10;
+#include "frame.glsl"
+}  // namespace ppj::frame
 
 // uint32 coordinates as float32 and float64, by the output dtypes' rules.
 namespace ppj::floats {

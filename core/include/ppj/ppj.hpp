@@ -108,6 +108,8 @@ void validate(const Request& request, std::size_t seed_count);
 // overflows.
 std::size_t output_bytes(const Request& request, std::size_t seed_count);
 
+struct FrameRequest;  // ppj/frame.hpp
+
 // A source of samples of every algorithm.
 class Backend {
   public:
@@ -121,6 +123,10 @@ class Backend {
     // holds output_bytes().
     // Thread-safe: concurrent calls on one backend are allowed.
     virtual void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request, void* out) = 0;
+    // Writes the tile of the frame of `seed` (ppj/frame.hpp) into `out`, validated and sized by
+    // the caller. This default makes each pixel's samples as a window of generate() at its block
+    // of indices (the definition of a frame); backends with a faster path override it.
+    virtual void generate_frame(std::uint64_t seed, const FrameRequest& request, void* out);
 };
 
 // What a backend name stands for on this machine.

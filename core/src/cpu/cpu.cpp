@@ -21,6 +21,7 @@
 #include "backends.hpp"
 #include "cpu_kernels.hpp"
 #include "cpu_model.hpp"
+#include "frames.hpp"
 #include "output.hpp"
 #include "pmj02_kernels.hpp"
 #include "sequence.hpp"
@@ -213,6 +214,13 @@ class CpuBackend final : public Backend {
 
     void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request, void* out) override {
         cpu::generate(cpu::best_kernels(), cpu_pool(), seeds, seed_count, request, out);
+    }
+
+    void generate_frame(std::uint64_t seed, const FrameRequest& request, void* out) override {
+        const cpu::Kernels& k = cpu::best_kernels();
+        if (!cpu::generate_frame(k, cpu::pmj02_kernels(k.isa), cpu_pool(), seed, request, out)) {
+            Backend::generate_frame(seed, request, out);
+        }
     }
 
   private:

@@ -60,6 +60,10 @@ struct Pmj02Kernels {
                          std::uint64_t count, DType dtype, bool stream, void* out);
     // `values` uint32 coordinates from `raw` into `out` as dtype (ppj::convert, vectorised).
     void (*convert)(const std::uint32_t* raw, std::size_t values, DType dtype, bool stream, void* out);
+    // pair_rows at given indices (frames, frames.cpp): samples index[r], r in [0, n), of one padded
+    // pair: uint32 (x, y) at out[r * stride], out[r * stride + 1].
+    void (*pair_at)(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, const std::uint32_t* index,
+                    std::uint64_t n, std::uint32_t* out, std::size_t stride);
 };
 
 // The widest pmj02 kernels this processor runs that are no wider than `isa` (the AVX-512 ones

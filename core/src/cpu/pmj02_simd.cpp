@@ -59,6 +59,16 @@ void pair_rows_scalar(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, 
     }
 }
 
+void pair_at_scalar(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, const std::uint32_t* index,
+                    std::uint64_t n, std::uint32_t* out, std::size_t stride) {
+    const glm::uvec4 pair(0u, 0u, shuffle_key, shuffled ? 1u : 0u);
+    for (std::uint64_t r = 0; r < n; ++r) {
+        const glm::uvec2 p = padding::pmj02_pair_sample(key, pair, index[r]);
+        out[r * stride] = p.x;
+        out[r * stride + 1] = p.y;
+    }
+}
+
 void scrambled_scalar(std::uint32_t key, std::uint64_t first, std::uint64_t n, std::uint32_t* index) {
     for (std::uint64_t r = 0; r < n; ++r) {
         index[r] = owen::ppj_owen_scramble(static_cast<glm::uint>(first + r), key);
@@ -284,7 +294,8 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 namespace {
 
 const Pmj02Kernels kScalar = {Isa::scalar,   "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
-                              philox_scalar, seeds_scalar, padded_seeds_scalar, convert_scalar};
+                              philox_scalar, seeds_scalar, padded_seeds_scalar, convert_scalar,
+                              pair_at_scalar};
 #if PPJ_PMJ02_X86
 const Pmj02Kernels kAvx2 = {Isa::avx2,
                             "avx2",
@@ -294,7 +305,8 @@ const Pmj02Kernels kAvx2 = {Isa::avx2,
                             pmj02_avx2::philox_entry,
                             pmj02_avx2::seeds_entry,
                             pmj02_avx2::padded_seeds_entry,
-                            pmj02_avx2::convert_entry};
+                            pmj02_avx2::convert_entry,
+                            pmj02_avx2::pair_at_entry};
 const Pmj02Kernels kAvx512 = {Isa::avx512,
                               "avx512",
                               pmj02_avx512::window_entry,
@@ -303,7 +315,8 @@ const Pmj02Kernels kAvx512 = {Isa::avx512,
                               pmj02_avx512::philox_entry,
                               pmj02_avx512::seeds_entry,
                               pmj02_avx512::padded_seeds_entry,
-                              pmj02_avx512::convert_entry};
+                              pmj02_avx512::convert_entry,
+                            pmj02_avx512::pair_at_entry};
 const Pmj02Kernels kAvx512Gfni = {Isa::avx512,
                                   "avx512+gfni",
                                   pmj02_avx512_gfni::window_entry,
@@ -312,7 +325,8 @@ const Pmj02Kernels kAvx512Gfni = {Isa::avx512,
                                   pmj02_avx512_gfni::philox_entry,
                                   pmj02_avx512_gfni::seeds_entry,
                                   pmj02_avx512_gfni::padded_seeds_entry,
-                                  pmj02_avx512_gfni::convert_entry};
+                                  pmj02_avx512_gfni::convert_entry,
+                            pmj02_avx512_gfni::pair_at_entry};
 
 bool has_avx512bw() {
     return supported(Isa::avx512) && __builtin_cpu_supports("avx512bw");

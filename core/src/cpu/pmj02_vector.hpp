@@ -183,3 +183,37 @@ void scrambled_entry(std::uint32_t key, std::uint64_t first, std::uint64_t n, st
         index[r] = owen::ppj_owen_scramble(static_cast<glm::uint>(first + r), key);
     }
 }
+
+// ---- one padded pair of pmj02-1 at given indices (frames): (x, y) at out[r * stride] ----------
+
+void pair_at_entry(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, const std::uint32_t* index,
+                   std::uint64_t n, std::uint32_t* out, std::size_t stride) {
+    const glm::uvec4 pair(0u, 0u, shuffle_key, shuffled ? 1u : 0u);
+    std::uint64_t r = 0;
+    if (n >= V::W) {
+        const SampleKeys k(key);
+        const HashKey shuffle(shuffle_key);
+        alignas(64) std::uint32_t xs[V::W];
+        alignas(64) std::uint32_t ys[V::W];
+        for (; r + V::W <= n; r += V::W) {
+            R at = V::load(index + r);
+            if (shuffled) {
+                at = owen_scramble(at, shuffle);
+            }
+            R x;
+            R y;
+            sample(k, at, x, y);
+            V::store(xs, x);
+            V::store(ys, y);
+            for (unsigned j = 0; j < V::W; ++j) {
+                out[(r + j) * stride] = xs[j];
+                out[(r + j) * stride + 1] = ys[j];
+            }
+        }
+    }
+    for (; r < n; ++r) {
+        const glm::uvec2 p = padding::pmj02_pair_sample(key, pair, index[r]);
+        out[r * stride] = p.x;
+        out[r * stride + 1] = p.y;
+    }
+}

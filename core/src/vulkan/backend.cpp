@@ -34,6 +34,7 @@
 
 #include "backends.hpp"
 #include "context.hpp"
+#include "ppj/frame.hpp"
 #include "environment.hpp"
 #include "handles.hpp"
 #include "host_buffers.hpp"
@@ -69,8 +70,9 @@ struct Bindings {
 class Recorder {
   public:
     Recorder(VkCommandBuffer cmd, const vk::Pipelines& pipelines, const vk::Shape& shape,
-             const std::vector<Pass>& passes, const std::vector<VkDescriptorSet>& sets, std::uint32_t pairs)
-        : cmd_(cmd), pipelines_(pipelines), shape_(shape), passes_(passes), sets_(sets), pairs_(pairs) {}
+             const std::vector<Pass>& passes, const std::vector<VkDescriptorSet>& sets, std::uint32_t pairs,
+             const vk::Step& base = {})
+        : cmd_(cmd), pipelines_(pipelines), shape_(shape), passes_(passes), sets_(sets), pairs_(pairs), base_(base) {}
 
     // A sample-by-sample kernel (pj-1's index kernel, pmj02-1's, the pairs kernels) for the
     // samples [offset, offset + min(limit, samples)) of every pass, `per_invocation` consecutive
@@ -117,7 +119,7 @@ class Recorder {
 
   private:
     vk::Step step_of(const Pass& p) const {
-        vk::Step s;
+        vk::Step s = base_;
         s.count = p.samples;
         s.seeds = p.seeds;
         s.seeds_per_chunk = p.seeds_per_chunk;
@@ -146,6 +148,7 @@ class Recorder {
     const std::vector<Pass>& passes_;
     const std::vector<VkDescriptorSet>& sets_;
     std::uint32_t pairs_;
+    vk::Step base_;  // the frame kernels' fields (frame_*, tile_*); zero for the others
 };
 
 // How one request lies on the device: the shape its rows are planned in, and the bytes of a row
@@ -155,6 +158,7 @@ struct Layout {
     std::uint32_t pairs = 1;
     std::uint64_t row_bytes = 8;
     std::uint64_t key_bytes = 8;
+    bool pair_keys = false;  // keys per pair (uvec4: sequence key, shuffle key, shuffled), not per seed
 };
 
 class Vulkan final : public VulkanBackend {
@@ -168,6 +172,7 @@ class Vulkan final : public VulkanBackend {
     bool is_cpu_device() const noexcept override { return context_.is_cpu(); }
 
     void generate(const std::uint64_t* seeds, std::size_t seed_count, const Request& request, void* out) override;
+    void generate_frame(std::uint64_t seed, const FrameRequest& request, void* out) override;
 
   private:
     void warm_up();
@@ -237,12 +242,59 @@ void Vulkan::generate(const std::uint64_t* seeds, std::size_t seed_count, const 
     read_back(passes, bindings, request, layout, out);
 }
 
+// A frame: the pairs kernel of its algorithm over the tile's rows (row = pixel * spp + s) as one
+// seed's window, each row read at the frame's index of it (frame.glsl). Every pair, pair 0 too,
+// takes the pairs kernels' keys (its sequence key, shuffle key, shuffled flag).
+void Vulkan::generate_frame(std::uint64_t seed, const FrameRequest& frame, void* out) {
+    if (frame.algorithm != Algorithm::pj1 && frame.algorithm != Algorithm::pmj02) {
+        return Backend::generate_frame(seed, frame, out);  // the definition, a window per pixel
+    }
+    Request request;
+    request.count = frame.tile_width * frame.tile_height * frame.spp;
+    request.dtype = frame.dtype;
+    request.algorithm = frame.algorithm;
+    request.dimensions = frame.dimensions;
+    Layout layout;
+    layout.pairs = pairs_of(request);
+    layout.shape = vk::pairs_shape(context_.shape(), layout.pairs);
+    layout.row_bytes = std::uint64_t{8} * layout.pairs;
+    layout.key_bytes = std::uint64_t{16} * layout.pairs;
+    layout.pair_keys = true;
+    std::vector<Pass> passes = vk::plan_passes(1, request, layout.shape);
+    Bindings bindings(pool_);
+    write_keys(&seed, request, layout, passes, bindings);
+    bind_chunks(passes, request, layout, out, bindings);
+    std::vector<VkDescriptorSet> sets;
+    const vk::DescriptorPool descriptor_pool = make_sets(passes, layout, bindings, sets);
+    vk::CommandPool command_pool;
+    VkCommandBuffer cmd = begin_commands(command_pool);
+    const FrameMap map(seed, static_cast<std::uint32_t>(frame.width), static_cast<std::uint32_t>(frame.height),
+                       frame.spp);
+    vk::Step base;
+    base.frame_key = map.key();
+    base.frame_levels = map.levels();
+    base.frame_block_log2 = map.block_log2();
+    base.frame_spp = static_cast<std::uint32_t>(frame.spp);
+    base.tile_x = static_cast<std::uint32_t>(frame.tile_x);
+    base.tile_y = static_cast<std::uint32_t>(frame.tile_y);
+    base.tile_width = static_cast<std::uint32_t>(frame.tile_width);
+    Recorder recorder(cmd, pipelines_, layout.shape, passes, sets, layout.pairs, base);
+    const bool pmj02 = frame.algorithm == Algorithm::pmj02;
+    recorder.index_step((pmj02 ? pipelines_.frame_pmj02 : pipelines_.frame_pj1)->get(), 0, UINT64_MAX,
+                        frame.dtype == DType::float32, pipelines_.pairs_per_invocation);
+    recorder.barrier(VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    vk::check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
+    submit_and_wait(cmd);
+    read_back(passes, bindings, request, layout, out);
+}
+
 Layout Vulkan::layout_of(const Request& request) const {
     Layout layout;
     layout.pairs = pairs_of(request);
     layout.shape = layout.pairs > 1 ? vk::pairs_shape(context_.shape(), layout.pairs) : context_.shape();
     layout.row_bytes = std::uint64_t{8} * layout.pairs;
     layout.key_bytes = vk::key_bytes_per_seed(request);
+    layout.pair_keys = layout.pairs > 1;
     return layout;
 }
 
@@ -259,7 +311,7 @@ void Vulkan::write_keys(const std::uint64_t* seeds, const Request& request, cons
         std::uint32_t* k = keys + p.keys_offset / 4;
         for (std::uint32_t j = 0; j < p.seeds; ++j) {
             const std::uint64_t seed = seeds[p.seed_begin + j];
-            if (layout.pairs > 1) {
+            if (layout.pair_keys) {
                 for (std::uint32_t d = 0; d < layout.pairs; ++d) {
                     const glm::uvec4 pair = padding::pair_of(seed, d);
                     const glm::uvec2 key = pmj02 ? padding::pmj02_pair_key(pair) : pj1::pj1_key(pair.x, pair.y);

@@ -4,6 +4,8 @@
 #include <chrono>
 
 #include "plan.hpp"
+#include "ppj_frame_pj1_spv.h"
+#include "ppj_frame_pmj02_spv.h"
 #include "ppj_index_spv.h"
 #include "ppj_level_spv.h"
 #include "ppj_pairs_pj1_spv.h"
@@ -117,6 +119,10 @@ Pipelines make_pipelines(VkDevice device, const Shape& shape) {
                                                  sizeof(ppj_pairs_pj1_spv));
     p.pairs_pmj02 = std::make_unique<LazyPipeline>(device, p.layout.get(), slots, pairs_per, ppj_pairs_pmj02_spv,
                                                    sizeof(ppj_pairs_pmj02_spv));
+    p.frame_pj1 = std::make_unique<LazyPipeline>(device, p.layout.get(), slots, pairs_per, ppj_frame_pj1_spv,
+                                                 sizeof(ppj_frame_pj1_spv));
+    p.frame_pmj02 = std::make_unique<LazyPipeline>(device, p.layout.get(), slots, pairs_per, ppj_frame_pmj02_spv,
+                                                   sizeof(ppj_frame_pmj02_spv));
     note_setup_time(&VulkanSetupTimes::pipelines_ms, ms_since(start));
     return p;
 }

@@ -1,5 +1,5 @@
 // pipelines.hpp - the compute pipelines of ppj_generate.comp (pj-1's level and index kernels,
-// pmj02-1's, the padded pairs of each) and their layout.
+// pmj02-1's, the padded pairs of each, the frames of each) and their layout.
 //
 // One descriptor set layout for all: binding 0 the pass's Philox keys, binding 1 an array of
 // `chunk_slots` chunk buffers; the push constants are struct Step (plan.hpp). The chunk count
@@ -45,6 +45,9 @@ struct Pipelines {
     std::unique_ptr<LazyPipeline> pmj02;
     std::unique_ptr<LazyPipeline> pairs_pj1;
     std::unique_ptr<LazyPipeline> pairs_pmj02;
+    // Frames (the pairs kernels at a frame's indices), made on first use too.
+    std::unique_ptr<LazyPipeline> frame_pj1;
+    std::unique_ptr<LazyPipeline> frame_pmj02;
     std::uint32_t pmj02_per_invocation = 1;  // of the chunks of the device's shape
     std::uint32_t pairs_per_invocation = 1;  // of the smallest chunks of padded rows (64 pairs)
 };

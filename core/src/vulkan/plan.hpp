@@ -59,6 +59,14 @@ struct Step {
     std::uint32_t float32_out = 0;
     std::uint32_t two_levels = 0;
     std::uint32_t pairs = 1;  // pairs kernels: pairs per sample
+    // Frame kernels: the frame's map (frame.glsl) and the tile (row = pixel * spp + s).
+    std::uint32_t frame_key = 0;
+    std::uint32_t frame_levels = 0;
+    std::uint32_t frame_block_log2 = 0;
+    std::uint32_t frame_spp = 1;
+    std::uint32_t tile_x = 0;
+    std::uint32_t tile_y = 0;
+    std::uint32_t tile_width = 1;
 };
 
 // A piece of the output: `rows` rows (8 bytes each on the device, 8 * pairs for padded pairs)
