@@ -3,7 +3,7 @@
 find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
-pybind11_add_module(_core MODULE src/module.cpp)
+pybind11_add_module(_core MODULE src/module.cpp src/frames.cpp)
 # ppj_core_internal: the core and its internal headers (memory.hpp: the allocation rule the
 # benchmark shares).
 target_link_libraries(_core PRIVATE ppj_core_internal)

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "arguments.hpp"
+#include "buffers.hpp"
+#include "frames.hpp"
 #include "memory.hpp"
 #include "ppj/ppj.hpp"
 
@@ -35,66 +37,10 @@ using ppj_python::to_dimensions;
 using ppj_python::to_dtype;
 using ppj_python::to_uint;
 
-py::dtype numpy_dtype(ppj::DType dtype) {
-    switch (dtype) {
-        case ppj::DType::uint32:
-            return py::dtype::of<std::uint32_t>();
-        case ppj::DType::float64:
-            return py::dtype::of<double>();
-        case ppj::DType::float32:
-            break;
-    }
-    return py::dtype::of<float>();
-}
-
-// A buffer for `bytes` of samples (memory.hpp: from 4 MiB aligned to 2 MiB with huge-page advice,
-// so its first touch faults once per 2 MiB, and a spare block of a close size when one was kept),
-// owned by a capsule that gives it back (kept as a spare or freed) when the array goes away.
-struct Buffer {
-    void* data;
-    py::capsule owner;
-};
-
-constexpr const char* kSamplesCapsule = "ppj.samples";
-
-// The capsule's context is the block's size (the spares need it); errors of the moment are kept.
-void give_back_samples(PyObject* capsule) {
-    PyObject* type = nullptr;
-    PyObject* value = nullptr;
-    PyObject* traceback = nullptr;
-    PyErr_Fetch(&type, &value, &traceback);
-    ppj::memory::Block block;
-    block.data = PyCapsule_GetPointer(capsule, kSamplesCapsule);
-    block.size = reinterpret_cast<std::uintptr_t>(PyCapsule_GetContext(capsule));
-    block.alignment = block.size >= 2 * ppj::memory::kHugePage ? ppj::memory::kHugePage : 0;
-    ppj::memory::recycle(block);
-    PyErr_Restore(type, value, traceback);
-}
-
-Buffer allocate(std::size_t bytes) {
-    const ppj::memory::Block block = ppj::memory::reuse_or_allocate(bytes);
-    if (block.data == nullptr) {
-        PyErr_Format(PyExc_MemoryError, "cannot allocate %zu bytes for the samples", bytes);
-        throw py::error_already_set();
-    }
-    PyObject* capsule = PyCapsule_New(block.data, kSamplesCapsule, give_back_samples);
-    if (capsule == nullptr || PyCapsule_SetContext(capsule, reinterpret_cast<void*>(block.size)) != 0) {
-        Py_XDECREF(capsule);  // its destructor gives the block back (context 0: freed)
-        if (capsule == nullptr) {
-            ppj::memory::release(block.data);
-        }
-        throw py::error_already_set();
-    }
-    return {block.data, py::reinterpret_steal<py::capsule>(capsule)};
-}
-
-std::string shape_text(const py::array& array) {
-    std::string text = "(";
-    for (py::ssize_t i = 0; i < array.ndim(); ++i) {
-        text += (i == 0 ? "" : ", ") + std::to_string(array.shape(i));
-    }
-    return text + (array.ndim() == 1 ? ",)" : ")");
-}
+using ppj_python::allocate;
+using ppj_python::Buffer;
+using ppj_python::numpy_dtype;
+using ppj_python::shape_text;
 
 // The shape of the result: (count, 2), (count, dimensions, 2) with dimensions, and
 // (len(seeds), ...) before either where `batch` >= 0; and its description for messages.
@@ -471,6 +417,10 @@ PyMethodDef kMethods[] = {
     {"generate_many",
      reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&fast_call<generate_many, &generate_many_signature>)),
      METH_FASTCALL | METH_KEYWORDS, kGenerateManyDoc},
+    {"generate_frame",
+     reinterpret_cast<PyCFunction>(
+         reinterpret_cast<void (*)()>(&fast_call<ppj_python::generate_frame, &ppj_python::generate_frame_signature>)),
+     METH_FASTCALL | METH_KEYWORDS, ppj_python::kGenerateFrameDoc},
     {"backends", &backends_call, METH_NOARGS, kBackendsDoc},
 };
 
@@ -527,6 +477,7 @@ PYBIND11_MODULE(_core, m) {
 
     generate_signature.intern();
     generate_many_signature.intern();
+    ppj_python::generate_frame_signature.intern();
     const py::str home("ppj");  // the public home of the functions (their __module__)
     for (PyMethodDef& method : kMethods) {
         auto function = py::reinterpret_steal<py::object>(PyCFunction_NewEx(&method, m.ptr(), home.ptr()));

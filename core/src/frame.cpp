@@ -36,7 +36,8 @@ void check_index_space(const FrameRequest& r) {
         most = "; width and height may be at most 65536";
     }
     throw InvalidArgument("a frame of " + num(r.width) + " x " + num(r.height) + " pixels at spp " + num(r.spp) +
-                          " needs 4^" + std::to_string(levels) + " x " + (block_log2 > 32 ? num(r.spp) : num(std::uint64_t{1} << block_log2)) +
+                          " needs 4^" + std::to_string(levels) + " x " +
+                          (block_log2 > 32 ? num(r.spp) : num(std::uint64_t{1} << block_log2)) +
                           " sample indices (its Morton square of side 2^" + std::to_string(levels) +
                           " times spp rounded up to a power of two), more than the index space 2^32" + most);
 }

@@ -298,9 +298,11 @@ TEST(FrameErrors, EveryBadRequestIsRefusedClearly) {
     expect_refused(frame_of(std::uint64_t{1} << 40, 1, 1, Algorithm::pmj02), "may be at most 65536");
     expect_refused(tile_of(frame_of(8, 8, 1, Algorithm::pj1), 0, 0, 0, 8), "tile width and height must be at least 1");
     expect_refused(tile_of(frame_of(8, 8, 1, Algorithm::pj1), 0, 0, 8, 0), "got 8 x 0");
-    expect_refused(tile_of(frame_of(8, 8, 1, Algorithm::pj1), 4, 0, 5, 8), "tile x0 + width must be at most the frame's width 8; got x0 4 + width 5");
+    expect_refused(tile_of(frame_of(8, 8, 1, Algorithm::pj1), 4, 0, 5, 8),
+                   "tile x0 + width must be at most the frame's width 8; got x0 4 + width 5");
     expect_refused(tile_of(frame_of(8, 8, 1, Algorithm::pj1), 8, 0, 1, 1), "x0 8 + width 1");
-    expect_refused(tile_of(frame_of(8, 8, 1, Algorithm::pj1), 0, 7, 1, 2), "tile y0 + height must be at most the frame's height 8");
+    expect_refused(tile_of(frame_of(8, 8, 1, Algorithm::pj1), 0, 7, 1, 2),
+                   "tile y0 + height must be at most the frame's height 8");
     expect_refused(tile_of(frame_of(8, 8, 1, Algorithm::pj1), 0, kMaxSeed, 1, 2), "tile y0 + height");
     expect_refused(frame_of(8, 8, 1, Algorithm::pmj02, 65), "dimensions must be in 1..64; got 65");
     // The largest frames that fit are accepted.

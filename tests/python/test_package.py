@@ -51,6 +51,7 @@ def test_package_exports() -> None:
         "__version__",
         "backends",
         "generate",
+        "generate_frame",
         "generate_many",
         "shader_include_dir",
     }
@@ -91,7 +92,7 @@ def stub_signatures() -> dict[str, list[tuple[str, str, str | None]]]:
     return found
 
 
-@pytest.mark.parametrize("name", ["generate", "generate_many", "backends"])
+@pytest.mark.parametrize("name", ["generate", "generate_many", "generate_frame", "backends"])
 def test_signatures_match_the_stub(name) -> None:
     signature = inspect.signature(getattr(ppj, name))
     got = [
@@ -102,7 +103,7 @@ def test_signatures_match_the_stub(name) -> None:
     assert got == expected
 
 
-@pytest.mark.parametrize("name", ["generate", "generate_many", "backends"])
+@pytest.mark.parametrize("name", ["generate", "generate_many", "generate_frame", "backends"])
 def test_help_opens_with_the_signature(name) -> None:
     function = getattr(ppj, name)
     text = pydoc.render_doc(function, renderer=pydoc.plaintext)

@@ -2,7 +2,8 @@
 
 Sample i of the sequence `seed` of an algorithm is a pure function of (algorithm, seed, i): every
 backend (cpu-reference, cpu, vulkan), window, thread count and machine gives the same bits.
-`dimensions=D` gives D decorrelated pairs per sample.
+`dimensions=D` gives D decorrelated pairs per sample. ``generate_frame`` gives every pixel of an
+image its samples of one sequence, the error of neighbouring pixels spread as blue noise.
 
 >>> import ppj
 >>> ppj.generate(4, seed=7).shape
@@ -26,6 +27,7 @@ from ppj._core import (
     __version__,
     backends,
     generate,
+    generate_frame,
     generate_many,
 )
 from ppj._shaders import shader_include_dir
@@ -42,6 +44,7 @@ __all__ = [
     "__version__",
     "backends",
     "generate",
+    "generate_frame",
     "generate_many",
     "shader_include_dir",
 ]

@@ -69,6 +69,25 @@ def generate_many(
 ) -> _Samples:
     """Samples [offset, offset + count) of every seed: shape (len(seeds), count, 2), or (len(seeds), count, D, 2)."""
 
+def generate_frame(
+    spp: _Int,
+    seed: _Int = 0,
+    *,
+    width: _Int,
+    height: _Int,
+    tile: tuple[_Int, _Int, _Int, _Int] | None = None,
+    algorithm: AlgorithmName | str = "pmj02-1",
+    dimensions: _Int | None = None,
+    dtype: _DType = "float32",
+    backend: BackendName | str = "auto",
+    out: _Samples | None = None,
+) -> _Samples:
+    """A frame's samples, shape (h, w, spp, 2) or (h, w, spp, D, 2) for the tile (x0, y0, w, h) (None: all).
+
+    Every pixel takes spp samples of the one sequence `seed` at a block of indices chosen by a keyed nested
+    scramble of its Morton index (docs/ALGORITHM.md, "Frames"); a tile is the crop of the whole frame.
+    """
+
 def backends() -> list[BackendInfo]:
     """The backends, their availability and devices (opens the Vulkan device if not open)."""
 

@@ -12,9 +12,10 @@ def shader_include_dir() -> str:
     """The directory to give glslang (``-I``) so that a shader can ``#include "ppj/pj1.glsl"``.
 
     It holds ``ppj/pj1.glsl``, ``ppj/pmj02.glsl``, ``ppj/padding.glsl``, ``ppj/owen.glsl``,
-    ``ppj/frame.glsl`` (a frame's index map) and ``ppj/float.glsl``: the definitions every backend compiles, includable on their own (with
-    ``GL_GOOGLE_include_directive``). ``pj1_sample(pj1_key(seed_lo, seed_hi), index)`` in a shader
-    gives the bits of ``ppj.generate(..., dtype="uint32")``.
+    ``ppj/frame.glsl`` (a frame's index map) and ``ppj/float.glsl``: the definitions every backend
+    compiles, includable on their own (with ``GL_GOOGLE_include_directive``).
+    ``pj1_sample(pj1_key(seed_lo, seed_hi), index)`` in a shader gives the bits of
+    ``ppj.generate(..., dtype="uint32")``.
 
     >>> import ppj, pathlib
     >>> (pathlib.Path(ppj.shader_include_dir()) / "ppj" / "pj1.glsl").is_file()

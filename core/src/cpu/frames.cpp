@@ -107,8 +107,7 @@ void pj1_run(const Kernels& k, const Pmj02Kernels& p, const Pair& pair, const st
 
 // Pair d of pj-1 for the n rows of a block: runs of consecutive indices cut at multiples of
 // the block size.
-void pj1_block(const Kernels& k, const Pmj02Kernels& p, const Frame& f, std::uint32_t d, std::uint64_t n,
-               Scratch& s) {
+void pj1_block(const Kernels& k, const Pmj02Kernels& p, const Frame& f, std::uint32_t d, std::uint64_t n, Scratch& s) {
     const std::size_t stride = 2 * static_cast<std::size_t>(f.n_pairs);
     for (std::uint64_t r = 0; r < n;) {
         std::uint64_t m = 1;
@@ -137,8 +136,7 @@ void frame_rows(const Kernels& k, const Pmj02Kernels& p, const Frame& f, std::ui
         for (std::uint32_t d = 0; d < f.n_pairs; ++d) {
             const Pair& pair = f.pairs[d];
             if (pmj02) {
-                p.pair_at(pair.key, pair.words.z, pair.words.w != 0, s.index.data(), n, s.stage.data() + 2 * d,
-                          stride);
+                p.pair_at(pair.key, pair.words.z, pair.words.w != 0, s.index.data(), n, s.stage.data() + 2 * d, stride);
             } else {
                 pj1_block(k, p, f, d, n, s);
             }
@@ -157,12 +155,14 @@ bool generate_frame(const Kernels& k, const Pmj02Kernels& p, ThreadPool& pool, s
         return false;
     }
     const std::uint32_t n_pairs = r.dimensions == 0 ? 1u : r.dimensions;
-    Frame f{r, FrameMap(seed, static_cast<std::uint32_t>(r.width), static_cast<std::uint32_t>(r.height), r.spp), {},
-            n_pairs, 0, 0, false};
+    Frame f{r,    FrameMap(seed, static_cast<std::uint32_t>(r.width), static_cast<std::uint32_t>(r.height), r.spp),
+            {},   n_pairs,
+            0,    0,
+            false};
     for (std::uint32_t d = 0; d < n_pairs; ++d) {
         f.pairs[d].words = padding::pair_of(seed, d);
         f.pairs[d].key = r.algorithm == Algorithm::pmj02 ? padding::pmj02_pair_key(f.pairs[d].words)
-                                                          : pj1::pj1_key(f.pairs[d].words.x, f.pairs[d].words.y);
+                                                         : pj1::pj1_key(f.pairs[d].words.x, f.pairs[d].words.y);
     }
     f.block_rows = std::max<std::uint64_t>(64, kBlockPairs / ceil_pow2(n_pairs));
     f.row_bytes = static_cast<std::size_t>(n_pairs) * 2 * dtype_size(r.dtype);
@@ -175,8 +175,8 @@ bool generate_frame(const Kernels& k, const Pmj02Kernels& p, ThreadPool& pool, s
     }
     // Chunks of whole staging blocks, a few per thread.
     const std::uint64_t blocks = (rows + f.block_rows - 1) / f.block_rows;
-    const std::size_t tasks = static_cast<std::size_t>(
-        std::min<std::uint64_t>(std::max<std::uint64_t>(1, work / (kParallelPairs / 2)), pool.size() * kChunksPerThread));
+    const std::size_t tasks = static_cast<std::size_t>(std::min<std::uint64_t>(
+        std::max<std::uint64_t>(1, work / (kParallelPairs / 2)), pool.size() * kChunksPerThread));
     const auto start = [&](std::size_t t) { return std::min(rows, blocks * t / tasks * f.block_rows); };
     pool.run(tasks, [&](std::size_t t) { frame_rows(k, p, f, start(t), start(t + 1), out); });
     return true;

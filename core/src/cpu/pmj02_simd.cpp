@@ -294,8 +294,7 @@ PPJ_VEC_FN __m512i reverse_each_byte(__m512i v) {
 namespace {
 
 const Pmj02Kernels kScalar = {Isa::scalar,   "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
-                              philox_scalar, seeds_scalar, padded_seeds_scalar, convert_scalar,
-                              pair_at_scalar};
+                              philox_scalar, seeds_scalar, padded_seeds_scalar, convert_scalar,   pair_at_scalar};
 #if PPJ_PMJ02_X86
 const Pmj02Kernels kAvx2 = {Isa::avx2,
                             "avx2",
@@ -316,7 +315,7 @@ const Pmj02Kernels kAvx512 = {Isa::avx512,
                               pmj02_avx512::seeds_entry,
                               pmj02_avx512::padded_seeds_entry,
                               pmj02_avx512::convert_entry,
-                            pmj02_avx512::pair_at_entry};
+                              pmj02_avx512::pair_at_entry};
 const Pmj02Kernels kAvx512Gfni = {Isa::avx512,
                                   "avx512+gfni",
                                   pmj02_avx512_gfni::window_entry,
@@ -326,7 +325,7 @@ const Pmj02Kernels kAvx512Gfni = {Isa::avx512,
                                   pmj02_avx512_gfni::seeds_entry,
                                   pmj02_avx512_gfni::padded_seeds_entry,
                                   pmj02_avx512_gfni::convert_entry,
-                            pmj02_avx512_gfni::pair_at_entry};
+                                  pmj02_avx512_gfni::pair_at_entry};
 
 bool has_avx512bw() {
     return supported(Isa::avx512) && __builtin_cpu_supports("avx512bw");

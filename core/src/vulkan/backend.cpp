@@ -34,7 +34,6 @@
 
 #include "backends.hpp"
 #include "context.hpp"
-#include "ppj/frame.hpp"
 #include "environment.hpp"
 #include "handles.hpp"
 #include "host_buffers.hpp"
@@ -43,6 +42,7 @@
 #include "pipelines.hpp"
 #include "plan.hpp"
 #include "pmj02.hpp"
+#include "ppj/frame.hpp"
 #include "validation.hpp"
 
 namespace ppj {
