@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from ppj_bench import core, machine, padded, plots, report, timing
+from ppj_bench import core, frames, frames_report, machine, padded, plots, report, timing
 from ppj_bench.common import Progress, import_ppj, results_dir, write_json
 
 # The design's section 7: integrands on [0, 1)^2 and their exact integrals.
@@ -665,6 +665,8 @@ def markdown(result: dict[str, Any], stem: str) -> str:
         out += [f"### RMSE, {integrand} ({INTEGRANDS[integrand][0]})", "", report.table(header, body), ""]
     if result.get("padded"):
         out += padded.markdown(result["padded"], report.table)
+    if result.get("frames"):
+        out += frames_report.markdown(result["frames"], report.table)
     disc = result.get("discrepancy")
     if disc:
         names = list(disc["methods"])
@@ -758,7 +760,7 @@ def run(args: argparse.Namespace, command: str) -> int:
     disc_names = len([n for n in sources.names() if not n.endswith("-f32")]) + 1
     spec_names = len([n for n in sources.names() if n in ("pj-1", "pmj02-1", "random", "sobol")]) + 1
     total = (len(sources.names()) + 1) * blocks + disc_names * disc_seeds + padded.steps(ppj, seeds)
-    total += 1 + 3 + spec_names
+    total += 1 + 3 + spec_names + frames.steps(ppj, args.quick)
     progress = Progress(not args.no_progress, total, "ppj bench --accuracy")
     tick, phase = progress.tick, progress.phase
 
@@ -771,6 +773,9 @@ def run(args: argparse.Namespace, command: str) -> int:
             if padded.available(ppj):
                 phase("padded dimensions")
                 result["padded"] = padded.integration_4d(ppj, seeds, tick)
+            if frames.available(ppj):
+                phase("frames")
+                result["frames"] = frames.run(ppj, args.quick, tick)
             phase("discrepancy")
             result["discrepancy"] = discrepancy(sources, disc_seeds, tick)
             if binary is not None:
@@ -786,7 +791,7 @@ def run(args: argparse.Namespace, command: str) -> int:
                 "timings_ms": timings,
                 "points": trade_points(timings, result["integration"]),
             }
-            result["targets"] = targets(result)
+            result["targets"] = targets(result) + result.get("frames", {}).get("targets", [])
             phase("spectra")
             spec = spectra(sources, 1024, spec_seeds, tick)
         finally:
@@ -796,6 +801,7 @@ def run(args: argparse.Namespace, command: str) -> int:
         name: {"radius": m["radius"], "power": m["power"]} for name, m in spec["methods"].items()
     }
 
+    pictures = result.get("frames", {}).pop("_pictures", None)
     written = []
     json_path = directory / f"{label}-accuracy.json"
     write_json(json_path, result)
@@ -820,6 +826,8 @@ def run(args: argparse.Namespace, command: str) -> int:
         paper = core.points(binary, "paper-cpu-pj", 256, FIRST_SEED, 1)[0] if binary else pj1
         plot_points(pj1, paper, directory / "accuracy-points.png", pmj02)
         plot_spectrum(spec, directory / "accuracy-spectrum.png")
+        if pictures:
+            written += frames_report.plot(result["frames"] | {"_pictures": pictures}, directory)
         if result.get("padded"):
             padded.plot(result["padded"], directory / "accuracy-padded.png")
             written.append(directory / "accuracy-padded.png")

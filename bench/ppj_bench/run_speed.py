@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ppj_bench import core, machine, plots, report, speed
+from ppj_bench import core, frame_speed, machine, plots, report, speed
 from ppj_bench.common import Progress, import_ppj, results_dir, write_json
 
 
@@ -27,7 +27,8 @@ def run(args: argparse.Namespace, command: str) -> int:
     core_planned += runs if float64_pass else 0  # the float32 floor pass goes with it
     batches = 1 + len(speed.EXTRA_BATCHES)
     peer_units = 0 if args.no_peers else len(counts) * runs + (batches * runs if ppj is not None else 0)
-    progress = Progress(not args.no_progress, core_planned + peer_units)
+    frame_units = frame_speed.runs_of(runs) if not args.no_peers and frame_speed.available(ppj, max_level) else 0
+    progress = Progress(not args.no_progress, core_planned + peer_units + frame_units)
     result: dict[str, Any] = {
         "benchmark": "ppj bench",
         "label": label,
@@ -77,6 +78,9 @@ def run(args: argparse.Namespace, command: str) -> int:
                     speed.batch_vs_loop(ppj, runs, progress.tick, algorithm=a, dimensions=d)
                     for a, d in speed.EXTRA_BATCHES
                 ]
+            if frame_units:
+                progress.phase("a frame")
+                result["frame"] = frame_speed.run(ppj, runs, progress.tick)
     finally:
         progress.close()
     result["ratios"] = speed.ratios(
@@ -91,7 +95,8 @@ def run(args: argparse.Namespace, command: str) -> int:
     json_path = directory / f"{label}.json"
     write_json(json_path, result)
     md_path = directory / f"{label}.md"
-    md_path.write_text(report.speed_markdown(result, label) + "\n", encoding="utf-8")
+    frame_md = "\n" + frame_speed.markdown(result["frame"]) if result.get("frame") else ""
+    md_path.write_text(report.speed_markdown(result, label) + frame_md + "\n", encoding="utf-8")
     written = [json_path, md_path]
     if not args.no_plots:
         written += plots.speed_plots(result, directory, label)
@@ -105,6 +110,8 @@ def run(args: argparse.Namespace, command: str) -> int:
         print()
     print(report.peers_markdown(result))
     print(report.ratios_markdown(result))
+    if frame_md:
+        print(frame_md)
     for path in written:
         print(f"wrote {path}")
     return 0

@@ -9,8 +9,9 @@
 // stratified set (for pmj02-1 an elementary net) and their errors cancel, as in the z-ordered
 // samplers of A. G. M. Ahmed and P. Wonka, "Screen-Space Blue-Noise Diffusion of Monte Carlo
 // Sampling Error via Hierarchical Ordering of Pixels", ACM TOG 39(6), 2020, and the blue-noise
-// patterns of Blender Cycles 4.2. The scramble (base 2, owen.glsl, keyed by the frame's seed)
-// removes the fixed pattern that the plain Morton order leaves (stripes). docs/ALGORITHM.md
+// patterns of Blender Cycles 4.2. The scramble (a keyed trade of x and y per digit, then the base-2
+// Owen scramble, owen.glsl, keyed by the frame's seed) removes the fixed pattern that the plain
+// Morton order leaves (stripes). docs/ALGORITHM.md
 // ("Frames") states the same, with the measurements behind the choice and test vectors.
 //
 // Each pair of a padded output (dimensions = D) then reads the sample index through its own
@@ -32,11 +33,13 @@
 #include "owen.glsl"
 #include "pj1.glsl"
 
-// The key of a frame's index map: word 0 of the Philox4x32-10 block at counter
-// (0, 0, 0, 0x66726d30 "frm0") under the key (seed low word, seed high word). No sequence and
-// no padded pair uses that counter, so the map's key is unrelated to the samples it orders.
-PPJ_FN uint ppj_frame_key(uint seed_lo, uint seed_hi) {
-    return pj1_philox4x32_10(uvec4(0u, 0u, 0u, 0x66726d30u), uvec2(seed_lo, seed_hi)).x;
+// The keys of a frame's index map: words 0 (the scramble) and 1 (the transpositions) of the
+// Philox4x32-10 block at counter (0, 0, 0, 0x66726d30 "frm0") under the key (seed low word, seed
+// high word). No sequence and no padded pair uses that counter, so the map's keys are unrelated
+// to the samples it orders.
+PPJ_FN uvec2 ppj_frame_key(uint seed_lo, uint seed_hi) {
+    uvec4 block = pj1_philox4x32_10(uvec4(0u, 0u, 0u, 0x66726d30u), uvec2(seed_lo, seed_hi));
+    return uvec2(block.x, block.y);
 }
 
 // Levels of the Morton square of a width x height frame: the smallest L with 2^L >= both
@@ -72,21 +75,31 @@ PPJ_FN uint ppj_spread_bits(uint v) {
 // The Morton (Z-order) index of (x, y), x, y < 2^16: bit 2k is bit k of x, bit 2k+1 bit k of y.
 PPJ_FN uint ppj_morton(uint x, uint y) { return ppj_spread_bits(x) | (ppj_spread_bits(y) << 1u); }
 
-// The block of pixel (x, y) in a frame of `levels` levels (x, y < 2^levels): its Morton index's
-// 2 * levels bits under the base-2 Owen scramble keyed by `key` (ppj_frame_key), a bijection of
+// The block of pixel (x, y) in a frame of `levels` levels (x, y < 2^levels), a bijection of
 // [0, 4^levels) that maps every aligned block of 4^k Morton indices (a 2^k x 2^k cell of pixels)
-// onto an aligned block of 4^k blocks.
-PPJ_FN uint ppj_frame_block(uint key, uint levels, uint x, uint y) {
+// onto an aligned block of 4^k blocks. The Morton index's 2 * levels bits (at the top of a word)
+//   1. trade x and y in each base-4 digit where a keyed hash of the digits above says so (bit n of
+//      `above` is a function of the bits above n alone, owen.glsl), so that neither axis is
+//      favoured: without it, horizontal pairs of pixels always share an aligned block of 2B
+//      indices and vertical pairs never do (an anisotropic spectrum);
+//   2. go through the base-2 Owen scramble keyed by key.x.
+// Both steps change a digit as a function of the digits above it only, so the map is nested.
+PPJ_FN uint ppj_frame_block(uvec2 key, uint levels, uint x, uint y) {
     if (levels == 0u) {
         return 0u;
     }
     uint shift = 32u - 2u * levels;
-    return ppj_owen_scramble(ppj_morton(x, y) << shift, key) >> shift;
+    uint m = ppj_morton(x, y) << shift;
+    uint reversed = bitfieldReverse(m);
+    uint above = bitfieldReverse(ppj_owen_hash(reversed, key.y) ^ reversed);
+    uint trade = (m ^ (m >> 1u)) & (above >> 1u) & 0x55555555u;  // digits whose x != y and whose hash says so
+    m ^= trade | (trade << 1u);
+    return ppj_owen_scramble(m, key.x) >> shift;
 }
 
 // The sequence index of sample `s` (0 <= s < spp <= 2^block_log2) of pixel (x, y): block * 2^block_log2 + s.
 // The host checks that 4^levels * 2^block_log2 <= 2^32, so the index never wraps.
-PPJ_FN uint ppj_frame_index(uint key, uint levels, uint block_log2, uint x, uint y, uint s) {
+PPJ_FN uint ppj_frame_index(uvec2 key, uint levels, uint block_log2, uint x, uint y, uint s) {
     if (levels == 0u) {
         return s;
     }

@@ -94,7 +94,8 @@ layout(push_constant) uniform Step {
     uint float32_out;      // 1: store float32 bits (u >> 8) * 2^-24 instead of raw words
     uint two_levels;       // level kernel: 1 = this level and the next in one dispatch
     uint pairs;            // pairs kernels: pairs per sample (a row is `pairs` uvec2)
-    uint frame_key;        // frame kernels: the map's key (ppj_frame_key)
+    uint frame_key_x;      // frame kernels: the map's keys (ppj_frame_key)
+    uint frame_key_y;
     uint frame_levels;     // levels of the frame's Morton square
     uint frame_block_log2; // log2 of a pixel's block of indices
     uint frame_spp;        // samples per pixel (rows per pixel), >= 1
@@ -218,7 +219,7 @@ uint sample_index(uint row) {
     uint s = row - pixel * step.frame_spp;
     uint ty = pixel / step.tile_width;
     uint tx = pixel - ty * step.tile_width;
-    return ppj_frame_index(step.frame_key, step.frame_levels, step.frame_block_log2, step.tile_x + tx,
+    return ppj_frame_index(uvec2(step.frame_key_x, step.frame_key_y), step.frame_levels, step.frame_block_log2, step.tile_x + tx,
                            step.tile_y + ty, s);
 }
 #elif defined(PPJ_PAIRS)

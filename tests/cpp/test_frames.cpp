@@ -128,6 +128,27 @@ TEST(FrameMap, IsANestedBijectionOfTheMortonSquare) {
     }
 }
 
+// Neither axis is favoured: horizontal and vertical neighbour pairs (2k, 2k + 1) share an aligned
+// block of two blocks about equally often (without the trades of x and y, horizontal pairs always
+// would and vertical pairs never).
+TEST(FrameMap, FavoursNeitherAxis) {
+    std::uint64_t horizontal = 0;
+    std::uint64_t vertical = 0;
+    std::uint64_t pairs = 0;
+    for (std::uint64_t seed = 0; seed < 16; ++seed) {
+        const FrameMap map(seed, 64, 64, 1);
+        for (std::uint32_t y = 0; y < 64; y += 2) {
+            for (std::uint32_t x = 0; x < 64; x += 2) {
+                horizontal += (map.block(x, y) >> 1) == (map.block(x + 1, y) >> 1);
+                vertical += (map.block(x, y) >> 1) == (map.block(x, y + 1) >> 1);
+                ++pairs;
+            }
+        }
+    }
+    EXPECT_NEAR(static_cast<double>(horizontal) / pairs, 0.5, 0.05);
+    EXPECT_NEAR(static_cast<double>(vertical) / pairs, 0.5, 0.05);
+}
+
 TEST(FrameMap, IndicesAreTheBlockTimesItsSizePlusTheSample) {
     const FrameMap map(11, 1920, 1080, 16);
     EXPECT_EQ(map.levels(), 11u);
@@ -141,8 +162,8 @@ TEST(FrameMap, IndicesAreTheBlockTimesItsSizePlusTheSample) {
         EXPECT_EQ(map.index(1919, 1079, s), (map.block(1919, 1079) << 4) | s);
     }
     // The map's key comes from the seed, so frames of different seeds order their pixels differently.
-    EXPECT_NE(FrameMap(1, 64, 64, 1).key(), FrameMap(2, 64, 64, 1).key());
-    EXPECT_NE(FrameMap(0, 64, 64, 1).key(), FrameMap(std::uint64_t{1} << 32, 64, 64, 1).key());
+    EXPECT_NE(FrameMap(1, 64, 64, 1).key().x, FrameMap(2, 64, 64, 1).key().x);
+    EXPECT_NE(FrameMap(0, 64, 64, 1).key().y, FrameMap(std::uint64_t{1} << 32, 64, 64, 1).key().y);
 }
 
 // docs/ALGORITHM.md "Frames", test vectors: seed, width, height, spp, x, y, s -> index.

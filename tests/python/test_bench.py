@@ -56,11 +56,49 @@ def test_accuracy_run_sees_exact_pj1_and_a_broken_float_loop(tmp_path: Path, cle
         assert all(level["failures"] == 0 for level in subject["levels"]), subject["name"]
     naive = subjects["naive float32 PJ"]["levels"]
     assert any(level["failures"] > 0 for level in naive if level["level"] >= 10)
+    frames = report["frames"]  # blue noise for every algorithm, white for one seed per pixel
+    for algorithm, per in frames["methods"].items():
+        for spp in ("1", "2", "4", "16"):
+            assert per["smooth"][spp]["lf"]["mean"] < 0.5, (algorithm, spp)
+            assert 0.7 < per["smooth"][spp]["lf_one_seed_per_pixel"]["mean"] < 1.3, (algorithm, spp)
+    assert any(t["what"].startswith("pmj02-1 frames") for t in frames["targets"])
     methods = report["integration"]["methods"]
     for integrand in ("disk", "triangle", "step", "gaussian", "bilinear"):
         pj = methods["pj-1"][integrand]["rmse_at_powers"]["1024"]
         random = methods["random"][integrand]["rmse_at_powers"]["1024"]
         assert pj < random / 3, (integrand, pj, random)
+
+
+def test_plain_morton_order_has_stripes_and_frames_do_not() -> None:
+    """The spectra behind the choice of map: the plain Morton order's error spectrum has peaks (stripes), the
+    frames' is blue noise with none (8 frames of one sample per pixel, the step integrand)."""
+    import ppj
+    from ppj_bench import frames
+
+    _, step, exact = frames.INTEGRANDS["step"]
+
+    def errors(make) -> list:
+        return [step(f[..., 0], f[..., 1]).mean(axis=2) - exact for f in (make(seed) for seed in range(1, 9))]
+
+    plain = errors(lambda seed: frames._mapped_frame(ppj, 1, seed, "plain"))
+    ours = errors(lambda seed: ppj.generate_frame(1, seed, width=128, height=128, dtype="float64"))
+    _, peak_plain, _, _ = frames.spectrum_measures(plain)
+    lf, peak, axis, _ = frames.spectrum_measures(ours)
+    assert peak_plain > 100
+    assert peak < 10 and lf < 0.5 and 0.7 < axis < 1.4, (lf, peak, axis)
+
+
+def test_frame_speed_times_frames_and_generate_alike() -> None:
+    import ppj
+    from ppj_bench import frame_speed
+
+    ticks = []
+    result = frame_speed.run(ppj, 1, lambda: ticks.append(1), width=64, height=32)
+    assert result["pairs"] == 64 * 32 * 16 * 4
+    for name in ("frame cpu", "generate cpu"):
+        assert result["methods"][name]["min_ms"] > 0, result["methods"][name]
+    assert result["ratio_cpu"] > 0 and ticks
+    assert "frame / generate" in frame_speed.markdown(result)
 
 
 def test_http_hands_over_to_the_load_benchmark(clean_env) -> None:

@@ -64,7 +64,7 @@ void generate_frame_into(std::string_view backend_name, std::uint64_t seed, cons
                          std::size_t out_bytes);
 
 // The index map of one frame, header-only: which index of the frame's sequence sample s of
-// pixel (x, y) is. Constructing it costs one Philox block (the map's key).
+// pixel (x, y) is. Constructing it costs one Philox block (the map's keys).
 class FrameMap {
   public:
     // The frame must fit the index space (validate_frame); width, height < 2^32, spp <= 2^32.
@@ -81,7 +81,8 @@ class FrameMap {
     std::uint32_t block(std::uint32_t x, std::uint32_t y) const noexcept {
         return frame::ppj_frame_block(key_, levels_, x, y);
     }
-    std::uint32_t key() const noexcept { return key_; }
+    // The map's keys (frame.glsl: x the scramble, y the transpositions).
+    glm::uvec2 key() const noexcept { return key_; }
     std::uint32_t levels() const noexcept { return levels_; }
     std::uint32_t block_log2() const noexcept { return block_log2_; }
 
@@ -95,7 +96,7 @@ class FrameMap {
     }
 
   private:
-    std::uint32_t key_;
+    glm::uvec2 key_;
     std::uint32_t levels_;
     std::uint32_t block_log2_;
 };

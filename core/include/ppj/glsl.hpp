@@ -53,9 +53,11 @@ using pj1::pj1_philox4x32_10;
 
 // Frames: the index map from a pixel's samples to its frame's sequence.
 namespace ppj::frame {
+using glm::bitfieldReverse;
 using glm::uint;
 using glm::uvec2;
 using glm::uvec4;
+using owen::ppj_owen_hash;
 using owen::ppj_owen_scramble;
 using pj1::pj1_philox4x32_10;
 #include "frame.glsl"

@@ -271,7 +271,8 @@ void Vulkan::generate_frame(std::uint64_t seed, const FrameRequest& frame, void*
     const FrameMap map(seed, static_cast<std::uint32_t>(frame.width), static_cast<std::uint32_t>(frame.height),
                        frame.spp);
     vk::Step base;
-    base.frame_key = map.key();
+    base.frame_key_x = map.key().x;
+    base.frame_key_y = map.key().y;
     base.frame_levels = map.levels();
     base.frame_block_log2 = map.block_log2();
     base.frame_spp = static_cast<std::uint32_t>(frame.spp);

@@ -60,7 +60,8 @@ struct Step {
     std::uint32_t two_levels = 0;
     std::uint32_t pairs = 1;  // pairs kernels: pairs per sample
     // Frame kernels: the frame's map (frame.glsl) and the tile (row = pixel * spp + s).
-    std::uint32_t frame_key = 0;
+    std::uint32_t frame_key_x = 0;  // the map's keys (ppj_frame_key)
+    std::uint32_t frame_key_y = 0;
     std::uint32_t frame_levels = 0;
     std::uint32_t frame_block_log2 = 0;
     std::uint32_t frame_spp = 1;
