@@ -171,9 +171,9 @@ width, height : int
     two must be at most 2^32 (so 1920 x 1080 takes spp <= 1024).
 tile : (x0, y0, w, h), optional
     The pixels [x0, x0 + w) x [y0, y0 + h), inside the frame, w, h >= 1. None: the frame.
-algorithm : {'pmj02-1', 'pj-1'}
-    The sequence; pmj02-1 (the default here) is the one to use for frames: its aligned blocks
-    are stratified in x and y alone as well as jointly, pj-1's only jointly.
+algorithm : {'pmj02-1', 'pj-1', 'sobol-1'}
+    The sequence; pmj02-1 (the default here) or sobol-1 (whose pair 0 is pmj02-1) for frames:
+    their aligned blocks are stratified in x and y alone as well as jointly, pj-1's only jointly.
 dimensions, dtype, backend
     As for generate().
 out : numpy.ndarray, optional

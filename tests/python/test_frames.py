@@ -61,7 +61,7 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("algorithm", ["pj-1", "pmj02-1"])
+@pytest.mark.parametrize("algorithm", ["pj-1", "pmj02-1", "sobol-1"])
 @pytest.mark.parametrize("dtype", ["float32", "float64", "uint32"])
 def test_frame_is_generate_at_the_mapped_indices(backend, algorithm, dtype) -> None:
     for seed, width, height, spp, dimensions in CASES:
@@ -84,7 +84,7 @@ def test_frame_is_generate_at_the_mapped_indices(backend, algorithm, dtype) -> N
         assert np.array_equal(frame, sequence[where]), (seed, width, height, spp, dimensions)
 
 
-@pytest.mark.parametrize("algorithm", ["pj-1", "pmj02-1"])
+@pytest.mark.parametrize("algorithm", ["pj-1", "pmj02-1", "sobol-1"])
 def test_tiles_are_crops(backend, algorithm) -> None:
     whole = ppj.generate_frame(3, 5, width=23, height=17, algorithm=algorithm, dimensions=2, backend=backend)
     for x0, y0, w, h in [(0, 0, 23, 17), (0, 0, 1, 1), (22, 16, 1, 1), (3, 5, 8, 4), (16, 0, 7, 17)]:

@@ -8,7 +8,9 @@
 // into the output in one pass, as pairs.cpp does for padded windows:
 //   - pmj02-1 pairs by the gather kernel (Pmj02Kernels::pair_at), at their shuffled indices;
 //   - pj-1 pairs by the index kernel over the aligned block that a run of consecutive indices
-//     (a pixel's, cut at multiples of the block) and its shuffled image lie in, gathered from it.
+//     (a pixel's, cut at multiples of the block) and its shuffled image lie in, gathered from it;
+//   - sobol-1: a domain's even pair is a pmj02-1 pair (the gather kernel), its odd pair is made by
+//     runs of the odd-pair kernel (Pmj02Kernels::sobol_odd_rows), both at the domain's shuffle.
 // Blocks are split over the pool. Other algorithms take the definition (Backend::generate_frame).
 #include "frames.hpp"
 
@@ -19,6 +21,7 @@
 
 #include "padding.hpp"
 #include "pmj02.hpp"
+#include "ppj/glsl.hpp"
 #include "thread_pool.hpp"
 
 namespace ppj::cpu {
@@ -105,18 +108,54 @@ void pj1_run(const Kernels& k, const Pmj02Kernels& p, const Pair& pair, const st
     }
 }
 
-// Pair d of pj-1 for the n rows of a block: runs of consecutive indices cut at multiples of
-// the block size.
-void pj1_block(const Kernels& k, const Pmj02Kernels& p, const Frame& f, std::uint32_t d, std::uint64_t n, Scratch& s) {
-    const std::size_t stride = 2 * static_cast<std::size_t>(f.n_pairs);
+// run(r, m) for the runs [r, r + m) of the n rows of a block whose indices are consecutive (a
+// pixel's), cut at multiples of the block size.
+template <typename Run>
+void for_each_run(const Frame& f, const Scratch& s, std::uint64_t n, const Run& run) {
     for (std::uint64_t r = 0; r < n;) {
         std::uint64_t m = 1;
         const std::uint64_t limit = f.block_rows - s.index[r] % f.block_rows;
         while (r + m < n && m < limit && s.index[r + m] == s.index[r] + m) {
             ++m;
         }
-        pj1_run(k, p, f.pairs[d], s.index.data() + r, m, s, s.stage.data() + r * stride + 2 * d, stride);
+        run(r, m);
         r += m;
+    }
+}
+
+// Pair d of the n rows of a block: pmj02-1 and sobol-1's even pairs by the gather kernel, pj-1 by
+// runs of the index kernel, sobol-1's odd pairs by runs of its odd-pair kernel.
+void pair_block(const Kernels& k, const Pmj02Kernels& p, const Frame& f, std::uint32_t d, std::uint64_t n, Scratch& s) {
+    const std::size_t stride = 2 * static_cast<std::size_t>(f.n_pairs);
+    const Pair& pair = f.pairs[d];
+    std::uint32_t* stage = s.stage.data() + 2 * d;
+    const Algorithm algorithm = f.request.algorithm;
+    if (algorithm == Algorithm::pmj02 || (algorithm == Algorithm::sobol1 && d % 2 == 0)) {
+        p.pair_at(pair.key, pair.words.z, pair.words.w != 0, s.index.data(), n, stage, stride);
+    } else if (algorithm == Algorithm::sobol1) {
+        for_each_run(f, s, n, [&](std::uint64_t r, std::uint64_t m) {
+            p.sobol_odd_rows(pair.key, pair.words.z, pair.words.w != 0, s.index[r], m, stage + r * stride, stride);
+        });
+    } else {
+        for_each_run(f, s, n, [&](std::uint64_t r, std::uint64_t m) {
+            pj1_run(k, p, pair, s.index.data() + r, m, s, stage + r * stride, stride);
+        });
+    }
+}
+
+// The pairs of the frame's sequence: each pair's padding words and sequence key (sobol-1: a
+// domain's words for both its pairs, and each pair's half of the domain's keys).
+void pairs_of_frame(std::uint64_t seed, Algorithm algorithm, std::uint32_t n_pairs, Frame& f) {
+    for (std::uint32_t d = 0; d < n_pairs; ++d) {
+        Pair& pair = f.pairs[d];
+        if (algorithm == Algorithm::sobol1) {
+            pair.words = padding::pair_of(seed, d - d % 2);
+            pair.key = sobol1::sobol1_pair_key(sobol1::sobol1_keys(pair.words.x, pair.words.y), d);
+        } else {
+            pair.words = padding::pair_of(seed, d);
+            pair.key = algorithm == Algorithm::pmj02 ? padding::pmj02_pair_key(pair.words)
+                                                     : pj1::pj1_key(pair.words.x, pair.words.y);
+        }
     }
 }
 
@@ -129,17 +168,11 @@ void frame_rows(const Kernels& k, const Pmj02Kernels& p, const Frame& f, std::ui
     s.shuffled.resize(f.block_rows);
     s.samples.resize(f.block_rows * 2);
     const std::size_t stride = 2 * static_cast<std::size_t>(f.n_pairs);
-    const bool pmj02 = f.request.algorithm == Algorithm::pmj02;
     for (std::uint64_t row = begin; row < end;) {
         const std::uint64_t n = std::min(end - row, f.block_rows);
         frame_indices(f, row, n, s.index.data());
         for (std::uint32_t d = 0; d < f.n_pairs; ++d) {
-            const Pair& pair = f.pairs[d];
-            if (pmj02) {
-                p.pair_at(pair.key, pair.words.z, pair.words.w != 0, s.index.data(), n, s.stage.data() + 2 * d, stride);
-            } else {
-                pj1_block(k, p, f, d, n, s);
-            }
+            pair_block(k, p, f, d, n, s);
         }
         p.convert(s.stage.data(), static_cast<std::size_t>(n) * stride, f.request.dtype, f.stream,
                   static_cast<unsigned char*>(out) + row * f.row_bytes);
@@ -151,7 +184,7 @@ void frame_rows(const Kernels& k, const Pmj02Kernels& p, const Frame& f, std::ui
 
 bool generate_frame(const Kernels& k, const Pmj02Kernels& p, ThreadPool& pool, std::uint64_t seed,
                     const FrameRequest& r, void* out) {
-    if (r.algorithm != Algorithm::pj1 && r.algorithm != Algorithm::pmj02) {
+    if (r.algorithm != Algorithm::pj1 && r.algorithm != Algorithm::pmj02 && r.algorithm != Algorithm::sobol1) {
         return false;
     }
     const std::uint32_t n_pairs = r.dimensions == 0 ? 1u : r.dimensions;
@@ -159,11 +192,7 @@ bool generate_frame(const Kernels& k, const Pmj02Kernels& p, ThreadPool& pool, s
             {},   n_pairs,
             0,    0,
             false};
-    for (std::uint32_t d = 0; d < n_pairs; ++d) {
-        f.pairs[d].words = padding::pair_of(seed, d);
-        f.pairs[d].key = r.algorithm == Algorithm::pmj02 ? padding::pmj02_pair_key(f.pairs[d].words)
-                                                         : pj1::pj1_key(f.pairs[d].words.x, f.pairs[d].words.y);
-    }
+    pairs_of_frame(seed, r.algorithm, n_pairs, f);
     f.block_rows = std::max<std::uint64_t>(64, kBlockPairs / ceil_pow2(n_pairs));
     f.row_bytes = static_cast<std::size_t>(n_pairs) * 2 * dtype_size(r.dtype);
     const std::uint64_t rows = r.tile_width * r.tile_height * r.spp;

@@ -45,9 +45,11 @@ struct Pipelines {
     std::unique_ptr<LazyPipeline> pmj02;
     std::unique_ptr<LazyPipeline> pairs_pj1;
     std::unique_ptr<LazyPipeline> pairs_pmj02;
+    std::unique_ptr<LazyPipeline> pairs_sobol;
     // Frames (the pairs kernels at a frame's indices), made on first use too.
     std::unique_ptr<LazyPipeline> frame_pj1;
     std::unique_ptr<LazyPipeline> frame_pmj02;
+    std::unique_ptr<LazyPipeline> frame_sobol;
     std::uint32_t pmj02_per_invocation = 1;  // of the chunks of the device's shape
     std::uint32_t pairs_per_invocation = 1;  // of the smallest chunks of padded rows (64 pairs)
 };
