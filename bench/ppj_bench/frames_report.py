@@ -118,10 +118,15 @@ def plot(result: dict[str, Any], directory: Path) -> list[Path]:
     from ppj_bench import plots
 
     pictures = result["_pictures"]
-    rows = [(f"{a}: frame", a, "_error", "_power") for a in pictures]
-    first = next(iter(pictures))
+    # sobol-1's pair 0 is pmj02-1, so its frames here are pmj02-1's: one row for both.
+    shown = [a for a in pictures if not (a == "sobol-1" and "pmj02-1" in pictures)]
+    rows = [
+        (f"{a}: frame" + (" (= sobol-1)" if a == "pmj02-1" and "sobol-1" in pictures else ""), a, "_error", "_power")
+        for a in shown
+    ]
+    first = "pmj02-1" if "pmj02-1" in pictures else shown[0]
     rows.append((f"{first}: one seed per pixel", first, "_white_error", "_white_power"))
-    figure = plots.figure(13, 3.0 * len(rows), 90)
+    figure = plots.figure(12, 2.9 * len(rows), 72)
     axes = figure.subplots(len(rows), 4, squeeze=False)
     for r, (label, algorithm, error_key, power_key) in enumerate(rows):
         for c, integrand in enumerate(("smooth", "step")):
@@ -129,8 +134,8 @@ def plot(result: dict[str, Any], directory: Path) -> list[Path]:
             error = pic[error_key]
             limit = float(np.abs(pictures[first][integrand]["_white_error"]).max())
             ax = axes[r][2 * c]
-            ax.imshow(error, cmap="RdBu", vmin=-limit, vmax=limit, interpolation="nearest")
-            ax.set_title(f"{label}\n{integrand}: error image (4 spp)", fontsize=8)
+            ax.imshow(error[:64, :64], cmap="RdBu", vmin=-limit, vmax=limit, interpolation="nearest")
+            ax.set_title(f"{label}\n{integrand}: error, 64 x 64 of it (4 spp)", fontsize=8)
             ax = axes[r][2 * c + 1]
             ax.imshow(_log_spectrum(pic[power_key]), cmap="magma", vmin=-1.5, vmax=1.0, extent=(-0.5, 0.5, -0.5, 0.5))
             ax.set_title(f"{integrand}: log10 power / mean, 8 frames", fontsize=8)
@@ -142,3 +147,43 @@ def plot(result: dict[str, Any], directory: Path) -> list[Path]:
     path = directory / PICTURE
     figure.savefig(path)
     return [path]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m ppj_bench.frames_report [--quick] [--out-dir DIR]``: the frames experiment of ``ppj bench
+    --accuracy`` alone, written as <label>-frames.json and .md and accuracy-frames.png."""
+    import argparse
+
+    from ppj_bench import frames, machine, report
+    from ppj_bench.common import Progress, import_ppj, results_dir, write_json
+
+    parser = argparse.ArgumentParser(prog="python -m ppj_bench.frames_report", description=main.__doc__)
+    parser.add_argument("--quick", action="store_true", help=f"{frames.QUICK_SETS} sets of frames, no map comparison")
+    parser.add_argument("--out-dir", metavar="DIR", help="where results go (default: bench/results of the source tree)")
+    args = parser.parse_args(argv)
+    ppj = import_ppj()
+    if ppj is None or not frames.available(ppj):
+        print("ppj_bench.frames_report: needs the ppj package with generate_frame")
+        return 1
+    info = machine.describe(ppj)
+    label = machine.label(info)
+    directory = results_dir(args.out_dir)
+    progress = Progress(True, frames.steps(ppj, args.quick), "frames")
+    try:
+        result = frames.run(ppj, args.quick, progress.tick)
+    finally:
+        progress.close()
+    written = plot(result, directory)
+    result.pop("_pictures")
+    result["machine"] = info
+    write_json(directory / f"{label}-frames.json", result)
+    text = "\n".join(markdown(result, report.table))
+    (directory / f"{label}-frames.md").write_text(text + "\n", encoding="utf-8")
+    print(text)
+    for path in [directory / f"{label}-frames.json", directory / f"{label}-frames.md", *written]:
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -89,12 +89,14 @@ PPJ_FN uint ppj_frame_block(uvec2 key, uint levels, uint x, uint y) {
         return 0u;
     }
     uint shift = 32u - 2u * levels;
-    uint m = ppj_morton(x, y) << shift;
-    uint reversed = bitfieldReverse(m);
-    uint above = bitfieldReverse(ppj_owen_hash(reversed, key.y) ^ reversed);
-    uint trade = (m ^ (m >> 1u)) & (above >> 1u) & 0x55555555u;  // digits whose x != y and whose hash says so
-    m ^= trade | (trade << 1u);
-    return ppj_owen_scramble(m, key.x) >> shift;
+    // In the bit-reversed domain (bit 0 the coarsest), where digit j's y and x are bits k and k + 1,
+    // k = 30 - shift - 2j: bit k of `above` is a keyed hash of bits 0..k-1 alone (owen.glsl), the
+    // digits above j. One reversal in and one out for both steps.
+    uint reversed = bitfieldReverse(ppj_morton(x, y) << shift);
+    uint above = ppj_owen_hash(reversed, key.y) ^ reversed;
+    uint trade = (reversed ^ (reversed >> 1u)) & above & 0x55555555u;  // x != y, and the hash says so
+    reversed ^= trade | (trade << 1u);
+    return bitfieldReverse(ppj_owen_hash(reversed, key.x)) >> shift;
 }
 
 // The sequence index of sample `s` (0 <= s < spp <= 2^block_log2) of pixel (x, y): block * 2^block_log2 + s.

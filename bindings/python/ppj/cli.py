@@ -2,7 +2,8 @@
 
 ``ppj generate COUNT [--seed S] [--offset K] [--dtype D] [--backend B] [--algorithm A] [--dimensions D]
 [-o FILE]`` writes samples as .npy, .bin (little-endian rows), .csv or .json, chosen by the file's suffix
-(or ``--format``), or CSV to standard output. ``ppj info`` lists the algorithms, the backends and their
+(or ``--format``), or CSV to standard output; ``ppj frame SPP --width W --height H [--tile X0 Y0 W H] ...``
+a frame's samples the same ways (_frame_cli.py). ``ppj info`` lists the algorithms, the backends and their
 devices. ``ppj plot COUNT -o FILE.png`` draws the points, optionally over the 2^k x 2^k grid of the 4^k
 cells. ``ppj serve``, ``ppj bench`` and any other command an installed package declares in the entry-point
 group ``ppj.commands`` (pyproject.toml names ``ppj_service:main`` and ``ppj_bench:main``) hand their arguments to
@@ -23,6 +24,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import IO, Any, NoReturn
 
 import ppj
+from ppj import _frame_cli
 from ppj.integers import IntegerError, parse_decimal
 
 FORMATS = ("csv", "json", "npy", "bin")
@@ -42,7 +44,7 @@ PLOT_MAX_SIZE = 8192
 # (their help line, and the extra that installs what they need).
 COMMAND_GROUP = "ppj.commands"
 HANDED_COMMANDS = {"serve": "run the HTTP service", "bench": "run the benchmarks"}
-OWN_COMMANDS = ("generate", "info", "plot")
+OWN_COMMANDS = ("generate", "frame", "info", "plot")
 
 # Exit statuses: 1 for a failure while running, 2 for a bad command line or argument.
 EXIT_FAILURE = 1
@@ -175,6 +177,10 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_frame(args: argparse.Namespace) -> int:
+    return _frame_cli.run(args, _format_of, lambda message: CliError(message, EXIT_USAGE))
+
+
 def _cmd_info(args: argparse.Namespace) -> int:
     backends = ppj.backends()
     if args.json:
@@ -286,6 +292,8 @@ def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
             ("dimensions", "--dimensions", 1, MAX_DIMENSIONS),
         ],
     )
+
+    _frame_cli.add_parser(commands, _cmd_frame, FORMATS)
 
     info = commands.add_parser("info", help="version, algorithms, backends and their devices")
     info.add_argument("--json", action="store_true", help="machine-readable output")

@@ -61,17 +61,25 @@ std::uint64_t ceil_pow2(std::uint64_t v) {
 // The sequence indices of the tile's rows [row, row + n) into index[0, n).
 void frame_indices(const Frame& f, std::uint64_t row, std::uint64_t n, std::uint32_t* index) {
     const FrameRequest& r = f.request;
-    std::uint64_t pixel = row / r.spp;
+    const std::uint64_t pixel = row / r.spp;
     std::uint64_t s = row % r.spp;
-    for (std::uint64_t i = 0; i < n; ++pixel, s = 0) {
-        const auto x = static_cast<std::uint32_t>(r.tile_x + pixel % r.tile_width);
-        const auto y = static_cast<std::uint32_t>(r.tile_y + pixel / r.tile_width);
-        const std::uint32_t base = f.map.index(x, y, 0);
+    // The pixel's place in the tile, stepped along (no division per pixel).
+    auto tx = static_cast<std::uint32_t>(pixel % r.tile_width);
+    auto ty = static_cast<std::uint32_t>(pixel / r.tile_width);
+    const auto x0 = static_cast<std::uint32_t>(r.tile_x);
+    const auto y0 = static_cast<std::uint32_t>(r.tile_y);
+    const auto width = static_cast<std::uint32_t>(r.tile_width);
+    for (std::uint64_t i = 0; i < n; s = 0) {
+        const std::uint32_t base = f.map.index(x0 + tx, y0 + ty, 0);
         const std::uint64_t take = std::min(r.spp - s, n - i);
         for (std::uint64_t j = 0; j < take; ++j) {
             index[i + j] = base + static_cast<std::uint32_t>(s + j);
         }
         i += take;
+        if (++tx == width) {
+            tx = 0;
+            ++ty;
+        }
     }
 }
 
