@@ -17,13 +17,11 @@ target_link_libraries(ppj_core_bench PRIVATE ppj_core_internal)
 target_compile_options(ppj_core_bench PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 # The one-time costs of the backend's own context (instance and device, core/src/vulkan/context.cpp)
-# and its setup timers, when the core is built with Vulkan: internal.hpp's Vulkan part.
+# and its setup timers, when the core is built with Vulkan: internal.hpp's Vulkan part. Like the
+# core, the benchmark does not link the Vulkan loader (the context opens it at run time); the
+# headers come with ppj_core_internal.
 if(PPJ_VULKAN)
-  find_package(Vulkan QUIET)
-  if(Vulkan_FOUND)
-    target_compile_definitions(ppj_core_bench PRIVATE PPJ_INTERNAL_VULKAN=1)
-    target_link_libraries(ppj_core_bench PRIVATE Vulkan::Vulkan)
-  endif()
+  target_compile_definitions(ppj_core_bench PRIVATE PPJ_INTERNAL_VULKAN=1)
 endif()
 
 # A wheel carries the binary inside the ppj package (ppj/bin/ppj_core_bench), where `ppj bench`

@@ -13,8 +13,10 @@ reports the branch coverage of the layer's four modules. Prints a table and writ
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime
 import importlib.util
+import inspect
 import io
 import json
 import os
@@ -35,9 +37,18 @@ def _child(corpus: str, artifacts: str, seconds: float) -> None:
     """The atheris run itself (in its own process: libFuzzer ends the process when it is done)."""
     import atheris
 
-    with atheris.instrument_imports(include=["ppj_service"]):
-        from ppj_service import fuzzing
+    from ppj_service import exchange, fuzzing, heads, protocol, rules
 
+    # The layer's own functions instrumented in place (the editable install imports through a custom loader, which
+    # atheris.instrument_imports does not see through).
+    for module in (protocol, exchange, heads, rules):
+        for obj in vars(module).values():
+            if getattr(obj, "__module__", None) != module.__name__:
+                continue
+            functions = [obj] if inspect.isfunction(obj) else list(vars(obj).values()) if inspect.isclass(obj) else []
+            for function in functions:
+                if inspect.isfunction(function):
+                    atheris.instrument_func(function)
     fuzzing.quiet()
     loop = fuzzing.FakeClockLoop()
 
@@ -140,10 +151,8 @@ def _replay(corpus: Path) -> dict[str, float]:
     loop = fuzzing.FakeClockLoop()
     try:
         for path in sorted(corpus.iterdir()):
-            try:
+            with contextlib.suppress(fuzzing.Finding):  # already reported by the run
                 fuzzing.check(loop, path.read_bytes())
-            except fuzzing.Finding:
-                pass  # already reported by the run
     finally:
         loop.shut()
         cov.stop()

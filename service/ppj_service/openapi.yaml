@@ -65,8 +65,9 @@ paths:
           in: query
           required: false
           description: >-
-            Padded pairs per sample, 1..${max_dimensions}: the answer's shape is (count, dimensions, 2), pair 0 the
-            plain sequence and each other pair decorrelated from it. Absent: shape (count, 2).
+            Pairs per sample, 1..${max_dimensions}: the answer's shape is (count, dimensions, 2), pair 0 the plain
+            sequence and each other pair decorrelated from it (for sobol-1, each domain of two pairs from the
+            others; an odd last pair is a 2D domain). Absent: shape (count, 2).
           schema: {type: integer, minimum: 1, maximum: "${max_dimensions}"}
         - name: format
           in: query
@@ -87,7 +88,8 @@ paths:
             ETag:
               description: >-
                 Strong tag naming the algorithm and every parameter, e.g. "${algorithm}-s7-o0-c16-float32-json", or
-                "pmj02-1-s7-o0-c16-d4-float32-json" with algorithm=pmj02-1&dimensions=4.
+                "pmj02-1-s7-o0-c16-d4-float32-json" with algorithm=pmj02-1&dimensions=4 (sobol-1's tags differ from
+                pmj02-1's even where the samples are the same).
               schema: {type: string}
             Cache-Control:
               description: "public, max-age=31536000, immutable: a sequence never changes."

@@ -2,8 +2,8 @@
 
 ``ppj generate COUNT [--seed S] [--offset K] [--dtype D] [--backend B] [--algorithm A] [--dimensions D]
 [-o FILE]`` writes samples as .npy, .bin (little-endian rows), .csv or .json, chosen by the file's suffix
-(or ``--format``), or CSV to standard output; ``ppj frame SPP --width W --height H [--tile X0 Y0 W H] ...``
-a frame's samples the same ways (_frame_cli.py). ``ppj info`` lists the algorithms, the backends and their
+(or ``--format``), or CSV to standard output; ``ppj frame SPP --width W --height H [--tile X0 Y0 W H]`` a
+frame's samples the same ways (_frame_cli.py). ``ppj info`` lists the algorithms, the backends and their
 devices. ``ppj plot COUNT -o FILE.png`` draws the points, optionally over the 2^k x 2^k grid of the 4^k
 cells. ``ppj serve``, ``ppj bench`` and any other command an installed package declares in the entry-point
 group ``ppj.commands`` (pyproject.toml names ``ppj_service:main`` and ``ppj_bench:main``) hand their arguments to
@@ -259,11 +259,8 @@ def _unavailable(command: str, package: str, error: ImportError) -> CliError:
     return CliError(f"'ppj {command}' needs the module {top}: {extra}")
 
 
-def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
-    parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1).")
-    parser.add_argument("--version", action="version", version=f"ppj {ppj.__version__} ({ppj.ALGORITHM})")
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-
+def _add_generate(commands: Any) -> None:
+    """`ppj generate`: its arguments and their integer ranges."""
     generate = commands.add_parser("generate", help="write samples to a file or standard output")
     generate.add_argument("count", metavar="COUNT", help="number of samples, 0..2^32")
     generate.add_argument("--seed", "-s", default="0", help="the sequence, 0..2^64-1 (default 0)")
@@ -277,7 +274,8 @@ def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
         "--dimensions",
         "-D",
         metavar="D",
-        help=f"D decorrelated pairs per sample, 1..{MAX_DIMENSIONS}: rows of D (x, y) pairs (default: one pair)",
+        help=f"D decorrelated pairs per sample, 1..{MAX_DIMENSIONS}: rows of D (x, y) pairs (default: one pair; "
+        "sobol-1: pairs 2k and 2k+1 one 4D point)",
     )
     generate.add_argument(
         "--output", "-o", metavar="FILE", help="FILE.npy, .bin, .csv or .json (default: CSV on standard output)"
@@ -293,12 +291,9 @@ def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
         ],
     )
 
-    _frame_cli.add_parser(commands, _cmd_frame, FORMATS)
 
-    info = commands.add_parser("info", help="version, algorithms, backends and their devices")
-    info.add_argument("--json", action="store_true", help="machine-readable output")
-    info.set_defaults(run=_cmd_info, integers=[])
-
+def _add_plot(commands: Any) -> None:
+    """`ppj plot`: its arguments and their integer ranges."""
     plot = commands.add_parser(
         "plot",
         help="draw the samples as a PNG",
@@ -334,6 +329,20 @@ def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
             ("size", "--size", 64, PLOT_MAX_SIZE),
         ],
     )
+
+
+def _parser(handed: Sequence[str]) -> argparse.ArgumentParser:
+    parser = _Parser(prog="ppj", description="Progressive 2D sample sequences (pj-1, pmj02-1, sobol-1).")
+    parser.add_argument("--version", action="version", version=f"ppj {ppj.__version__} ({ppj.ALGORITHM})")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    _add_generate(commands)
+    _frame_cli.add_parser(commands, _cmd_frame, FORMATS)
+    info = commands.add_parser("info", help="version, algorithms, backends and their devices")
+    info.add_argument("--json", action="store_true", help="machine-readable output")
+    info.set_defaults(run=_cmd_info, integers=[])
+
+    _add_plot(commands)
 
     for name in sorted(set(HANDED_COMMANDS) | set(handed)):
         what = HANDED_COMMANDS.get(name, "a command of an installed package")
