@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ppj_bench import core, machine, plots, report, speed, speed_4d
+from ppj_bench import core, frame_speed, machine, plots, report, speed, speed_4d
 from ppj_bench.common import Progress, import_ppj, results_dir, write_json
 
 
@@ -63,6 +63,9 @@ def _python_passes(ppj: Any, plan: dict[str, Any], progress: Progress, result: d
         progress.phase("four coordinates per sample")
         count = min(speed_4d.COUNT, 4 ** plan["max_level"])
         result["domains"] = speed_4d.run(ppj, speed.vulkan_available(ppj), runs, progress.tick, count)
+    if plan["frame"]:
+        progress.phase("a frame")
+        result["frame"] = frame_speed.run(ppj, runs, progress.tick)
 
 
 def _plan(args: argparse.Namespace, ppj: Any, binary: Path | None) -> dict[str, Any]:
@@ -78,7 +81,10 @@ def _plan(args: argparse.Namespace, ppj: Any, binary: Path | None) -> dict[str, 
     batches = 1 + len(speed.EXTRA_BATCHES)
     peer_units = 0 if args.no_peers else len(counts) * runs + (batches * runs if ppj is not None else 0)
     peer_units += speed_4d.steps(runs) if speed_4d.available(ppj) and not args.no_peers else 0
+    frame = not args.no_peers and frame_speed.available(ppj, max_level)
+    peer_units += frame_speed.runs_of(runs) if frame else 0
     return {
+        "frame": frame,
         "max_level": max_level,
         "runs": runs,
         "counts": counts,
@@ -93,7 +99,8 @@ def _write(args: argparse.Namespace, result: dict[str, Any], directory: Path, la
     write_json(json_path, result)
     md_path = directory / f"{label}.md"
     domains = speed_4d.markdown(result["domains"], report.table) if result.get("domains") else ""
-    md_path.write_text(report.speed_markdown(result, label) + "\n" + domains, encoding="utf-8")
+    frame = "\n" + frame_speed.markdown(result["frame"]) if result.get("frame") else ""
+    md_path.write_text(report.speed_markdown(result, label) + "\n" + domains + frame, encoding="utf-8")
     written = [json_path, md_path]
     if not args.no_plots:
         written += plots.speed_plots(result, directory, label)
@@ -142,6 +149,8 @@ def run(args: argparse.Namespace, command: str) -> int:
     print(report.ratios_markdown(result))
     if result.get("domains"):
         print(speed_4d.markdown(result["domains"], report.table))
+    if result.get("frame"):
+        print(frame_speed.markdown(result["frame"]))
     for path in written:
         print(f"wrote {path}")
     return 0

@@ -1,4 +1,4 @@
-// glsl.hpp - the shader definitions (pj1.glsl, owen.glsl, pmj02.glsl, padding.glsl, sobol.glsl,
+// glsl.hpp - the shader definitions (pj1.glsl, owen.glsl, pmj02.glsl, padding.glsl, sobol.glsl, frame.glsl,
 // float.glsl, installed beside this header) compiled as C++.
 //
 // Each .glsl file is written in the common subset of GLSL 4.50 and C++ with GLM, which mirrors
@@ -64,6 +64,18 @@ using pj1::pj1_philox4x32_10;
 using pmj02::pmj02_sample;
 #include "sobol.glsl"
 }  // namespace ppj::sobol1
+
+// Frames: the index map from a pixel's samples to its frame's sequence.
+namespace ppj::frame {
+using glm::bitfieldReverse;
+using glm::uint;
+using glm::uvec2;
+using glm::uvec4;
+using owen::ppj_owen_hash;
+using owen::ppj_owen_scramble;
+using pj1::pj1_philox4x32_10;
+#include "frame.glsl"
+}  // namespace ppj::frame
 
 // uint32 coordinates as float32 and float64, by the output dtypes' rules.
 namespace ppj::floats {

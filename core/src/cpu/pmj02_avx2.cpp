@@ -129,6 +129,7 @@ extern const Pmj02Kernels kPmj02Avx2 = {Isa::avx2,
                                         pmj02_avx2::padded_seeds_entry,
                                         pmj02_avx2::convert_entry,
                                         pmj02_avx2::sobol_odd_rows_entry,
-                                        pmj02_avx2::sobol_window_entry};
+                                        pmj02_avx2::sobol_window_entry,
+                                        pmj02_avx2::pair_at_entry};
 
 }  // namespace ppj::cpu

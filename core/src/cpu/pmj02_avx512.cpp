@@ -62,6 +62,7 @@ extern const Pmj02Kernels kPmj02Avx512 = {Isa::avx512,
                                           pmj02_avx512::padded_seeds_entry,
                                           pmj02_avx512::convert_entry,
                                           pmj02_avx512::sobol_odd_rows_entry,
-                                          pmj02_avx512::sobol_window_entry};
+                                          pmj02_avx512::sobol_window_entry,
+                                          pmj02_avx512::pair_at_entry};
 
 }  // namespace ppj::cpu

@@ -57,6 +57,7 @@ extern const Pmj02Kernels kPmj02Avx512Gfni = {Isa::avx512,
                                               pmj02_avx512_gfni::padded_seeds_entry,
                                               pmj02_avx512_gfni::convert_entry,
                                               pmj02_avx512_gfni::sobol_odd_rows_entry,
-                                              pmj02_avx512_gfni::sobol_window_entry};
+                                              pmj02_avx512_gfni::sobol_window_entry,
+                                              pmj02_avx512_gfni::pair_at_entry};
 
 }  // namespace ppj::cpu

@@ -68,6 +68,10 @@ struct Pmj02Kernels {
     // offset + r, r in [begin, end), into rows r (x0, y0, x1, y1) of `out` as dtype, as window.
     void (*sobol_window)(glm::uvec4 keys, std::uint64_t offset, std::uint64_t begin, std::uint64_t end, DType dtype,
                          bool stream, void* out);
+    // pair_rows at given indices (frames, frames.cpp): samples index[r], r in [0, n), of one padded
+    // pair: uint32 (x, y) at out[r * stride], out[r * stride + 1].
+    void (*pair_at)(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, const std::uint32_t* index,
+                    std::uint64_t n, std::uint32_t* out, std::size_t stride);
 };
 
 // The scalar Philox of the batch kernels (the table's philox, and the tails of the vector ones).

@@ -56,6 +56,16 @@ void pair_rows_scalar(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, 
     }
 }
 
+void pair_at_scalar(glm::uvec2 key, std::uint32_t shuffle_key, bool shuffled, const std::uint32_t* index,
+                    std::uint64_t n, std::uint32_t* out, std::size_t stride) {
+    const glm::uvec4 pair(0u, 0u, shuffle_key, shuffled ? 1u : 0u);
+    for (std::uint64_t r = 0; r < n; ++r) {
+        const glm::uvec2 p = padding::pmj02_pair_sample(key, pair, index[r]);
+        out[r * stride] = p.x;
+        out[r * stride + 1] = p.y;
+    }
+}
+
 void scrambled_scalar(std::uint32_t key, std::uint64_t first, std::uint64_t n, std::uint32_t* index) {
     for (std::uint64_t r = 0; r < n; ++r) {
         index[r] = owen::ppj_owen_scramble(static_cast<glm::uint>(first + r), key);
@@ -166,9 +176,9 @@ const Sobol23Tables& sobol23_tables() noexcept {
 namespace {
 
 const Pmj02Kernels kScalar = {
-    Isa::scalar,        "scalar",     window_scalar,       pair_rows_scalar, scrambled_scalar,
-    philox_scalar,      seeds_scalar, padded_seeds_scalar, convert_scalar,   sobol_odd_rows_scalar,
-    sobol_window_scalar};
+    Isa::scalar,         "scalar",      window_scalar,       pair_rows_scalar, scrambled_scalar,
+    philox_scalar,       seeds_scalar,  padded_seeds_scalar, convert_scalar,   sobol_odd_rows_scalar,
+    sobol_window_scalar, pair_at_scalar};
 #if PPJ_X86_KERNELS
 bool has_avx512bw() {
     return supported(Isa::avx512) && __builtin_cpu_supports("avx512bw");

@@ -2,12 +2,12 @@
 //
 // The first time a process chooses a vector table (best_kernels), the table computes a small
 // fixed window of every algorithm (pj-1 prefixes, windows and seed batches; pmj02-1 windows and
-// seed batches; padded pairs of both; sobol-1 domains, odd and padded; every dtype) on one thread,
-// and the bits are compared with the scalar kernels'. A table that differs is not used: the next
-// narrower one is checked instead, with a warning on stderr that names the table. So a kernel that
-// no test machine could run (an AVX-512 change made on an AVX2 machine) is still checked on the
-// machine that runs it. It costs under a millisecond, once (0.8-0.9 ms for avx2 on a 2-vCPU AMD
-// EPYC, mostly the scalar side).
+// seed batches; padded pairs of both; sobol-1 domains, odd and padded; every dtype; and the gather
+// kernel of frames) on one thread, and the bits are compared with the scalar kernels'. A table that
+// differs is not used: the next narrower one is checked instead, with a warning on stderr that
+// names the table. So a kernel that no test machine could run (an AVX-512 change made on an AVX2
+// machine) is still checked on the machine that runs it. It costs under a millisecond, once
+// (0.8-0.9 ms for avx2 on a 2-vCPU AMD EPYC, mostly the scalar side).
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -69,6 +69,28 @@ std::vector<unsigned char> run(const Kernels& k, ThreadPool& pool, const Case& c
     return out;
 }
 
+// The gather kernel of frames (Pmj02Kernels::pair_at, frames.cpp), which cpu::generate does not
+// reach: 37 indices over the whole index space, plain and shuffled, against the scalar table's.
+bool pair_at_agrees(const Kernels& k) {
+    const Pmj02Kernels& wide = pmj02_kernels(k.isa);
+    const Pmj02Kernels& scalar = pmj02_kernels(Isa::scalar);
+    constexpr std::uint64_t kRows = 37;
+    std::uint32_t index[kRows];
+    for (std::uint64_t r = 0; r < kRows; ++r) {
+        index[r] = static_cast<std::uint32_t>(0x9E3779B9ull * r + (r == kRows - 1 ? 0xFFFFFFFFull : 0));
+    }
+    for (bool shuffled : {false, true}) {
+        std::uint32_t got[2 * kRows] = {};
+        std::uint32_t want[2 * kRows] = {};
+        wide.pair_at(glm::uvec2(0x9abcdef0u, 0x12345678u), 0x2468ace1u, shuffled, index, kRows, got, 2);
+        scalar.pair_at(glm::uvec2(0x9abcdef0u, 0x12345678u), 0x2468ace1u, shuffled, index, kRows, want, 2);
+        if (std::memcmp(got, want, sizeof(got)) != 0) {
+            return false;
+        }
+    }
+    return true;
+}
+
 }  // namespace
 
 bool self_check(const Kernels& k, bool corrupt) {
@@ -85,7 +107,7 @@ bool self_check(const Kernels& k, bool corrupt) {
             }
         }
     }
-    return true;
+    return pair_at_agrees(k);
 }
 
 const Kernels& checked_kernels(Isa widest, const char* corrupt, std::string* warnings) {
