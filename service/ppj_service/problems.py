@@ -174,6 +174,14 @@ def http_refusals(
             417,
             problem_bytes(417, "the only expectation this server meets is 100-continue", "expectation-failed"),
         ),
+        "simple-request": Refusal(
+            400,
+            problem_bytes(
+                400,
+                "an HTTP/0.9 request line: the request line must end with HTTP/1.1 or HTTP/1.0",
+                "malformed-request",
+            ),
+        ),
         "version": Refusal(
             505, problem_bytes(505, "the server speaks HTTP/1.1 and HTTP/1.0 only", "version-not-supported")
         ),

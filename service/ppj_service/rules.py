@@ -3,7 +3,9 @@ already refuses (bad syntax, Content-Length with Transfer-Encoding, two lengths,
 bare CR or LF: all `malformed`).
 
 `check_head` names the refusal a head earns, or none:
-- `version`: a version other than HTTP/1.0 and HTTP/1.1 (the parser lets 0.9 and 2.0 through): 505;
+- `simple-request`: an HTTP/0.9 request line (no version, or "HTTP/0.9"; the parser lets it through): 400, since such a
+  line is not HTTP/1.x syntax (RFC 9112 3: a request-line ends with the protocol version) and no 0.9 response exists;
+- `version`: a version other than HTTP/1.0 and HTTP/1.1 that the parser lets through (2.0): 505;
 - `target`: the authority-form (CONNECT), `*` with a method other than OPTIONS, an absolute-form of a scheme other
   than http or https (RFC 9112 3.2): 400;
 - `host`: an HTTP/1.1 request without Host, any request with two Host lines or a Host value that is not
@@ -65,7 +67,7 @@ def _check(
     verdict: Verdict, version: str, method: str, target: bytes, watched: list[tuple[bytes, bytes]], max_body: int
 ) -> str | None:
     if version != "1.1" and version != "1.0":
-        return "version"
+        return "simple-request" if version.startswith("0.") else "version"
     refuse = _check_target(verdict, method, target)
     if refuse is not None:
         return refuse

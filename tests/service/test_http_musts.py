@@ -79,9 +79,14 @@ def test_authority_form_is_refused():
 
 
 def test_versions_other_than_1_0_and_1_1_are_505():
-    for version in (b"0.9", b"2.0"):
-        assert b"version-not-supported" in refused(b"GET / HTTP/" + version + b"\r\nhost: a\r\n\r\n", 505)
+    assert b"version-not-supported" in refused(b"GET / HTTP/2.0\r\nhost: a\r\n\r\n", 505)
     refused(b"GET / HTTP/1.2\r\nhost: a\r\n\r\n")  # the parser's own refusal
+
+
+def test_http_0_9_request_lines_are_400():
+    # No version at all, or HTTP/0.9: not HTTP/1.x syntax (RFC 9112 3), a client error rather than a 5xx.
+    for line in (b"GET /healthz\r\n\r\n", b"GET / HTTP/0.9\r\nhost: a\r\n\r\n"):
+        assert b"an HTTP/0.9 request line" in refused(line, 400)
 
 
 # ---- Expect (RFC 9110 10.1.1) ---------------------------------------------------------------------------------
