@@ -13,7 +13,7 @@ from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
 from starlette.middleware import Middleware
 
-from . import docs, openapi, problems
+from . import docs, frames, openapi, problems
 from .cache import Generator
 from .limits import RateLimit
 from .problems import Problem
@@ -68,7 +68,7 @@ def create_app(settings: Settings | None = None, *, generate: Generator | None =
         service.close()
 
     app = Starlette(
-        routes=routes(),
+        routes=[*routes(), *frames.routes()],
         middleware=middleware,
         exception_handlers={
             Problem: problems.handle_problem,

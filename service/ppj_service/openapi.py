@@ -63,7 +63,8 @@ def document(service: Service) -> dict[str, Any]:
     spec: dict[str, Any] = _fill(_template(), values)
     spec["paths"].update(explorer.openapi_paths())
     if service.settings.rate_limit:
-        spec["paths"]["/v1/samples"]["get"]["responses"]["429"] = _problem_response(
-            f"More than {service.settings.rate_limit} requests a second from this client; see Retry-After."
-        )
+        for path in ("/v1/samples", "/v1/frames"):
+            spec["paths"][path]["get"]["responses"]["429"] = _problem_response(
+                f"More than {service.settings.rate_limit} requests a second from this client; see Retry-After."
+            )
     return spec

@@ -139,6 +139,149 @@ paths:
         "503":
           description: No backend could generate (no body).
 
+  /v1/frames:
+    get:
+      operationId: getFrame
+      summary: A frame's samples, every pixel's (a tile of it, or all)
+      description: >-
+        Pixel (x, y) of a width x height frame gets spp samples of the one sequence `seed` of `algorithm`, at a block
+        of indices chosen by a keyed scramble of its Morton index, so the error of neighbouring pixels is spread as
+        blue noise (the same numbers as ppj.generate_frame). The answer is the tile [x0, x0 + w) x [y0, y0 + h), shape
+        (h, w, spp, 2), or (h, w, spp, dimensions, 2); a tile is the crop of the whole frame. Formats: json (the
+        parameters, then `samples` nested as the array), npy, bin (the array's little-endian bytes in C order), csv
+        (a header `px,py,s,x,y`, or `px,py,s,x0,y0,x1,y1,...` with dimensions, then one line per sample: pixels in C
+        order, row y0 first, x from x0 to x0 + w - 1 along it, then the pixel's samples s = 0..spp-1). w x h x spp
+        x max(1, dimensions) must be at most ${max_count}, and 4^ceil(log2 max(width, height)) x spp rounded up to
+        a power of two at most ${index_space}. Unknown query parameters are refused.
+      parameters: &frame-parameters
+        - name: width
+          in: query
+          required: true
+          description: The frame's width in pixels, 1..65536.
+          schema: {type: integer, minimum: 1, maximum: 65536}
+        - name: height
+          in: query
+          required: true
+          description: The frame's height in pixels, 1..65536.
+          schema: {type: integer, minimum: 1, maximum: 65536}
+        - name: spp
+          in: query
+          required: true
+          description: >-
+            Samples per pixel, 0..${max_count}; w x h x spp x max(1, dimensions) must be at most ${max_count}.
+          schema: {type: integer, minimum: 0, maximum: "${max_count}"}
+        - name: seed
+          in: query
+          required: false
+          description: The frame's sequence, any unsigned 64-bit integer.
+          schema: {type: integer, minimum: 0, maximum: "${max_seed}", default: 0}
+        - name: x0
+          in: query
+          required: false
+          description: The tile's first column, 0..width-1.
+          schema: {type: integer, minimum: 0, maximum: 65535, default: 0}
+        - name: y0
+          in: query
+          required: false
+          description: The tile's first row, 0..height-1.
+          schema: {type: integer, minimum: 0, maximum: 65535, default: 0}
+        - name: w
+          in: query
+          required: false
+          description: The tile's width, 1..width-x0 (absent, width-x0).
+          schema: {type: integer, minimum: 1, maximum: 65536}
+        - name: h
+          in: query
+          required: false
+          description: The tile's height, 1..height-y0 (absent, height-y0).
+          schema: {type: integer, minimum: 1, maximum: 65536}
+        - name: dtype
+          in: query
+          required: false
+          description: As for /v1/samples.
+          schema: {type: string, enum: "${dtypes}", default: float32}
+        - name: algorithm
+          in: query
+          required: false
+          description: >-
+            The sequence, pmj02-1 by default (its frames are stratified along each axis too). ${algorithm_descriptions}.
+          schema: {type: string, enum: "${algorithms}", default: pmj02-1}
+        - name: dimensions
+          in: query
+          required: false
+          description: >-
+            Pairs per sample, 1..${max_dimensions}, each taking the pixel's index through its own padding as in
+            /v1/samples. Absent: shape (h, w, spp, 2).
+          schema: {type: integer, minimum: 1, maximum: "${max_dimensions}"}
+        - name: format
+          in: query
+          required: false
+          description: Body format; when absent, the Accept header chooses, as for /v1/samples.
+          schema: {type: string, enum: "${formats}"}
+        - name: If-None-Match
+          in: header
+          required: false
+          description: Entity tags (or *) of a copy the client holds; a match answers 304.
+          schema: {type: string}
+      responses:
+        "200":
+          description: The tile's samples.
+          headers: &frame-headers
+            ETag:
+              description: >-
+                Strong tag naming the algorithm and every parameter, e.g.
+                "frame-pmj02-1-s7-64x32-spp4-t0.0.64.32-float32-json" (t: x0.y0.w.h; -d4 with dimensions=4).
+              schema: {type: string}
+            Cache-Control:
+              description: "public, max-age=31536000, immutable: a frame never changes."
+              schema: {type: string}
+            Vary:
+              description: Accept, when `format` was not given and the Accept header chose it.
+              schema: {type: string}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Frame"}
+            application/x-npy:
+              schema: {type: string, format: binary}
+            application/octet-stream:
+              schema: {type: string, format: binary}
+            text/csv:
+              schema: {type: string}
+        "304":
+          description: "If-None-Match matched: the client's copy is current."
+          headers: *frame-headers
+        "400":
+          description: >-
+            A parameter is missing, malformed, out of range, repeated or unknown; the tile leaves the frame; the
+            frame is beyond this server's limit or the index space.
+          content: *problem
+        "406":
+          description: "`format` absent and the Accept header matches no format."
+          content: *problem
+        "503":
+          description: No backend could generate the samples, or too many connections.
+          content: *problem
+    head:
+      operationId: headFrame
+      summary: Headers of GET /v1/frames, no body
+      description: >-
+        The same headers as GET, with Content-Length. For bin and npy they follow from the parameters alone, so
+        nothing is generated.
+      parameters: *frame-parameters
+      responses:
+        "200":
+          description: Headers only.
+          headers: *frame-headers
+        "304":
+          description: If-None-Match matched.
+          headers: *frame-headers
+        "400":
+          description: Bad parameter (no body).
+        "406":
+          description: No acceptable format (no body).
+        "503":
+          description: No backend could generate (no body).
+
   /healthz:
     get:
       operationId: getHealth
@@ -223,6 +366,32 @@ components:
                 minItems: 1
                 maxItems: "${max_dimensions}"
                 items: {$ref: "#/components/schemas/Pair"}
+    Frame:
+      type: object
+      required: [algorithm, seed, width, height, spp, tile, dtype, samples]
+      additionalProperties: false
+      properties:
+        algorithm: {type: string, enum: "${algorithms}"}
+        seed: {type: integer, minimum: 0, maximum: "${max_seed}"}
+        width: {type: integer, minimum: 1, maximum: 65536}
+        height: {type: integer, minimum: 1, maximum: 65536}
+        spp: {type: integer, minimum: 0, maximum: "${max_count}"}
+        tile:
+          description: The tile answered, [x0, y0, w, h].
+          type: array
+          minItems: 4
+          maxItems: 4
+          items: {type: integer, minimum: 0, maximum: 65536}
+        dimensions:
+          description: Present when the request gave it; then every sample is a list of that many pairs.
+          type: integer
+          minimum: 1
+          maximum: "${max_dimensions}"
+        dtype: {type: string, enum: "${dtypes}"}
+        samples:
+          description: Rows (h), pixels (w), samples (spp), then a pair, or a list of dimensions pairs.
+          type: array
+          items: {type: array, items: {type: array}}
     Pair:
       type: array
       minItems: 2
