@@ -7,6 +7,8 @@ from __future__ import annotations
 import csv
 import io
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -236,3 +238,24 @@ def test_openapi_documents_the_route(frames_server):
     assert set(path) == {"get", "head"}
     spp = next(p for p in path["get"]["parameters"] if p["name"] == "spp")
     assert spp["schema"]["maximum"] == MAX_COUNT
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64", "uint32"])
+@pytest.mark.parametrize("flags", [[], ["--dimensions", "3", "--algorithm", "sobol-1"]])
+def test_csv_is_the_bytes_of_ppj_frame(frames_server, dtype, flags):
+    """The csv body is laid out as `ppj frame` writes it for the same frame and tile: the same header, the same
+    px, py, s on every line, the same values (the number text may differ: 0.000043213367 here, 4.3213367e-05 there)."""
+    extra = "" if not flags else "&dimensions=3&algorithm=sobol-1"
+    status, _, body = frames_server.get(
+        _url(width=37, height=29, spp=8, seed=MAX_SEED, x0=3, y0=2, w=30, h=20, dtype=dtype, format="csv") + extra
+    )
+    assert status == 200
+    cli = [sys.executable, "-m", "ppj", "frame", "8", "-W", "37", "-H", "29", "-t", "3", "2", "30", "20"]
+    cli += ["-s", str(MAX_SEED), "-d", dtype, *flags]
+    written = subprocess.run(cli, capture_output=True, check=True, timeout=120).stdout
+    served, cli_rows = body.decode().splitlines(), written.decode().splitlines()
+    assert len(served) == len(cli_rows) == 1 + 30 * 20 * 8 and served[0] == cli_rows[0]
+    ours = [line.split(",") for line in served[1:]]
+    theirs = [line.split(",") for line in cli_rows[1:]]
+    assert [r[:3] for r in ours] == [r[:3] for r in theirs]
+    assert np.array_equal(_numbers([r[3:] for r in ours], dtype), _numbers([r[3:] for r in theirs], dtype))
