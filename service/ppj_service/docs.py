@@ -24,6 +24,11 @@ EXAMPLES = [
     ("16 samples of seed 7 as json", "curl", "/v1/samples?count=16&seed=7"),
     ("2^20 samples as .npy (numpy.load reads it)", "curl -o s.npy", "/v1/samples?count=1048576&seed=7&format=npy"),
     ("the first 4 as csv", "curl", "/v1/samples?count=4&seed=7&format=csv"),
+    (
+        "a 64 x 32 frame, 4 samples per pixel, as .npy",
+        "curl -o f.npy",
+        "/v1/frames?width=64&height=32&spp=4&seed=7&format=npy",
+    ),
 ]
 EXAMPLE_QUERY = "count=4&seed=7"
 

@@ -259,3 +259,14 @@ def test_csv_is_the_bytes_of_ppj_frame(frames_server, dtype, flags):
     theirs = [line.split(",") for line in cli_rows[1:]]
     assert [r[:3] for r in ours] == [r[:3] for r in theirs]
     assert np.array_equal(_numbers([r[3:] for r in ours], dtype), _numbers([r[3:] for r in theirs], dtype))
+
+
+def test_docs_page_shows_the_route_and_its_example(frames_server):
+    status, _, body = frames_server.get("/docs")
+    assert status == 200
+    page = body.decode()
+    assert "A frame&#x27;s samples, every pixel&#x27;s" in page or "A frame's samples, every pixel's" in page
+    link = "/v1/frames?width=64&amp;height=32&amp;spp=4&amp;seed=7&amp;format=npy"
+    assert link in page
+    status, _, npy = frames_server.get(link.replace("&amp;", "&"))
+    assert status == 200 and np.load(io.BytesIO(npy)).shape == (32, 64, 4, 2)
