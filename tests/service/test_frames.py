@@ -15,7 +15,7 @@ import pytest
 
 import ppj
 
-from .conftest import live_server
+from .conftest import app_client, live_server
 
 MAX_SEED = 2**64 - 1
 FORMATS = ["json", "csv", "bin", "npy"]
@@ -270,3 +270,29 @@ def test_docs_page_shows_the_route_and_its_example(frames_server):
     assert link in page
     status, _, npy = frames_server.get(link.replace("&amp;", "&"))
     assert status == 200 and np.load(io.BytesIO(npy)).shape == (32, 64, 4, 2)
+
+
+def test_frames_are_rate_limited_and_the_429_documented() -> None:
+    with app_client(rate_limit=1, rate_burst=2) as client:
+        statuses = [client.get("/v1/frames?width=2&height=2&spp=1").status_code for _ in range(5)]
+        assert statuses[:2] == [200, 200] and 429 in statuses
+        responses = client.get("/openapi.json")
+        assert responses.status_code == 429  # the same bucket
+    with app_client(rate_limit=100) as client:
+        responses = client.get("/openapi.json").json()["paths"]["/v1/frames"]["get"]["responses"]
+        assert "100 requests a second" in responses["429"]["description"]
+    with app_client() as client:
+        assert "429" not in client.get("/openapi.json").json()["paths"]["/v1/frames"]["get"]["responses"]
+
+
+@pytest.mark.parametrize("backend", ["cpu-reference", "cpu", "vulkan"])
+def test_served_on_every_backend_the_same_bits(backend):
+    """A server on each backend answers the same frame (a tile with dimensions), equal to the reference."""
+    want = ppj.generate_frame(
+        4, 9, width=40, height=24, tile=(7, 5, 20, 11), algorithm="sobol-1", dimensions=3, backend="cpu-reference"
+    )
+    with live_server("--backend", backend, "--max-count", str(MAX_COUNT)) as server:
+        assert server.info()["backend"]["requested"] == backend
+        url = _url(width=40, height=24, spp=4, seed=9, x0=7, y0=5, w=20, h=11, algorithm="sobol-1", dimensions=3)
+        status, _, body = server.get(url + "&format=npy")
+        assert status == 200 and np.array_equal(np.load(io.BytesIO(body)), want)
