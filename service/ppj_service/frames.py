@@ -164,18 +164,25 @@ def csv_header(q: FrameQuery) -> bytes:
     return f"px,py,s,{columns}\n".encode()
 
 
+#: Samples turned into csv lines at a time: bounds the per-line objects that one body's text is made from.
+CSV_CHUNK = 1 << 16
+
+
 def csv_body(q: FrameQuery, frame: np.ndarray) -> bytes:
     """`ppj frame`'s layout: one line per sample, `px,py,s,` then the sample's pairs, pixels in C order."""
     count = q.w * q.h * q.spp
+    pieces = [csv_header(q)]
     if count == 0:
-        return csv_header(q)
-    values = encoders.csv_rows(frame.reshape(count, -1)).split(b"\n")
-    index = np.arange(count, dtype=np.int64)
-    pixel, s = np.divmod(index, q.spp)
-    px = (q.x0 + pixel % q.w).tolist()
-    py = (q.y0 + pixel // q.w).tolist()
-    lines = [b"%d,%d,%d,%s\n" % row for row in zip(px, py, s.tolist(), values, strict=False)]
-    return csv_header(q) + b"".join(lines)
+        return pieces[0]
+    rows = frame.reshape(count, -1)
+    for start in range(0, count, CSV_CHUNK):
+        end = min(start + CSV_CHUNK, count)
+        values = encoders.csv_rows(rows[start:end]).split(b"\n")
+        pixel, s = np.divmod(np.arange(start, end, dtype=np.int64), q.spp)
+        px = (q.x0 + pixel % q.w).tolist()
+        py = (q.y0 + pixel // q.w).tolist()
+        pieces.append(b"".join(b"%d,%d,%d,%s\n" % row for row in zip(px, py, s.tolist(), values, strict=False)))
+    return b"".join(pieces)
 
 
 def body_of(q: FrameQuery, fmt: str, frame: np.ndarray) -> bytes:

@@ -296,3 +296,17 @@ def test_served_on_every_backend_the_same_bits(backend):
         url = _url(width=40, height=24, spp=4, seed=9, x0=7, y0=5, w=20, h=11, algorithm="sobol-1", dimensions=3)
         status, _, body = server.get(url + "&format=npy")
         assert status == 200 and np.array_equal(np.load(io.BytesIO(body)), want)
+
+
+def test_csv_over_several_pieces_is_one_body():
+    """A csv body of more samples than one piece of text (frames.CSV_CHUNK), not a multiple of it: every line, in
+    order (through the app in-process, with a limit above the live server's)."""
+    from ppj_service.frames import CSV_CHUNK
+
+    w, h, spp = 100, 70, 16
+    assert CSV_CHUNK < w * h * spp < 2 * CSV_CHUNK and w * h * spp % CSV_CHUNK
+    with app_client(max_count=1 << 18) as client:
+        r = client.get(_url(width=w + 3, height=h + 1, spp=spp, x0=3, y0=1, dtype="uint32", format="csv"))
+    assert r.status_code == 200
+    want = ppj.generate_frame(spp, 0, width=w + 3, height=h + 1, tile=(3, 1, w, h), dtype="uint32")
+    assert np.array_equal(decode("csv", "uint32", r.content, want.shape, (3, 1, w, h)), want)
