@@ -93,16 +93,17 @@ def test_the_endpoints_are_exactly_the_documented_read_only_ones(server: Server)
     status, _, body = get(server.port, "/openapi.json")
     assert status == 200
     paths = json.loads(body)["paths"]
-    documented = {"/v1/samples", "/healthz", "/v1/info", "/metrics", "/openapi.json", "/docs"}
+    documented = {"/v1/samples", "/v1/frames", "/healthz", "/v1/info", "/metrics", "/openapi.json", "/docs"}
     documented |= {"/", "/explorer.js", "/explorer.css"}  # the explorer page and its two files
     assert set(paths) == documented, set(paths)
     for path, ops in paths.items():
         methods = {m for m in ops if m in ("get", "head", "post", "put", "patch", "delete", "options", "trace")}
         assert methods <= {"get", "head"}, (path, methods)
     for method in ("POST", "PUT", "DELETE", "PATCH"):
-        status, headers, body = get(server.port, "/v1/samples?count=1", method=method)
-        assert status == 405, (method, status)
-        assert_problem(status, headers, body)
+        for target in ("/v1/samples?count=1", "/v1/frames?spp=1&width=1&height=1"):
+            status, headers, body = get(server.port, target, method=method)
+            assert status == 405, (target, method, status)
+            assert_problem(status, headers, body)
 
 
 def test_response_size_is_bounded_by_max_count() -> None:
